@@ -1,0 +1,75 @@
+"""Reading the linear-dynamical-system TOML format (DESIGN §2) into a :class:`LinearSystem`."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+from .errors import ConfigError, InputError
+from .problems.linear import LinearSystem
+from .sets import theta_set_from_dict
+
+#: table -> (required keys, optional keys)
+SCHEMA = {
+    "system": ({"A", "B", "s1", "steps"}, set()),
+    "supervisor": ({"K"}, {"k"}),
+    "learner": ({"alpha"}, {"reduction", "theta1", "theta_set"}),
+}
+
+
+def _check_table(doc: dict, name: str, where: str) -> dict:
+    if name not in doc:
+        raise ConfigError(f"{where}: missing table [{name}]; a system file needs [{'], ['.join(SCHEMA)}]")
+    table = doc[name]
+    if not isinstance(table, dict):
+        raise ConfigError(f"{where}: [{name}] must be a table")
+    required, optional = SCHEMA[name]
+    unknown = set(table) - required - optional
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {sorted(unknown)} in [{name}]; valid keys: "
+                          f"{sorted(required)} (required), {sorted(optional)} (optional)")
+    missing = required - set(table)
+    if missing:
+        raise ConfigError(f"{where}: missing key(s) {sorted(missing)} in [{name}]")
+    return table
+
+
+def system_from_dict(doc: dict, where: str = "system") -> LinearSystem:
+    """Build a :class:`LinearSystem` from the parsed TOML document, validating every key."""
+    unknown = set(doc) - set(SCHEMA)
+    if unknown:
+        raise ConfigError(f"{where}: unknown table(s) {sorted(unknown)}; valid tables: {list(SCHEMA)}")
+    system = _check_table(doc, "system", where)
+    supervisor = _check_table(doc, "supervisor", where)
+    learner = _check_table(doc, "learner", where)
+    try:
+        import numpy as np
+
+        B = np.asarray(system["B"], dtype=float)
+        dim = int(np.asarray(system["A"], dtype=float).shape[0] * (B.shape[1] if B.ndim == 2 else 1))
+        theta_set = theta_set_from_dict(learner.get("theta_set", {"kind": "free"}), dim)
+        return LinearSystem(
+            system["A"], system["B"], supervisor["K"], system["s1"], system["steps"],
+            k=supervisor.get("k"), alpha=learner["alpha"], reduction=learner.get("reduction", "mean"),
+            theta_set=theta_set, theta1=learner.get("theta1"),
+        )
+    except ConfigError:
+        raise
+    except InputError as exc:
+        raise ConfigError(f"{where}: {exc}") from exc
+    except (TypeError, ValueError, IndexError) as exc:
+        raise ConfigError(f"{where}: malformed value: {exc}") from exc
+
+
+def load_system(path) -> LinearSystem:
+    """Parse a system TOML file (DESIGN §2). Raises :class:`ConfigError` with the file name on any problem."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"cannot read system file {path}: {exc.strerror or exc}") from exc
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from exc
+    return system_from_dict(doc, where=str(path))

@@ -1,0 +1,162 @@
+"""The ridge-regression imitation loss (Eq. ridge-regression, Section 8.1) held as sufficient statistics.
+
+For a policy u = θᵀs with θ ∈ R^{m×p} (flattened row-major, index i·p + j) and data {(s_t, u*_t)},
+
+    f(θ) = c Σ_t ‖θᵀ s_t − u*_t‖² + (α/2)‖θ‖²_F
+         = tr(θᵀ G θ) − 2 tr(θᵀ C) + κ + (α/2)‖θ‖²_F,
+
+with G = c Σ s_t s_tᵀ (Gram matrix), C = c Σ s_t u*_tᵀ (cross term) and κ = c Σ ‖u*_t‖². In the
+flattened variable x = vec(θ): f(x) = ½xᵀHx − bᵀx + κ with H = 2(G ⊗ I_p) + αI and b = 2 vec(C).
+Sums of losses (DAgger's Σ_{m≤n} f_m) add G, C, κ and α, so memory is O(d²), not all past data.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .._validate import as_finite_array
+from ..errors import InputError
+from ..qp import minimize_quadratic, projected_gradient_residual
+from ..sets import ThetaSet
+from .base import Certificate, Loss, Solution
+
+
+@dataclass(frozen=True, eq=False)
+class RidgeStats:
+    """Sufficient statistics (G, C, κ, n) of the data term c Σ_t ‖θᵀs_t − u*_t‖²."""
+
+    gram: np.ndarray
+    cross: np.ndarray
+    const: float
+    n_samples: int = 0
+
+    @classmethod
+    def from_data(cls, states, labels, weight: float = 1.0) -> "RidgeStats":
+        """Statistics of c Σ_t ‖θᵀ s_t − u_t‖² for rows s_t of ``states`` (n × m) and ``labels`` (n × p)."""
+        S = np.asarray(states, dtype=float)
+        U = np.asarray(labels, dtype=float)
+        if U.ndim == 1:
+            U = U[:, None]
+        if S.ndim != 2 or U.ndim != 2 or S.shape[0] != U.shape[0]:
+            raise InputError(f"states (n × m) and labels (n × p) must have the same n rows; got {S.shape} and {U.shape}")
+        if not (np.all(np.isfinite(S)) and np.all(np.isfinite(U))):
+            raise InputError("states and labels must be finite")
+        return cls(weight * (S.T @ S), weight * (S.T @ U), float(weight * np.sum(U * U)), S.shape[0])
+
+    def __add__(self, other: "RidgeStats") -> "RidgeStats":
+        return RidgeStats(self.gram + other.gram, self.cross + other.cross, self.const + other.const,
+                          self.n_samples + other.n_samples)
+
+
+class RidgeLoss(Loss):
+    """f(θ) = tr(θᵀGθ) − 2tr(θᵀC) + κ + (α/2)‖θ‖²_F — the strongly convex quadratic of DAgger, IG, MIG.
+
+    Strongly convex with α_f = 2λ_min(G) + α (Assumption 1) and γ_f-smooth with γ_f = 2λ_max(G) + α
+    (Assumption 2). Its exact minimizer over Θ comes from :mod:`regretlab.qp`.
+    """
+
+    def __init__(self, stats: RidgeStats, alpha: float):
+        alpha = float(alpha)
+        if not np.isfinite(alpha) or alpha < 0:
+            raise InputError(f"alpha must be a finite number ≥ 0, got {alpha}")
+        if stats.gram.ndim != 2 or stats.gram.shape[0] != stats.gram.shape[1]:
+            raise InputError(f"Gram matrix must be square, got shape {stats.gram.shape}")
+        if stats.cross.ndim != 2 or stats.cross.shape[0] != stats.gram.shape[0]:
+            raise InputError(f"cross term must be m × p with m = {stats.gram.shape[0]}, got {stats.cross.shape}")
+        self.stats = stats
+        self.alpha = alpha
+        self.m, self.p = stats.cross.shape
+        self.dim = self.m * self.p
+
+    @classmethod
+    def from_data(cls, states, labels, alpha: float, weight: float = 1.0) -> "RidgeLoss":
+        """The loss c Σ_t ‖θᵀs_t − u_t‖² + (α/2)‖θ‖² of one data set (c = ``weight``)."""
+        return cls(RidgeStats.from_data(states, labels, weight), alpha)
+
+    # -- the quadratic form -------------------------------------------------------------------
+    @cached_property
+    def H(self) -> np.ndarray:
+        """H = 2(G ⊗ I_p) + αI, the (constant) Hessian in the flattened variable."""
+        H = 2.0 * (np.kron(self.stats.gram, np.eye(self.p)) if self.p > 1 else self.stats.gram)
+        return H + self.alpha * np.eye(self.dim)
+
+    @cached_property
+    def b(self) -> np.ndarray:
+        """b = 2 vec(C), so that ∇f(x) = Hx − b."""
+        return 2.0 * self.stats.cross.ravel()
+
+    def _theta(self, theta) -> np.ndarray:
+        x = np.asarray(theta, dtype=float)
+        if x.shape != (self.dim,):
+            raise InputError(f"θ must be a flat vector of length m·p = {self.dim}, got shape {x.shape}")
+        return x
+
+    def value(self, theta) -> float:
+        """f(θ) = ½xᵀHx − bᵀx + κ."""
+        x = self._theta(theta)
+        return float(0.5 * x @ (self.H @ x) - self.b @ x + self.stats.const)
+
+    def grad(self, theta) -> np.ndarray:
+        """∇f(θ) = Hx − b = vec(2Gθ − 2C + αθ)."""
+        x = self._theta(theta)
+        return self.H @ x - self.b
+
+    def hessian(self, theta=None) -> np.ndarray:
+        """∇²f = H (independent of θ)."""
+        return self.H
+
+    # -- exact minimization ------------------------------------------------------------------
+    def argmin(self, theta_set: ThetaSet) -> Solution:
+        """θ* = argmin_Θ f exactly (Cholesky / active set / secular equation) with a KKT certificate."""
+        if theta_set.dim != self.dim:
+            raise InputError(f"Θ has dimension {theta_set.dim} but the loss has {self.dim}")
+        x, method, iterations = minimize_quadratic(self.H, self.b, theta_set)
+        H, b = self.H, self.b
+
+        def certify() -> Certificate:
+            residual = projected_gradient_residual(x, H @ x - b, theta_set, self._lipschitz_bound)
+            return Certificate(residual, method, iterations)
+
+        return Solution(x, self.value(x), certify)
+
+    def excess(self, theta, solution: Solution) -> float:
+        """f(θ) − f(θ*) = ½ΔᵀHΔ + ∇f(θ*)ᵀΔ with Δ = θ − θ*: no cancellation against κ."""
+        delta = self._theta(theta) - solution.theta
+        g_star = self.H @ solution.theta - self.b
+        return float(0.5 * delta @ (self.H @ delta) + g_star @ delta)
+
+    # -- declared assumptions ------------------------------------------------------------------
+    @cached_property
+    def _gram_eigenvalues(self) -> np.ndarray:
+        return np.linalg.eigvalsh(self.stats.gram)
+
+    @cached_property
+    def _lipschitz_bound(self) -> float:
+        return float(np.abs(self.H).sum(axis=1).max())
+
+    @property
+    def strong_convexity(self) -> float:
+        """α_f = 2λ_min(G) + α."""
+        return float(2.0 * max(self._gram_eigenvalues[0], 0.0) + self.alpha)
+
+    @property
+    def smoothness(self) -> float:
+        """γ_f = 2λ_max(G) + α."""
+        return float(2.0 * self._gram_eigenvalues[-1] + self.alpha)
+
+    # -- algebra -----------------------------------------------------------------------------
+    def with_alpha(self, alpha: float) -> "RidgeLoss":
+        return RidgeLoss(self.stats, alpha)
+
+    def __add__(self, other):
+        if not isinstance(other, RidgeLoss):
+            return NotImplemented
+        if other.stats.cross.shape != self.stats.cross.shape:
+            raise InputError(f"cannot add ridge losses of shapes {self.stats.cross.shape} and {other.stats.cross.shape}")
+        return RidgeLoss(self.stats + other.stats, self.alpha + other.alpha)
+
+    def __repr__(self):
+        return f"RidgeLoss(m={self.m}, p={self.p}, alpha={self.alpha}, n_samples={self.stats.n_samples})"

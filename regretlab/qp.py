@@ -1,0 +1,170 @@
+"""Exact minimization of a strongly convex quadratic q(x) = ½xᵀHx − bᵀx over Θ (Box, Ball or R^d).
+
+These are the exact per-iteration solvers behind DAgger's argmin and every θ*_n = argmin_Θ f_n:
+
+* ``R^d``: Cholesky factorization (fails loudly when H is not positive definite, i.e. f is not
+  strongly convex — Assumption 1 is violated);
+* a box: the primal-dual active-set method (a finite Newton method on the KKT system), with the
+  bounded-variable least-squares active-set method (Stark & Parker) as a guaranteed fallback should it
+  cycle; both end on an exact reduced linear solve, so the KKT conditions hold to rounding error;
+* a ball: the trust-region subproblem, solved through the secular equation 1/‖x(μ)‖ = 1/r by the
+  safeguarded Newton iteration of Moré & Sorensen (H ≻ 0 so the "hard case" cannot occur).
+
+When the unconstrained minimizer lies in Θ it is returned after a single solve (the fast path).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import lapack
+
+from .errors import NotStronglyConvexError, SolverFailure
+from .sets import Ball, Box, Free, ThetaSet
+
+
+def _not_pd(where: str) -> NotStronglyConvexError:
+    return NotStronglyConvexError(
+        f"the quadratic's Hessian is not positive definite ({where}): the loss is not strongly convex "
+        "(Assumption 1). With a ridge loss this happens when alpha = 0 and the Gram matrix of the visited "
+        "states is singular; use alpha > 0."
+    )
+
+
+def cholesky(H: np.ndarray) -> np.ndarray:
+    """Lower Cholesky factor L of H = LLᵀ, or :class:`NotStronglyConvexError` if H is not positive definite."""
+    c, info = lapack.dpotrf(H, lower=1, clean=1)
+    if info != 0:
+        raise _not_pd(f"Cholesky failed at pivot {info}")
+    return c
+
+
+def solve_free(H: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """argmin over R^d: x = H⁻¹b by Cholesky."""
+    L = cholesky(H)
+    x, info = lapack.dpotrs(L, b, lower=1)
+    if info != 0:  # pragma: no cover - dpotrs only fails on bad arguments
+        raise SolverFailure(f"LAPACK dpotrs failed with info={info}")
+    return x
+
+
+def _reduced_solve(H, b, x, free):
+    """Fix x outside ``free`` and solve H_FF x_F = b_F − H_FA x_A exactly; returns a new x."""
+    x = x.copy()
+    if free.all():
+        return np.linalg.solve(H, b)
+    fixed = ~free
+    if free.any():
+        rhs = b[free] - H[np.ix_(free, fixed)] @ x[fixed]
+        try:
+            x[free] = np.linalg.solve(H[np.ix_(free, free)], rhs)
+        except np.linalg.LinAlgError as exc:
+            raise _not_pd("singular reduced system") from exc
+    return x
+
+
+def solve_box(H, b, lower, upper, x0=None, max_iter=None):
+    """argmin over the box lower ≤ x ≤ upper, exactly, by primal-dual active sets (fallback: BVLS).
+
+    Returns ``(x, iterations)``.
+    """
+    d = b.size
+    if x0 is None:
+        x0 = np.linalg.solve(H, b)
+    at_lower = x0 < lower
+    at_upper = x0 > upper
+    seen = set()
+    limit = max_iter if max_iter is not None else 2 * d + 10
+    x = x0
+    for iteration in range(1, limit + 1):
+        free = ~(at_lower | at_upper)
+        x = np.where(at_lower, lower, np.where(at_upper, upper, x))
+        x = _reduced_solve(H, b, x, free)
+        g = H @ x - b
+        new_lower = (at_lower & (g >= 0)) | (free & (x < lower))
+        new_upper = (at_upper & (g <= 0)) | (free & (x > upper))
+        if np.array_equal(new_lower, at_lower) and np.array_equal(new_upper, at_upper):
+            return x, iteration
+        key = (new_lower.tobytes(), new_upper.tobytes())
+        if key in seen:
+            break  # the active-set iteration cycles: use the guaranteed method
+        seen.add(key)
+        at_lower, at_upper = new_lower, new_upper
+    return _solve_box_bvls(H, b, lower, upper), limit
+
+
+def _solve_box_bvls(H, b, lower, upper):
+    """Box QP as bounded-variable least squares ‖Lᵀx − L⁻¹b‖² (Stark–Parker, finite), then an exact polish."""
+    from scipy.optimize import lsq_linear
+
+    L = cholesky(H)
+    rhs = np.linalg.solve(L, b)
+    res = lsq_linear(L.T, rhs, bounds=(lower, upper), method="bvls", tol=1e-15, lsq_solver="exact")
+    if not res.success:
+        raise SolverFailure(f"BVLS failed on the box QP: {res.message}")
+    x = np.clip(res.x, lower, upper)
+    span = 1e-12 * (1.0 + np.abs(upper - lower))
+    free = (x > lower + span) & (x < upper - span)
+    return np.clip(_reduced_solve(H, b, x, free), lower, upper)
+
+
+def solve_ball(H, b, center, radius, x0=None, max_iter=100):
+    """argmin over ‖x − c‖ ≤ r: the trust-region subproblem via the secular equation (Moré–Sorensen).
+
+    With y = x − c and g = b − Hc, minimize ½yᵀHy − gᵀy s.t. ‖y‖ ≤ r. If H⁻¹g is inside, done;
+    otherwise y(μ) = (H + μI)⁻¹g with μ > 0 solving φ(μ) = 1/‖y(μ)‖ − 1/r = 0. φ is concave and
+    increasing, so Newton's method started below the root (μ = a lower bound) converges monotonically
+    and quadratically. Returns ``(x, mu, iterations)``.
+    """
+    g = b - H @ center
+    if x0 is None:
+        y = solve_free(H, g)
+    else:
+        y = x0 - center
+    norm_y = float(np.linalg.norm(y))
+    if norm_y <= radius:
+        return center + y, 0.0, 0
+    # lower bound of the root: ‖y(μ)‖ ≥ ‖g‖/(λ_max + μ) and λ_max ≤ ‖H‖_∞
+    lam_max = float(np.abs(H).sum(axis=1).max())
+    mu = max(0.0, float(np.linalg.norm(g)) / radius - lam_max)
+    eye = np.eye(b.size)
+    for iteration in range(1, max_iter + 1):
+        L = cholesky(H + mu * eye)
+        y, _ = lapack.dpotrs(L, g, lower=1)
+        w, _ = lapack.dtrtrs(L, y, lower=1)
+        norm_y = float(np.linalg.norm(y))
+        step = (norm_y / float(np.linalg.norm(w))) ** 2 * (norm_y - radius) / radius
+        mu_next = mu + step
+        if step <= 4 * np.finfo(float).eps * max(mu, 1.0) or mu_next <= mu:
+            break
+        mu = mu_next
+    else:
+        raise SolverFailure(f"secular-equation Newton did not converge in {max_iter} iterations")
+    # the Newton iterate sits on the boundary to rounding; place it there exactly
+    return center + y * (radius / norm_y), mu, iteration
+
+
+def minimize_quadratic(H, b, theta_set: ThetaSet):
+    """argmin_{x∈Θ} ½xᵀHx − bᵀx, exactly. Returns ``(x, method, iterations)``."""
+    x0 = solve_free(H, b)
+    if isinstance(theta_set, Free):
+        return x0, "cholesky", 0
+    if isinstance(theta_set, Box):
+        if theta_set.contains_exactly(x0.tolist()):
+            return x0, "cholesky", 0
+        x, iters = solve_box(H, b, theta_set.lower, theta_set.upper, x0=x0)
+        return x, "active-set", iters
+    if isinstance(theta_set, Ball):
+        x, _mu, iters = solve_ball(H, b, theta_set.center, theta_set.radius, x0=x0)
+        return x, ("cholesky" if iters == 0 else "secular-newton"), iters
+    raise TypeError(f"no exact quadratic solver for Θ of type {type(theta_set).__name__}")
+
+
+def projected_gradient_residual(x, grad, theta_set: ThetaSet, lipschitz: float) -> float:
+    """KKT certificate: ‖x − P_Θ(x − ∇f(x)/L)‖ / max(1, ‖x‖).
+
+    Zero exactly when x satisfies the first-order (KKT) conditions of min_Θ f; invariant to scaling f
+    and relative to the size of x. ``lipschitz`` is an upper bound L of the largest Hessian eigenvalue.
+    """
+    L = max(lipschitz, np.finfo(float).tiny)
+    step = theta_set.project(x - grad / L)
+    return float(np.linalg.norm(x - step) / max(1.0, float(np.linalg.norm(x))))

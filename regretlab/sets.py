@@ -1,0 +1,204 @@
+"""The parameter set Θ ⊂ R^d (Section 3): a convex compact box or ball, or all of R^d.
+
+Each set gives the Euclidean projection P_Θ(θ) = argmin_{θ'∈Θ} ‖θ' − θ‖ used by Imitation Gradient
+(Alg. 2) and Multiple Imitation Gradient (Alg. 3), the diameter D = max ‖θ₁ − θ₂‖ used by the regret
+bounds, a membership test, and the cvxpy constraint for convex programs over Θ.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._validate import as_finite_array
+from .errors import EmptySetError, InputError
+
+#: slack allowed when testing membership, relative to the set's scale
+MEMBERSHIP_TOL = 1e-9
+
+
+class ThetaSet:
+    """Common interface of Θ: ``dim``, ``project``, ``diameter``, ``contains``, ``cvxpy_constraints``."""
+
+    dim: int
+
+    def project(self, theta: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+        """P_Θ(θ), the Euclidean projection onto Θ."""
+        raise NotImplementedError
+
+    @property
+    def diameter(self) -> float:  # pragma: no cover - interface
+        """D = max_{θ₁,θ₂∈Θ} ‖θ₁ − θ₂‖ (``inf`` for an unbounded Θ)."""
+        raise NotImplementedError
+
+    def contains(self, theta: np.ndarray, tol: float = MEMBERSHIP_TOL) -> bool:  # pragma: no cover
+        """Whether θ ∈ Θ up to ``tol`` (relative to the set's scale)."""
+        raise NotImplementedError
+
+    def cvxpy_constraints(self, var) -> list:  # pragma: no cover - interface
+        """The constraints ``var ∈ Θ`` as a list of cvxpy constraints."""
+        raise NotImplementedError
+
+    def to_dict(self) -> dict:  # pragma: no cover - interface
+        """The TOML/JSON form of ``theta_set`` (DESIGN §2)."""
+        raise NotImplementedError
+
+    def _check_dim(self, theta) -> np.ndarray:
+        x = np.asarray(theta, dtype=float)
+        if x.shape != (self.dim,):
+            raise InputError(f"θ must be a flat vector of length {self.dim}, got shape {x.shape}")
+        return x
+
+
+@dataclass(frozen=True)
+class Box(ThetaSet):
+    """Θ = {θ : lower ≤ θ ≤ upper} (coordinate-wise), a convex compact box."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+    dim: int = field(init=False)
+
+    def __post_init__(self):
+        lo = as_finite_array(self.lower, "theta_set.lower", ndim=1)
+        hi = as_finite_array(self.upper, "theta_set.upper", ndim=1)
+        if lo.shape != hi.shape:
+            raise InputError(f"box lower {lo.shape} and upper {hi.shape} must have the same length")
+        if np.any(lo > hi):
+            bad = np.flatnonzero(lo > hi).tolist()
+            raise EmptySetError(f"empty box Θ: lower > upper at coordinates {bad}")
+        lo.setflags(write=False)
+        hi.setflags(write=False)
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+        object.__setattr__(self, "dim", lo.size)
+        object.__setattr__(self, "_bounds", list(zip(lo.tolist(), hi.tolist())))
+
+    def project(self, theta):
+        """P_Θ(θ) = clip(θ, lower, upper)."""
+        return np.clip(self._check_dim(theta), self.lower, self.upper)
+
+    @property
+    def diameter(self) -> float:
+        """D = ‖upper − lower‖."""
+        return float(np.linalg.norm(self.upper - self.lower))
+
+    def contains(self, theta, tol=MEMBERSHIP_TOL):
+        x = self._check_dim(theta)
+        scale = tol * (1.0 + np.maximum(np.abs(self.lower), np.abs(self.upper)))
+        return bool(np.all(x >= self.lower - scale) and np.all(x <= self.upper + scale))
+
+    def contains_exactly(self, values: list) -> bool:
+        """Exact membership of a Python list of floats (the fast path of the exact QP solvers)."""
+        return all(lo <= v <= hi for v, (lo, hi) in zip(values, self._bounds))
+
+    def cvxpy_constraints(self, var):
+        return [var >= self.lower, var <= self.upper]
+
+    def vertices(self) -> np.ndarray:
+        """All 2^d vertices of the box (rows), for maximizing a convex function over Θ."""
+        grid = np.array(np.meshgrid(*[[lo, hi] for lo, hi in self._bounds], indexing="ij"))
+        return grid.reshape(self.dim, -1).T
+
+    def to_dict(self):
+        return {"kind": "box", "lower": self.lower.tolist(), "upper": self.upper.tolist()}
+
+
+@dataclass(frozen=True)
+class Ball(ThetaSet):
+    """Θ = {θ : ‖θ − center‖ ≤ radius}, a Euclidean ball."""
+
+    center: np.ndarray
+    radius: float
+    dim: int = field(init=False)
+
+    def __post_init__(self):
+        c = as_finite_array(self.center, "theta_set.center", ndim=1)
+        r = float(as_finite_array(self.radius, "theta_set.radius", ndim=0))
+        if r <= 0:
+            raise EmptySetError(f"ball Θ needs radius > 0, got {r}")
+        c.setflags(write=False)
+        object.__setattr__(self, "center", c)
+        object.__setattr__(self, "radius", r)
+        object.__setattr__(self, "dim", c.size)
+
+    def project(self, theta):
+        """P_Θ(θ) = c + (θ − c)·min(1, r/‖θ − c‖)."""
+        x = self._check_dim(theta)
+        offset = x - self.center
+        dist = float(np.linalg.norm(offset))
+        if dist <= self.radius:
+            return x.copy()
+        return self.center + offset * (self.radius / dist)
+
+    @property
+    def diameter(self) -> float:
+        """D = 2r."""
+        return 2.0 * self.radius
+
+    def contains(self, theta, tol=MEMBERSHIP_TOL):
+        x = self._check_dim(theta)
+        return bool(np.linalg.norm(x - self.center) <= self.radius * (1.0 + tol) + tol)
+
+    def cvxpy_constraints(self, var):
+        import cvxpy as cp
+
+        return [cp.norm(var - self.center, 2) <= self.radius]
+
+    def to_dict(self):
+        return {"kind": "ball", "center": self.center.tolist(), "radius": self.radius}
+
+
+@dataclass(frozen=True)
+class Free(ThetaSet):
+    """Θ = R^d. Not compact: D = ∞, so the theorems that need D (or a compact Θ) do not apply."""
+
+    dim: int
+
+    def __post_init__(self):
+        if int(self.dim) != self.dim or self.dim < 1:
+            raise InputError(f"Free set needs a positive integer dimension, got {self.dim!r}")
+
+    def project(self, theta):
+        """P_Θ is the identity."""
+        return self._check_dim(theta).copy()
+
+    @property
+    def diameter(self) -> float:
+        return float("inf")
+
+    def contains(self, theta, tol=MEMBERSHIP_TOL):
+        return bool(np.all(np.isfinite(self._check_dim(theta))))
+
+    def cvxpy_constraints(self, var):
+        return []
+
+    def to_dict(self):
+        return {"kind": "free"}
+
+
+def theta_set_from_dict(spec: dict, dim: int) -> ThetaSet:
+    """Build Θ from its TOML table (``kind`` = box | ball | free), checking it has dimension ``dim``."""
+    from .errors import ConfigError
+
+    if not isinstance(spec, dict) or "kind" not in spec:
+        raise ConfigError("theta_set must be a table with a 'kind' key: box, ball or free")
+    kind = spec["kind"]
+    allowed = {"box": {"kind", "lower", "upper"}, "ball": {"kind", "center", "radius"}, "free": {"kind"}}
+    if kind not in allowed:
+        raise ConfigError(f"theta_set.kind must be one of {sorted(allowed)}, got {kind!r}")
+    unknown = set(spec) - allowed[kind]
+    missing = allowed[kind] - set(spec)
+    if unknown:
+        raise ConfigError(f"unknown keys {sorted(unknown)} in theta_set of kind {kind!r}; valid: {sorted(allowed[kind])}")
+    if missing:
+        raise ConfigError(f"missing keys {sorted(missing)} in theta_set of kind {kind!r}")
+    if kind == "box":
+        theta_set = Box(spec["lower"], spec["upper"])
+    elif kind == "ball":
+        theta_set = Ball(spec["center"], spec["radius"])
+    else:
+        theta_set = Free(dim)
+    if theta_set.dim != dim:
+        raise ConfigError(f"theta_set has dimension {theta_set.dim}, but θ has m·p = {dim} entries")
+    return theta_set
