@@ -98,7 +98,8 @@ def _solve_box_bvls(H, b, lower, upper):
 
     L = cholesky(H)
     rhs = np.linalg.solve(L, b)
-    res = lsq_linear(L.T, rhs, bounds=(lower, upper), method="bvls", tol=1e-15, lsq_solver="exact")
+    res = lsq_linear(L.T, rhs, bounds=(lower, upper), method="bvls", tol=1e-14, lsq_solver="exact",
+                     max_iter=20 * b.size + 100)
     if not res.success:
         raise SolverFailure(f"BVLS failed on the box QP: {res.message}")
     x = np.clip(res.x, lower, upper)

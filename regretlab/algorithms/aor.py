@@ -1,0 +1,138 @@
+"""Adaptive On-Policy Regularization, AOR (Algorithm 4, Section 9).
+
+Wraps any regularized on-policy algorithm: after each Update(θ_n, α̂_n),
+
+* Estimate: λ̄_n = mean of the last ``window`` valid samples λ̂_m = ‖θ*_m − θ*_{m−1}‖ / ‖θ_m − θ_{m−1}‖
+  (a lower estimate of λ = β/α by Proposition 1);
+* Tune:     α̂_{n+1} = t·λ̄_n·α̂_n + (1 − t)·α̂_n, every ``every`` iterations (Algorithm 4: every one).
+
+Options reproduce the authors' code (ORIGINAL_EXPERIMENTS.md): ``prior_ones`` averages the window
+with that many pseudo-samples equal to 1 (their λ̄ = (mean + 1)/2 is ``prior_ones=10``), ``gate``
+tunes only while the recent mean of f_n(θ*_n)/f_n(θ_n) is below a threshold, ``eta_follows_alpha``
+lets the step size follow α after the first tune. ``max_growth`` caps the factor by which one tune may
+change α — an explicit, reported safeguard; the paper never clips and neither does the default.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..errors import InputError
+
+
+@dataclass(frozen=True)
+class AOR:
+    """Parameters of Algorithm 4. ``alpha1`` is α̂_1 (default: the problem's α)."""
+
+    t: float = 0.1
+    window: int = 10
+    every: int = 1
+    prior_ones: int = 0
+    gate: tuple[int, float] | None = None
+    eta_follows_alpha: tuple[float, float] | None = None
+    max_growth: float | None = None
+    alpha1: float | None = None
+
+    def __post_init__(self):
+        if not (0.0 < self.t < 1.0):
+            raise InputError(f"AOR's t must lie in (0, 1), got {self.t}")
+        for name in ("window", "every"):
+            value = getattr(self, name)
+            if int(value) != value or value < 1:
+                raise InputError(f"AOR's {name} must be a positive integer, got {value!r}")
+        if int(self.prior_ones) != self.prior_ones or self.prior_ones < 0:
+            raise InputError(f"AOR's prior_ones must be a non-negative integer, got {self.prior_ones!r}")
+        if self.gate is not None:
+            gate_window, threshold = self.gate
+            if int(gate_window) != gate_window or gate_window < 1 or not np.isfinite(threshold):
+                raise InputError(f"AOR's gate must be (window ≥ 1, finite threshold), got {self.gate!r}")
+        if self.eta_follows_alpha is not None:
+            eta_max, scale = self.eta_follows_alpha
+            if not (eta_max > 0 and scale > 0):
+                raise InputError(f"eta_follows_alpha must be (eta_max > 0, scale > 0), got {self.eta_follows_alpha!r}")
+        if self.max_growth is not None and not (self.max_growth > 1.0 and np.isfinite(self.max_growth)):
+            raise InputError(f"max_growth must be a finite factor > 1, got {self.max_growth}")
+        if self.alpha1 is not None and not (self.alpha1 > 0 and np.isfinite(self.alpha1)):
+            raise InputError(f"alpha1 must be a finite positive number, got {self.alpha1}")
+
+    @classmethod
+    def original(cls, setting: str = "cartpole", algorithm: str = "dagger") -> "AOR":
+        """The configurations of the authors' code (ORIGINAL_EXPERIMENTS.md, "AOR as coded")."""
+        cartpole = setting == "cartpole"
+        prior = 0 if (cartpole and algorithm == "dagger") else 10
+        if cartpole:
+            every = 20 if algorithm == "ig" else 10
+            t = 0.01
+            eta_rule = {"ig": (1e-4, 1.0), "mig": (1e-3, 0.1)}.get(algorithm)
+            gate = None
+        else:
+            every = 10
+            t = 0.01 if algorithm == "ig" else 0.1
+            eta_rule = {"ig": (1e-4, 0.1), "mig": (1e-2, 0.1)}.get(algorithm)
+            gate = (10, 0.98 if algorithm == "dagger" else 0.998)
+        return cls(t=t, window=10, every=every, prior_ones=prior, gate=gate, eta_follows_alpha=eta_rule)
+
+    def start(self, alpha: float) -> "AORState":
+        """A fresh tuner starting from α̂_1 (``alpha1`` if set, else ``alpha``)."""
+        return AORState(self, self.alpha1 if self.alpha1 is not None else float(alpha))
+
+    def params(self) -> dict:
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+
+
+class AORState:
+    """The running Estimate/Tune of one AOR run."""
+
+    def __init__(self, config: AOR, alpha: float):
+        self.config = config
+        self.alpha = alpha
+        self.samples: deque[float] = deque(maxlen=config.window)
+        self.ratios: deque[float] = deque(maxlen=config.gate[0] if config.gate else 1)
+        self.tuned = False
+        self.tunes = 0
+
+    def estimate(self) -> float | None:
+        """Estimate: λ̄ = (Σ window samples + prior_ones)/(#samples + prior_ones), ``None`` if no sample."""
+        if not self.samples:
+            return None
+        return (sum(self.samples) + self.config.prior_ones) / (len(self.samples) + self.config.prior_ones)
+
+    def step_size(self, eta: float | None) -> float | None:
+        """The step size for the current α: ``eta`` before the first tune, min(η_max, s/α) after."""
+        rule = self.config.eta_follows_alpha
+        if eta is None or rule is None or not self.tuned:
+            return eta
+        eta_max, scale = rule
+        return min(eta_max, scale / self.alpha)
+
+    def observe(self, n: int, lambda_hat: float | None, optimal_ratio: float | None) -> float:
+        """Record iteration n's λ̂_n and f_n(θ*_n)/f_n(θ_n); Tune; return α̂_{n+1}."""
+        if lambda_hat is not None:
+            self.samples.append(lambda_hat)
+        if optimal_ratio is not None and np.isfinite(optimal_ratio):
+            self.ratios.append(optimal_ratio)
+        if n % self.config.every != 0:
+            return self.alpha
+        lam_bar = self.estimate()
+        if lam_bar is None:
+            return self.alpha
+        gate = self.config.gate
+        if gate is not None and (not self.ratios or np.mean(self.ratios) >= gate[1]):
+            return self.alpha
+        t = self.config.t
+        factor = t * lam_bar + (1.0 - t)
+        if self.config.max_growth is not None:
+            factor = min(max(factor, 1.0 / self.config.max_growth), self.config.max_growth)
+        new_alpha = self.alpha * factor
+        if not np.isfinite(new_alpha) or new_alpha <= 0:
+            raise FloatingPointError(
+                f"AOR's α overflowed at iteration {n} (α = {self.alpha:g}, λ̄ = {lam_bar:g}); "
+                "set AOR(max_growth=...) to cap the growth"
+            )
+        self.alpha = new_alpha
+        self.tuned = True
+        self.tunes += 1
+        return self.alpha

@@ -1,0 +1,46 @@
+"""DAgger (Algorithm 1): follow the leader on the aggregate of all observed losses.
+
+    θ_{n+1} = argmin_{θ∈Θ} Σ_{m=1}^{n} f_m(θ),
+
+solved exactly. For ridge losses the aggregate is the sum of sufficient statistics (Eq.
+ridge-regression), i.e. a batch ridge fit on the pooled data, in O(d²) memory.
+"""
+
+from __future__ import annotations
+
+from ..errors import InputError
+from .base import OnPolicyAlgorithm
+
+AGGREGATE_ALPHA = ("current", "each")
+
+
+class DAgger(OnPolicyAlgorithm):
+    """DAgger / follow-the-leader (Algorithm 1).
+
+    ``aggregate_alpha`` decides how the regularizer enters Σ_{m≤n} f_m when α changes during a run
+    (AOR): ``"current"`` (default; Algorithm 4's Update(θ_n, α̂_n)) regularizes the pooled data with
+    n·α_n, as a ridge refit with the current α; ``"each"`` keeps every f_m with the α_m it was formed
+    with. Without AOR both are the same.
+    """
+
+    name = "dagger"
+
+    def __init__(self, aggregate_alpha: str = "current"):
+        if aggregate_alpha not in AGGREGATE_ALPHA:
+            raise InputError(f"aggregate_alpha must be one of {AGGREGATE_ALPHA}, got {aggregate_alpha!r}")
+        self.aggregate_alpha = aggregate_alpha
+
+    def init_state(self):
+        return {"aggregate": None, "count": 0}
+
+    def update(self, state, theta, loss, theta_set, eta, alpha):
+        """θ_{n+1} = argmin_Θ Σ_{m≤n} f_m, exactly."""
+        state["aggregate"] = loss if state["aggregate"] is None else state["aggregate"] + loss
+        state["count"] += 1
+        aggregate = state["aggregate"]
+        if self.aggregate_alpha == "current":
+            aggregate = aggregate.with_alpha(state["count"] * alpha)
+        return aggregate.argmin(theta_set).theta
+
+    def params(self):
+        return {"name": self.name, "aggregate_alpha": self.aggregate_alpha}

@@ -1,0 +1,70 @@
+"""Regret metrics of Sections 1 and 5 over a run.
+
+* instantaneous regret r_n = f_n(θ_n) − f_n(θ*_n), θ*_n = argmin_Θ f_n;
+* dynamic regret R_D = Σ_n r_n (Eq. dynamic-regret);
+* static regret R_S = Σ_n f_n(θ_n) − min_{θ∈Θ} Σ_n f_n(θ) (Eq. static-regret), solved exactly;
+* path variation V(θ*_{m:n}) and squared path variation S(θ*_{m:n}) (Definition 1);
+* the estimates λ̂_n (Section 9) and β̂_n of the distribution-continuity constant (Eq. regularity);
+* the merit function v(θ) = f_θ(θ) − min_Θ f_θ of Theorem 1.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .losses.base import Loss
+from .sets import ThetaSet
+
+#: λ̂ and β̂ are skipped when the policy step ‖θ_n − θ_{n−1}‖ is below this, relative to max(1, ‖θ_n‖)
+DEFAULT_STEP_TOL = 1e-7
+
+
+def dynamic_regret(regrets: Sequence[float]) -> float:
+    """R_D = Σ_n [f_n(θ_n) − f_n(θ*_n)] (Eq. dynamic-regret)."""
+    return float(np.sum(regrets))
+
+
+def static_regret(losses_at_play: Sequence[float], total_loss: Loss, theta_set: ThetaSet) -> float:
+    """R_S = Σ_n f_n(θ_n) − min_{θ∈Θ} Σ_n f_n(θ) (Eq. static-regret); ``total_loss`` is Σ_n f_n."""
+    return float(np.sum(losses_at_play) - total_loss.argmin(theta_set).value)
+
+
+def path_variation(theta_stars) -> float:
+    """V(θ*_{m:n}) = Σ_i ‖θ*_i − θ*_{i+1}‖ (Definition 1)."""
+    steps = np.diff(np.asarray(theta_stars, dtype=float), axis=0)
+    return float(np.sum(np.linalg.norm(steps, axis=1)))
+
+
+def squared_path_variation(theta_stars) -> float:
+    """S(θ*_{m:n}) = Σ_i ‖θ*_i − θ*_{i+1}‖² (Definition 1)."""
+    steps = np.diff(np.asarray(theta_stars, dtype=float), axis=0)
+    return float(np.sum(steps * steps))
+
+
+def step_is_informative(theta_prev, theta, step_tol: float = DEFAULT_STEP_TOL, solver_error: float = 0.0) -> bool:
+    """Whether ‖θ_n − θ_{n−1}‖ is large enough for a ratio estimate (λ̂, β̂) to be signal, not noise.
+
+    A tiny step (tiny η, a converged run, a clipped coordinate) makes the ratio of two differences
+    meaningless (DESIGN §6): the step must exceed ``step_tol``·max(1, ‖θ_n‖) and 100× the solver error.
+    """
+    step = float(np.linalg.norm(np.asarray(theta) - np.asarray(theta_prev)))
+    scale = max(1.0, float(np.linalg.norm(theta)))
+    return step > max(step_tol * scale, 100.0 * solver_error * scale)
+
+
+def lambda_hat(theta_star_prev, theta_star, theta_prev, theta) -> float:
+    """λ̂_n = ‖θ*_n − θ*_{n−1}‖ / ‖θ_n − θ_{n−1}‖ (Section 9; a lower estimate of λ by Proposition 1)."""
+    return float(np.linalg.norm(np.asarray(theta_star) - theta_star_prev) / np.linalg.norm(np.asarray(theta) - theta_prev))
+
+
+def beta_hat(grad_prev_at_theta, grad_at_theta, theta_prev, theta) -> float:
+    """β̂_n = ‖∇f_{n−1}(θ_n) − ∇f_n(θ_n)‖ / ‖θ_n − θ_{n−1}‖ (a lower estimate of β, Eq. regularity)."""
+    return float(np.linalg.norm(np.asarray(grad_prev_at_theta) - grad_at_theta) / np.linalg.norm(np.asarray(theta) - theta_prev))
+
+
+def merit(problem, theta, alpha: float | None = None) -> float:
+    """v(θ) = f_θ(θ) − min_{θ'∈Θ} f_θ(θ') ≥ 0, zero exactly at fixed points θ* (Theorem 1)."""
+    loss = problem.loss_at(np.asarray(theta, dtype=float), alpha)
+    return loss.excess(np.asarray(theta, dtype=float), loss.argmin(problem.theta_set))

@@ -1,0 +1,120 @@
+"""Running an on-policy algorithm (Algorithms 1–3, optionally wrapped by AOR, Algorithm 4).
+
+For n = 1..N: roll out θ_n to observe f_n = f_{θ_n} (with the current α̂_n), solve θ*_n = argmin_Θ f_n
+exactly, record the instantaneous regret and the estimates λ̂_n, β̂_n, then (for n < N) take the
+algorithm's Update and AOR's Estimate/Tune. N iterations = N policies θ_1..θ_N rolled out.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from ._validate import as_finite_array
+from .algorithms.aor import AOR
+from .algorithms.base import OnPolicyAlgorithm
+from .errors import InputError, RegretlabError, RunAborted
+from .regret import DEFAULT_STEP_TOL, beta_hat, lambda_hat, static_regret, step_is_informative
+from .results import RunResult
+
+
+def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, aor: AOR | None = None,
+        progress: bool = False, callback: Callable | None = None, step_tol: float = DEFAULT_STEP_TOL) -> RunResult:
+    """Run ``algorithm`` on ``problem`` for N = ``iterations`` rollouts and return a :class:`RunResult`.
+
+    ``theta1`` defaults to the problem's θ_1; ``aor`` wraps the algorithm in Adaptive On-Policy
+    Regularization; ``callback(record_dict)`` is called after each iteration; ``progress`` shows a bar.
+    If a rollout or a solve fails, :class:`RunAborted` is raised carrying every completed iteration.
+    """
+    if int(iterations) != iterations or iterations < 1:
+        raise InputError(f"iterations must be a positive integer, got {iterations!r}")
+    theta_set = problem.theta_set
+    theta = as_finite_array(problem.theta1 if theta1 is None else theta1, "theta1", ndim=1, shape=(problem.dim,))
+    if not theta_set.contains(theta):
+        raise InputError(f"theta1 = {theta.tolist()} is outside Θ ({theta_set.to_dict()})")
+    tuner = aor.start(problem.alpha) if aor is not None else None
+    alpha = tuner.alpha if tuner is not None else float(problem.alpha)
+    state = algorithm.init_state()
+
+    log = {name: [] for name in ("thetas", "theta_stars", "losses", "loss_stars", "regrets", "alphas", "etas",
+                                 "lambda_hats", "beta_hats", "kkt_residuals", "methods")}
+    extras: dict[str, list] = {}
+    total = None
+    prev = None  # (theta, loss, solution) of iteration n − 1
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=iterations, desc=algorithm.name + ("+aor" if aor else ""), unit="it", leave=False)
+
+    def result(completed: bool) -> RunResult:
+        static = static_regret(log["losses"], total, theta_set) if total is not None else 0.0
+        return RunResult(algorithm=algorithm.params(), aor=aor.params() if aor else None,
+                         problem=_describe(problem), methods=log["methods"], static_regret=static,
+                         completed=completed, extras={k: np.asarray(v, dtype=float) for k, v in extras.items()},
+                         **{k: np.asarray(v, dtype=float) if k != "methods" else v for k, v in log.items() if k != "methods"})
+
+    n = 0
+    try:
+        for n in range(1, iterations + 1):
+            loss = problem.loss_at(theta, alpha)
+            solution = loss.argmin(theta_set)
+            value = loss.value(theta)
+            regret = loss.excess(theta, solution)
+            certificate = solution.certificate
+            if not (np.isfinite(value) and np.isfinite(regret)):
+                raise FloatingPointError(f"f_n(θ_n) = {value} is not finite at θ_n = {theta.tolist()}")
+            lam = bet = None
+            if prev is not None:
+                prev_theta, prev_loss, prev_solution, prev_residual = prev
+                if step_is_informative(prev_theta, theta, step_tol, max(certificate.kkt_residual, prev_residual)):
+                    if prev_loss.alpha != loss.alpha:  # compare both losses at the same, current α
+                        prev_loss = prev_loss.with_alpha(loss.alpha)
+                        prev_solution = prev_loss.argmin(theta_set)
+                    lam = lambda_hat(prev_solution.theta, solution.theta, prev_theta, theta)
+                    bet = beta_hat(prev_loss.grad(theta), loss.grad(theta), prev_theta, theta)
+            eta = tuner.step_size(algorithm.eta) if tuner is not None else algorithm.eta
+
+            log["thetas"].append(theta)
+            log["theta_stars"].append(solution.theta)
+            log["losses"].append(value)
+            log["loss_stars"].append(solution.value)
+            log["regrets"].append(regret)
+            log["alphas"].append(alpha)
+            log["etas"].append(np.nan if eta is None else eta)
+            log["lambda_hats"].append(np.nan if lam is None else lam)
+            log["beta_hats"].append(np.nan if bet is None else bet)
+            log["kkt_residuals"].append(certificate.kkt_residual)
+            log["methods"].append(certificate.method)
+            for key, val in getattr(problem, "last_rollout_metrics", {}).items():
+                extras.setdefault(key, []).append(val)
+            # static regret uses each f_n with the α_n it was formed with
+            total = loss if total is None else total + loss
+            if callback is not None:
+                callback({"n": n, "theta": theta, "theta_star": solution.theta, "loss": value, "regret": regret,
+                          "alpha": alpha, "lambda_hat": lam, "beta_hat": bet})
+            if bar is not None:
+                bar.update(1)
+            if n == iterations:
+                break
+            prev = (theta, loss, solution, certificate.kkt_residual)
+            theta = algorithm.update(state, theta, loss, theta_set, eta, alpha)
+            if tuner is not None:
+                ratio = solution.value / value if value > 0 else None
+                alpha = tuner.observe(n, lam, ratio)
+    except (RegretlabError, FloatingPointError, np.linalg.LinAlgError) as exc:
+        if hasattr(exc, "iteration") and getattr(exc, "iteration", None) is None:
+            exc.iteration = n
+        raise RunAborted(f"{algorithm.name} stopped at iteration {n} (θ_n = {np.asarray(theta).tolist()}): {exc}",
+                         result(completed=False), exc) from exc
+    finally:
+        if bar is not None:
+            bar.close()
+    return result(completed=True)
+
+
+def _describe(problem) -> dict | None:
+    describe = getattr(problem, "to_dict", None)
+    return describe() if callable(describe) else {"type": type(problem).__name__}

@@ -1,0 +1,119 @@
+"""The exact quadratic solvers against independent methods (cvxpy + Clarabel, scipy) on random instances."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from regretlab.errors import NotStronglyConvexError
+from regretlab.qp import minimize_quadratic, projected_gradient_residual, solve_box, _solve_box_bvls
+from regretlab.sets import Ball, Box, Free
+
+
+def random_qp(seed, d, condition=1e3):
+    rng = np.random.default_rng(seed)
+    Q, _ = np.linalg.qr(rng.standard_normal((d, d)))
+    eig = np.geomspace(1.0, condition, d) * rng.uniform(0.1, 10)
+    H = (Q * eig) @ Q.T
+    H = 0.5 * (H + H.T)
+    b = rng.standard_normal(d) * rng.uniform(0.1, 30)
+    return H, b, rng
+
+
+def cvxpy_reference(H, b, theta_set):
+    import cvxpy as cp
+
+    x = cp.Variable(b.size)
+    L = np.linalg.cholesky(H)
+    prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(L.T @ x) - b @ x), theta_set.cvxpy_constraints(x))
+    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-13, tol_gap_rel=1e-13, tol_feas=1e-13)
+    return np.asarray(x.value)
+
+
+def scipy_reference(H, b, theta_set):
+    from scipy.optimize import minimize
+
+    fun = lambda x: 0.5 * x @ H @ x - b @ x
+    jac = lambda x: H @ x - b
+    x0 = theta_set.project(np.zeros(b.size)) if not isinstance(theta_set, Free) else np.zeros(b.size)
+    if isinstance(theta_set, Box):
+        res = minimize(fun, x0, jac=jac, method="L-BFGS-B", bounds=list(zip(theta_set.lower, theta_set.upper)),
+                       options={"ftol": 1e-15, "gtol": 1e-13, "maxiter": 20000})
+    else:
+        cons = [{"type": "ineq", "fun": lambda x: theta_set.radius**2 - np.sum((x - theta_set.center) ** 2),
+                 "jac": lambda x: -2 * (x - theta_set.center)}]
+        res = minimize(fun, x0, jac=jac, method="SLSQP", constraints=cons, options={"ftol": 1e-15, "maxiter": 1000})
+    return res.x
+
+
+def objective(H, b, x):
+    return 0.5 * x @ H @ x - b @ x
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), d=st.integers(1, 12), kind=st.sampled_from(["box", "ball", "free"]))
+def test_exact_argmin_matches_independent_solvers(seed, d, kind):
+    H, b, rng = random_qp(seed, d)
+    if kind == "box":
+        lower = rng.uniform(-2, 0.5, d)
+        theta_set = Box(lower, lower + rng.uniform(0.1, 2, d))
+    elif kind == "ball":
+        theta_set = Ball(rng.standard_normal(d), rng.uniform(0.1, 3))
+    else:
+        theta_set = Free(d)
+    x, method, _ = minimize_quadratic(H, b, theta_set)
+    assert theta_set.contains(x, tol=1e-12)
+    lipschitz = float(np.abs(H).sum(axis=1).max())
+    assert projected_gradient_residual(x, H @ x - b, theta_set, lipschitz) <= 1e-9
+    ref = cvxpy_reference(H, b, theta_set)
+    ref = theta_set.project(ref)
+    # the exact solution is never worse than an independent one; by strong convexity and optimality of x,
+    # (λ_min/2)‖ref − x‖² ≤ q(ref) − q(x), so the two agree as far as the reference's accuracy allows
+    lam_min = np.linalg.eigvalsh(H)[0]
+    scale = 1.0 + abs(objective(H, b, ref))
+    refs = [ref] if kind == "free" else [ref, theta_set.project(scipy_reference(H, b, theta_set))]
+    for r in refs:
+        gap = objective(H, b, r) - objective(H, b, x)
+        assert gap >= -1e-10 * scale
+        assert 0.5 * lam_min * np.sum((r - x) ** 2) <= gap + 1e-10 * scale
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), d=st.integers(2, 10))
+def test_active_set_and_bvls_fallback_agree(seed, d):
+    H, b, rng = random_qp(seed, d, condition=1e4)
+    lower = rng.uniform(-1, 0, d)
+    upper = lower + rng.uniform(0.05, 1, d)
+    x_pdas, _ = solve_box(H, b, lower, upper)
+    x_bvls = _solve_box_bvls(H, b, lower, upper)
+    assert np.allclose(x_pdas, x_bvls, atol=1e-10 * (1 + np.abs(x_bvls).max()))
+
+
+def test_box_fallback_used_when_active_set_is_cut_short():
+    H, b, rng = random_qp(3, 8, condition=1e5)
+    lower, upper = -0.1 * np.ones(8), 0.1 * np.ones(8)
+    x_short, iters = solve_box(H, b, lower, upper, max_iter=1)
+    x_full, _ = solve_box(H, b, lower, upper)
+    assert iters == 1
+    assert np.allclose(x_short, x_full, atol=1e-11)
+
+
+def test_ball_solution_on_boundary_satisfies_kkt():
+    H, b, _ = random_qp(11, 6)
+    ball = Ball(np.zeros(6), 1e-2)
+    x, method, _ = minimize_quadratic(H, b, ball)
+    assert method == "secular-newton"
+    assert np.linalg.norm(x) == pytest.approx(1e-2, rel=1e-14)
+    # KKT on the sphere: −∇q(x) = μ x with μ ≥ 0
+    g = H @ x - b
+    mu = -(g @ x) / (x @ x)
+    assert mu > 0
+    assert np.linalg.norm(g + mu * x) <= 1e-9 * np.linalg.norm(g)
+
+
+def test_singular_hessian_is_not_strongly_convex():
+    H = np.array([[1.0, 1.0], [1.0, 1.0]])
+    with pytest.raises(NotStronglyConvexError, match="not strongly convex"):
+        minimize_quadratic(H, np.ones(2), Box([-1, -1], [1, 1]))
