@@ -1,0 +1,218 @@
+"""The bifunction f_{θ'}(θ) (Eq. imitation-obj) of any gymnasium environment with a Box observation space.
+
+Rolling out θ' = ``theta_gen`` visits states s_1..s_T (T = ``horizon``, fewer if the env terminates and
+``stop_on_termination``); a supervisor labels them u*_t = π*(s_t), and the loss is the exact ridge
+regression of Eq. (ridge-regression),
+
+    f_{θ'}(θ) = (1/T) Σ_t ‖θᵀ s_t − u*_t‖² + (α/2)‖θ‖²_F,      θ ∈ R^{m×p} flattened row-major,
+
+returned as a :class:`~regretlab.losses.ridge.RidgeLoss` (closed-form / active-set argmin over Θ).
+
+The learner's output z_t = θᵀ s_t (no intercept) becomes the env action through ``policy``:
+``"linear"`` passes z_t itself (continuous Box actions), ``"sign"`` pushes action 1 iff z_t ≥ 0 and 0
+otherwise (two discrete actions; cart-pole's labels are y = 2a − 1), or any callable z -> action.
+The same map turns supervisor labels into actions, so :meth:`GymProblem.supervisor_rollout` measures
+the supervisor on the very env the learner is evaluated in.
+
+Rollouts are deterministic: the env is reset with the same seed every time (choose an env without
+reset noise for a deterministic problem). Each :meth:`loss_at` call records its rollout in
+``last_rollout`` and appends its metrics (return, steps, anything ``metrics`` computes) to ``history``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from .._validate import as_finite_array
+from ..errors import InputError, RolloutOverflowError
+from ..losses.ridge import RidgeLoss, RidgeStats
+from ..sets import Free, ThetaSet
+
+#: states beyond this magnitude are refused (their squares would overflow the loss' sums)
+STATE_LIMIT = 1e150
+
+
+@dataclass
+class Rollout:
+    """One trajectory: the states s_1..s_T the policy acted in, its actions, rewards and metrics."""
+
+    states: np.ndarray
+    actions: list
+    rewards: np.ndarray
+    infos: list = field(repr=False, default_factory=list)
+    first_info: dict = field(repr=False, default_factory=dict)
+    metrics: dict = field(default_factory=dict)
+    seconds: float = 0.0
+
+    @property
+    def total_reward(self) -> float:
+        return float(np.sum(self.rewards))
+
+    @property
+    def steps(self) -> int:
+        return int(self.states.shape[0])
+
+
+def _sign_action(z: np.ndarray) -> int:
+    return int(z[0] >= 0.0)
+
+
+def _linear_action(z: np.ndarray) -> np.ndarray:
+    return z
+
+
+POLICIES: dict[str, Callable[[np.ndarray], Any]] = {"linear": _linear_action, "sign": _sign_action}
+
+
+class GymProblem:
+    """f_{θ'}(θ) for a gymnasium env, a supervisor and a linear learner; implements :class:`Problem`.
+
+    Parameters
+    ----------
+    env_factory : zero-argument callable returning a gymnasium env with a Box observation space.
+    supervisor : callable mapping an n × m array of states to the n × p array of labels u*_t.
+    horizon : T, the number of steps per rollout.
+    alpha : the default regularization weight α of the ridge loss.
+    theta_set : Θ (default: all of R^{m·p}).
+    theta1 : the first policy θ_1 (default zeros).
+    policy : ``"linear"``, ``"sign"`` or a callable z -> action (see the module docstring).
+    seed : the seed every rollout resets the env with.
+    metrics : optional callable ``(env, rollout) -> dict`` of extra per-rollout metrics, e.g. distance.
+    stop_on_termination : end a rollout when the env reports ``terminated`` (default ``True``; the
+        paper's envs never terminate). Truncation by a ``TimeLimit`` always ends it.
+    """
+
+    def __init__(self, env_factory: Callable[[], Any], supervisor: Callable[[np.ndarray], np.ndarray],
+                 horizon: int, alpha: float = 0.1, theta_set: ThetaSet | None = None, theta1=None,
+                 policy: str | Callable = "linear", seed: int = 0,
+                 metrics: Callable[[Any, Rollout], dict] | None = None, stop_on_termination: bool = True):
+        if int(horizon) != horizon or horizon < 1:
+            raise InputError(f"horizon (T) must be a positive integer, got {horizon!r}")
+        alpha = float(as_finite_array(alpha, "alpha", ndim=0))
+        if alpha < 0:
+            raise InputError(f"alpha must be ≥ 0, got {alpha}")
+        if isinstance(policy, str):
+            if policy not in POLICIES:
+                raise InputError(f"policy must be one of {sorted(POLICIES)} or a callable, got {policy!r}")
+            self.policy_name, self._act = policy, POLICIES[policy]
+        elif callable(policy):
+            self.policy_name, self._act = getattr(policy, "__name__", "custom"), policy
+        else:
+            raise InputError(f"policy must be 'linear', 'sign' or a callable, got {policy!r}")
+        self.env_factory = env_factory
+        self.env = env_factory()
+        space = getattr(self.env, "observation_space", None)
+        shape = getattr(space, "shape", None)
+        if type(space).__name__ != "Box" or shape is None or len(shape) != 1:
+            raise InputError(f"GymProblem needs a flat Box observation space, got {space!r}")
+        self.supervisor = supervisor
+        self.horizon = int(horizon)
+        self.seed = int(seed)
+        self.metrics_fn = metrics
+        self.stop_on_termination = bool(stop_on_termination)
+        self.m = int(shape[0])
+        obs0, _ = self.env.reset(seed=self.seed)
+        probe = np.asarray(supervisor(np.asarray(obs0, dtype=np.float64)[None]), dtype=np.float64)
+        if probe.ndim == 1:
+            probe = probe[:, None]
+        if probe.ndim != 2 or probe.shape[0] != 1:
+            raise InputError(f"supervisor(states) must return an n × p array of labels; got shape {probe.shape} for n = 1")
+        self.p = int(probe.shape[1])
+        self.dim = self.m * self.p
+        self.alpha = alpha
+        self.theta_set = Free(self.dim) if theta_set is None else theta_set
+        if self.theta_set.dim != self.dim:
+            raise InputError(f"theta_set has dimension {self.theta_set.dim}, but θ has m·p = {self.dim} entries")
+        self.theta1 = (np.zeros(self.dim) if theta1 is None
+                       else as_finite_array(theta1, "theta1", ndim=1, shape=(self.dim,)))
+        self.theta1.setflags(write=False)
+        self.last_rollout: Rollout | None = None
+        self.history: list[dict] = []
+        self.rollout_seconds = 0.0
+        self.label_seconds = 0.0
+
+    # -- the rollout --------------------------------------------------------------------------------
+    def theta_matrix(self, theta) -> np.ndarray:
+        """θ as the m × p matrix (row-major unflattening)."""
+        x = np.asarray(theta, dtype=float)
+        if x.shape != (self.dim,):
+            raise InputError(f"θ must be a flat vector of length m·p = {self.dim}, got shape {x.shape}")
+        return x.reshape(self.m, self.p)
+
+    def rollout(self, output: Callable[[np.ndarray], np.ndarray]) -> Rollout:
+        """Roll out the policy s -> action(output(s)) for T steps from the seeded reset."""
+        start = time.perf_counter()
+        env = self.env
+        s, first_info = env.reset(seed=self.seed)
+        states, actions, rewards, infos = [], [], [], []
+        for _ in range(self.horizon):
+            s = np.asarray(s, dtype=np.float64)
+            if not np.all(np.abs(s) < STATE_LIMIT):
+                raise RolloutOverflowError(f"rollout reached a non-finite or huge state {s.tolist()}")
+            states.append(s)
+            a = self._act(np.asarray(output(s), dtype=np.float64).reshape(self.p))
+            actions.append(a)
+            s, r, terminated, truncated, info = env.step(a)
+            rewards.append(float(r))
+            infos.append(info)
+            if truncated or (terminated and self.stop_on_termination):
+                break
+        ro = Rollout(np.array(states), actions, np.array(rewards), infos, first_info)
+        ro.metrics = {"return": ro.total_reward, "steps": ro.steps}
+        if self.metrics_fn is not None:
+            ro.metrics.update(self.metrics_fn(env, ro))
+        ro.seconds = time.perf_counter() - start
+        return ro
+
+    def policy_rollout(self, theta) -> Rollout:
+        """Roll out the learner θ (z = θᵀs) without labelling."""
+        W = self.theta_matrix(theta)
+        return self.rollout(lambda s: s @ W)
+
+    def supervisor_rollout(self) -> Rollout:
+        """Roll out the supervisor itself (its labels through the same ``policy`` map)."""
+        sup = self.supervisor
+        return self.rollout(lambda s: np.asarray(sup(s[None]), dtype=np.float64).reshape(-1))
+
+    def labels(self, states: np.ndarray) -> np.ndarray:
+        """Supervisor labels u*_t for each row s_t (an n × p array)."""
+        U = np.asarray(self.supervisor(states), dtype=np.float64)
+        return U[:, None] if U.ndim == 1 else U
+
+    # -- the Problem protocol ------------------------------------------------------------------------
+    def loss_at(self, theta_gen, alpha: float | None = None) -> RidgeLoss:
+        """f_{θ'} for θ' = ``theta_gen``: roll out, label the visited states, return the exact ridge loss."""
+        ro = self.policy_rollout(theta_gen)
+        t0 = time.perf_counter()
+        U = self.labels(ro.states)
+        self.label_seconds += time.perf_counter() - t0
+        self.rollout_seconds += ro.seconds
+        self.last_rollout = ro
+        self.history.append(dict(ro.metrics))
+        stats = RidgeStats.from_data(ro.states, U, 1.0 / ro.steps)
+        return RidgeLoss(stats, self.alpha if alpha is None else alpha)
+
+    @property
+    def last_rollout_metrics(self) -> dict:
+        """Numeric metrics of the latest :meth:`loss_at` rollout (the runner logs them per iteration)."""
+        if self.last_rollout is None:
+            return {}
+        return {k: float(v) for k, v in self.last_rollout.metrics.items()}
+
+    @property
+    def data_seconds(self) -> float:
+        """Time spent collecting data (rollouts + supervisor labelling) over all :meth:`loss_at` calls."""
+        return self.rollout_seconds + self.label_seconds
+
+    def to_dict(self) -> dict:
+        return {"env": repr(self.env_factory), "supervisor": repr(self.supervisor), "horizon": self.horizon,
+                "alpha": self.alpha, "policy": self.policy_name, "seed": self.seed, "m": self.m, "p": self.p,
+                "theta1": self.theta1.tolist(), "theta_set": self.theta_set.to_dict()}
+
+    def __repr__(self):
+        return (f"GymProblem(env={self.env_factory!r}, m={self.m}, p={self.p}, horizon={self.horizon}, "
+                f"alpha={self.alpha}, policy={self.policy_name!r})")
