@@ -1,0 +1,296 @@
+"""`regretlab check`: the constants, conditions, step sizes and fixed points of a system (DESIGN §3).
+
+:func:`analyze` computes everything into a :class:`TheoryReport`; :func:`check_system` returns exactly
+the JSON object of DESIGN §3 (``regretlab check --json``); :func:`format_report` is the readable
+report (how each constant was obtained, which results apply and why, the spectral-radius range).
+
+Interval semantics (DESIGN §3): each constant's true value over Θ lies in [lower, upper]. α's upper
+and γ's, β's, G's lower ends are attained values (witnesses); the other ends are certified bounds
+from interval branch and bound when ``certified`` is true. A ``null`` end is unknown (e.g. infinite
+on Θ = R^d). ``conditions`` are true only when certified, false when refuted by witnesses, null
+otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..problems.linear import LinearSystem
+from ..sets import Free
+from . import theorems as T
+from .certified import DEFAULT_BUDGET, CertifiedBound, certified_constants
+from .constants import NumericConstants, numeric_constants
+from .fixedpoint import FixedPoint, Modulus, contraction_modulus, find_fixed_points
+
+#: a witness must exceed a threshold by this relative margin to refute a condition
+REFUTE_MARGIN = 1e-9
+
+
+@dataclass
+class Interval:
+    lower: float | None
+    upper: float | None
+    certified: bool = False
+    how: str = ""
+
+
+@dataclass
+class TheoryReport:
+    """Everything `regretlab check` computes; ``to_json()`` is the DESIGN §3 object."""
+
+    system: LinearSystem
+    numeric: NumericConstants
+    certified: dict[str, CertifiedBound]
+    constants: dict[str, Interval]
+    lam: Interval
+    psi: Interval
+    modulus: Modulus
+    fixed_points: list[FixedPoint]
+    conditions: dict[str, bool | None]
+    reasons: dict[str, str]
+    step_sizes: dict[str, float | int | None]
+    seconds: dict[str, float] = field(default_factory=dict)
+    symbolic: str | None = None
+
+    @property
+    def safe_constants(self) -> T.TheoryConstants | None:
+        """The conservative constants (α lower, γ, β, G upper) when all are certified, else None."""
+        c = self.constants
+        if not all(c[k].certified for k in ("alpha", "gamma", "beta", "G")):
+            return None
+        return T.TheoryConstants(c["alpha"].lower, c["gamma"].upper, c["beta"].upper, c["G"].upper,
+                                 _finite(self.system.theta_set.diameter) or math.inf)
+
+    def to_json(self) -> dict:
+        c = self.constants
+        D = self.system.theta_set.diameter
+        return {
+            "dimension": self.system.dim,
+            "constants": {
+                **{k: {"lower": _num(c[k].lower), "upper": _num(c[k].upper), "certified": bool(c[k].certified)}
+                   for k in ("alpha", "gamma", "beta", "G")},
+                "D": _num(D),
+            },
+            "lambda": {"lower": _num(self.lam.lower), "upper": _num(self.lam.upper)},
+            "psi": {"lower": _num(self.psi.lower), "upper": _num(self.psi.upper)},
+            "contraction_modulus": {"lower": _num(self._modulus_lower()), "upper": _num(self._modulus_upper())},
+            "fixed_points": [{k: (_num(v) if isinstance(v, float) else v) for k, v in p.to_dict().items()}
+                             for p in self.fixed_points],
+            "conditions": dict(self.conditions),
+            "step_sizes": {k: (_num(v) if isinstance(v, float) else v) for k, v in self.step_sizes.items()},
+        }
+
+    def _modulus_lower(self) -> float | None:
+        vals = [self.modulus.value] + [p.modulus for p in self.fixed_points]
+        vals = [v for v in vals if v is not None and np.isfinite(v)]
+        return max(vals) if vals else None
+
+    def _modulus_upper(self) -> float | None:
+        """Proposition 1: F is λ-Lipschitz, so a certified λ upper bound bounds the modulus."""
+        c = self.constants
+        if c["alpha"].certified and c["beta"].certified:
+            return self.lam.upper
+        return None
+
+
+def _num(x):
+    """JSON-safe number: None for None/NaN/inf."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _finite(x):
+    return x if x is not None and math.isfinite(x) else None
+
+
+def _div(a, b):
+    if a is None or b is None or b <= 0 or not math.isfinite(a) or not math.isfinite(b):
+        return None
+    return a / b
+
+
+def _unbounded(system: LinearSystem) -> bool:
+    """On Θ = R^d the statistics are non-constant polynomials in θ' (N ≥ 2, B ≠ 0, s₁ ≠ 0): sups are ∞."""
+    return system.steps >= 2 and bool(np.any(system.B)) and bool(np.any(system.s1))
+
+
+def analyze(system: LinearSystem, symbolic: bool = False, budget: dict | None = None, rel_tol: float = 0.05,
+            seed: int = 0, n_samples: int = 200) -> TheoryReport:
+    """Constants (numeric witnesses + certified bounds), λ, ψ, contraction modulus, fixed points, conditions."""
+    secs = {}
+    t = time.perf_counter()
+    num = numeric_constants(system, n_samples=n_samples, seed=seed)
+    secs["numeric"] = time.perf_counter() - t
+    t = time.perf_counter()
+    wit = {"alpha": num.alpha.value, "gamma": num.gamma.value, "beta": num.beta.value, "G": num.G.value}
+    cert = certified_constants(system, rel_tol=rel_tol, budget=budget, witnesses=wit)
+    secs["certified"] = time.perf_counter() - t
+
+    free = isinstance(system.theta_set, Free)
+    constants = {}
+    a = cert["alpha"]
+    a_wit = _finite(min(v for v in (num.alpha.value, a.witness) if v is not None and np.isfinite(v))) \
+        if np.isfinite(num.alpha.value) else None
+    constants["alpha"] = Interval(a.bound if a.certified else system.alpha, a_wit, a.certified,
+                                  f"lower: {'interval branch and bound' if not free else 'ridge weight (G ⪰ 0)'}; "
+                                  "upper: attained λ_min")
+    for k in ("gamma", "beta", "G"):
+        cb = cert[k]
+        w = max(v for v in (getattr(num, k).value, cb.witness) if v is not None and np.isfinite(v)) \
+            if np.isfinite(getattr(num, k).value) else None
+        constants[k] = Interval(_finite(w), cb.bound if cb.certified else None, cb.certified,
+                                f"lower: attained value; upper: "
+                                f"{'interval branch and bound, ' + str(cb.boxes) + ' boxes' if cb.certified else 'none (' + cb.note + ')'}")
+    if free and _unbounded(system):
+        for k in ("gamma", "beta", "G"):
+            constants[k].upper = None
+    al, au = constants["alpha"].lower, constants["alpha"].upper
+    gl, gu = constants["gamma"].lower, constants["gamma"].upper
+    bl, bu = constants["beta"].lower, constants["beta"].upper
+    lam = Interval(_div(bl, au), _div(bu, al))
+    psi = Interval(_div(al, gu), _div(au, gl))
+
+    t = time.perf_counter()
+    modulus = contraction_modulus(system, seed=seed) if not free else Modulus(float("nan"), system.theta1, 0)
+    fps = find_fixed_points(system, seed=seed)
+    secs["fixed_points"] = time.perf_counter() - t
+
+    conditions, reasons = _conditions(system, constants, lam)
+    report = TheoryReport(system, num, cert, constants, lam, psi, modulus, fps, conditions, reasons, {}, secs)
+    report.step_sizes = _step_sizes(report)
+    if symbolic:
+        from .symbolic import describe_symbolic
+
+        report.symbolic = describe_symbolic(system)
+    return report
+
+
+def _conditions(system, c, lam) -> tuple[dict, dict]:
+    """Certified true / refuted false / undecided None for λ < 1, IG's and MIG's conditions."""
+    cert = all(c[k].certified for k in ("alpha", "gamma", "beta"))
+    al, au = c["alpha"].lower, c["alpha"].upper
+    gl, gu = c["gamma"].lower, c["gamma"].upper
+    bl, bu = c["beta"].lower, c["beta"].upper
+    out, why = {}, {}
+    if isinstance(system.theta_set, Free) and _unbounded(system):
+        for k in ("contraction", "imitation_gradient", "multiple_imitation_gradient"):
+            out[k] = False
+            why[k] = "Θ = R^d: β and γ are infinite (polynomial statistics) and D = ∞"
+        return out, why
+    m = 1 + REFUTE_MARGIN
+    # λ < 1
+    if cert and lam.upper is not None and lam.upper < 1:
+        out["contraction"], why["contraction"] = True, f"certified λ ≤ {lam.upper:.4g} < 1"
+    elif lam.lower is not None and lam.lower > m:
+        out["contraction"], why["contraction"] = False, f"refuted: λ ≥ {lam.lower:.4g} (witnesses)"
+    else:
+        out["contraction"], why["contraction"] = None, "undecided: λ interval straddles 1 or is not certified"
+    # IG: α > β and α² > 2γβ
+    if cert and al > bu and al * al > 2 * gu * bu:
+        out["imitation_gradient"], why["imitation_gradient"] = True, "certified α > β and α² > 2γβ (2λ < ψ)"
+    elif au is not None and bl is not None and gl is not None and (au * m <= bl or au * au * m <= 2 * gl * bl):
+        out["imitation_gradient"], why["imitation_gradient"] = False, \
+            f"refuted: 2λ ≥ {2 * bl * gl / (au * au) if au else float('nan'):.4g}·ψ… (α² ≤ 2γβ or α ≤ β by witnesses)"
+    else:
+        out["imitation_gradient"], why["imitation_gradient"] = None, "undecided"
+    # MIG: α > β and βγ^{3/2} log 4 < α^{5/2}
+    if cert and al > bu and bu * gu ** 1.5 * T.LOG4 < al ** 2.5:
+        out["multiple_imitation_gradient"], why["multiple_imitation_gradient"] = True, \
+            "certified λ < 1 and λ log 4 < ψ^{3/2}"
+    elif au is not None and bl is not None and gl is not None and (au * m <= bl or bl * gl ** 1.5 * T.LOG4 >= au ** 2.5 * m):
+        out["multiple_imitation_gradient"], why["multiple_imitation_gradient"] = False, \
+            "refuted: λ ≥ 1 or λ log 4 ≥ ψ^{3/2} by witnesses"
+    else:
+        out["multiple_imitation_gradient"], why["multiple_imitation_gradient"] = None, "undecided"
+    return out, why
+
+
+def _step_sizes(report: TheoryReport) -> dict:
+    c = report.safe_constants
+    out = {"imitation_gradient_eta": None, "multiple_imitation_gradient_eta_max": None,
+           "multiple_imitation_gradient_K": None}
+    if c is None:
+        return out
+    if report.conditions.get("imitation_gradient"):
+        out["imitation_gradient_eta"] = T.imitation_gradient_eta(c)
+    if report.conditions.get("multiple_imitation_gradient"):
+        eta_max = T.multiple_imitation_gradient_eta_max(c)
+        out["multiple_imitation_gradient_eta_max"] = eta_max
+        out["multiple_imitation_gradient_K"] = T.multiple_imitation_gradient_K(c, T.MIG_ETA_FRACTION * eta_max)
+    return out
+
+
+def check_system(system: LinearSystem, symbolic: bool = False, **kwargs) -> dict:
+    """The JSON object of ``regretlab check --json`` (DESIGN §3), keys exactly as specified."""
+    return analyze(system, symbolic=False, **kwargs).to_json()
+
+
+# -- text ------------------------------------------------------------------------------------------
+def _fmt(x) -> str:
+    if x is None:
+        return "—"
+    if isinstance(x, bool):
+        return str(x)
+    return f"{x:.6g}"
+
+
+def format_report(report: TheoryReport) -> str:
+    """The readable report of `regretlab check`."""
+    s = report.system
+    lines = [f"System: m = {s.m}, p = {s.p}, d = {s.dim}, N = {s.steps}, ridge α = {s.alpha}, "
+             f"reduction = {s.reduction}, Θ = {s.theta_set.to_dict()}"]
+    lo, hi = report.numeric.spectral_radius
+    lines.append(f"Closed-loop spectral radius ρ(A + Bθ'ᵀ) over Θ (sampled): [{lo:.4g}, {hi:.4g}]"
+                 + ("  — unstable policies in Θ inflate γ, β and G" if hi >= 1 else ""))
+    lines.append("")
+    lines.append(f"{'constant':<10}{'lower':>14}{'upper':>14}  certified  how")
+    for k, name in (("alpha", "α"), ("gamma", "γ"), ("beta", "β"), ("G", "G")):
+        iv = report.constants[k]
+        lines.append(f"{name:<10}{_fmt(iv.lower):>14}{_fmt(iv.upper):>14}  {str(iv.certified):<9}  {iv.how}")
+    lines.append(f"{'D':<10}{_fmt(_finite(s.theta_set.diameter)):>14}")
+    lines.append(f"{'λ = β/α':<10}{_fmt(report.lam.lower):>14}{_fmt(report.lam.upper):>14}")
+    lines.append(f"{'ψ = α/γ':<10}{_fmt(report.psi.lower):>14}{_fmt(report.psi.upper):>14}")
+    j = report.to_json()["contraction_modulus"]
+    lines.append(f"contraction modulus of F = sup‖J_F‖₂: ≥ {_fmt(j['lower'])}, ≤ {_fmt(j['upper'])} (β/α bound)"
+                 + (f" — sharper than λ by {report.lam.upper / j['lower']:.3g}×"
+                    if j["lower"] and report.lam.upper else ""))
+    lines.append("")
+    lines.append("Conditions:")
+    labels = {"contraction": "λ < 1 (Prop. 1, Cor. 1, Thm 1, DAgger corollary)",
+              "imitation_gradient": "λ < 1 and 2λ < ψ (Imitation Gradient theorem)",
+              "multiple_imitation_gradient": "λ < 1 and λ log 4 < ψ^{3/2} (Multiple Imitation Gradient theorem)"}
+    for k, lab in labels.items():
+        v = report.conditions[k]
+        word = {True: "HOLDS", False: "FAILS", None: "undecided"}[v]
+        lines.append(f"  {word:<10}{lab}: {report.reasons[k]}")
+    st = report.step_sizes
+    lines.append("")
+    lines.append("Step sizes:")
+    lines.append(f"  Imitation Gradient η = {_fmt(st['imitation_gradient_eta'])}")
+    lines.append(f"  Multiple Imitation Gradient η < {_fmt(st['multiple_imitation_gradient_eta_max'])}, "
+                 f"K = {_fmt(st['multiple_imitation_gradient_K'])} (for η = {T.MIG_ETA_FRACTION}·η_max)")
+    c = report.safe_constants
+    if c is not None and st["imitation_gradient_eta"] is not None:
+        lines.append(f"  IG regret bound R_D ≤ {_fmt(T.imitation_gradient_bound(c))}")
+    if c is not None and st["multiple_imitation_gradient_K"] is not None:
+        eta = T.MIG_ETA_FRACTION * st["multiple_imitation_gradient_eta_max"]
+        lines.append(f"  MIG regret bound R_D ≤ {_fmt(T.multiple_imitation_gradient_bound(c, eta, st['multiple_imitation_gradient_K']))}")
+    lines.append("")
+    lines.append(f"Fixed points θ* = F(θ*) found: {len(report.fixed_points)}")
+    for p in report.fixed_points:
+        lines.append(f"  θ* = {np.array2string(p.theta, precision=6)}  residual {p.residual:.2e}  "
+                     f"‖J_F‖₂ = {p.modulus:.4g}  ρ(J_F) = {p.spectral_radius:.4g}  "
+                     f"{'attracting' if p.attracting else 'not attracting (‖J_F‖₂ ≥ 1)'}  "
+                     f"v(θ*) = f(θ*) − min f = {p.merit:.2e}  [{p.method}]")
+    lines.append("")
+    lines.append("Timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in report.seconds.items()))
+    if report.symbolic:
+        lines.append("")
+        lines.append(report.symbolic)
+    return "\n".join(lines)
