@@ -201,7 +201,8 @@ def compute_run(spec_doc: dict, progress: bool = False) -> dict:
     t0 = time.perf_counter()
     error = None
     try:
-        result = run(problem, spec.algorithm_object(), spec.iterations, aor=spec.aor_object(), progress=progress)
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverging run is caught and reported below
+            result = run(problem, spec.algorithm_object(), spec.iterations, aor=spec.aor_object(), progress=progress)
     except RunAborted as exc:  # keep every completed iteration; the summary says it stopped
         result, error = exc.result, str(exc)
     run_seconds = time.perf_counter() - t0

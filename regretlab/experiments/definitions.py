@@ -163,9 +163,28 @@ def save_figure(fig, root: Path, stem: str, dpi: int = 90) -> list[str]:
         path = Path(root) / f"{stem}.{ext}"
         meta = {"CreationDate": None} if ext == "pdf" else None
         atomic_write_with(path, lambda tmp, ext=ext, meta=meta: fig.savefig(tmp, format=ext, dpi=dpi,
-                                                                           bbox_inches="tight", metadata=meta))
+                                                                           metadata=meta))
         names.append(path.name)
     return names
+
+
+#: regrets are drawn on a log axis between these; a diverging run (MIG with K steps of η) is cut at the top
+REGRET_FLOOR, REGRET_CEILING = 1e-8, 1e8
+
+
+def _floor(values):
+    """Regrets for a log axis: exact zeros drawn at the floor, divergence cut at the ceiling (marked ▲)."""
+    return np.clip(np.asarray(values, dtype=float), REGRET_FLOOR, REGRET_CEILING)
+
+
+def _mark_clipped(ax, n, values, color):
+    v = np.asarray(values, dtype=float)
+    over = ~(v <= REGRET_CEILING)  # includes nan from an aborted run's last values
+    if over.any():
+        i = int(np.argmax(over))
+        ax.plot([n[i]], [REGRET_CEILING], marker="^", color=color, ms=5, clip_on=False)
+        ax.annotate("diverges", (n[i], REGRET_CEILING), xytext=(3, -9), textcoords="offset points",
+                    fontsize=6, color=color)
 
 
 def _metric(result, key):
@@ -184,14 +203,17 @@ def figure_cartpole(root, specs, summaries, opt):
             res = load_result(root, spec)
             n = np.arange(1, res.iterations + 1)
             kw = {"color": ALGO_COLOR[spec.algorithm], "label": ALGO_LABEL[spec.algorithm], "lw": 1}
-            axes[r, 0].plot(n, res.regrets, **kw)
+            axes[r, 0].plot(n, _floor(res.regrets), **kw)
+            _mark_clipped(axes[r, 0], n, res.regrets, kw["color"])
             axes[r, 1].plot(n, _metric(res, "angle_sum"), **kw)
             sup = summ["supervisor_metric"]
         if sup is not None:
             axes[r, 1].axhline(sup, color="k", ls="--", lw=1, label="supervisor")
         axes[r, 0].set_ylabel(f"{title}\ninstantaneous regret")
         axes[r, 1].set_ylabel("Σ|angle| (rad)")
-        axes[r, 1].set_yscale("symlog", linthresh=1.0)
+        axes[r, 0].set_yscale("log")
+        axes[r, 0].set_ylim(REGRET_FLOOR, REGRET_CEILING * 10)
+        axes[r, 1].set_yscale("log")
     axes[0, 1].legend(loc="upper right")
     for ax in axes[-1]:
         ax.set_xlabel("iteration n")
@@ -219,7 +241,7 @@ def figure_trials(root, specs, summaries, opt):
         ax = axes[r, c]
         ax.plot(n[last], y[last], color=ALGO_COLOR[spec.algorithm], lw=0.9, ls="-" if spec.aor is None else "-")
         ax.axhline(summ["supervisor_metric"], color="k", ls="--", lw=0.6)
-        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_yscale("log")
         ax.tick_params(labelsize=5)
         sup_by_trial[c] = spec.initial_angle
         if c == 0:
@@ -242,11 +264,13 @@ def figure_locomotion(title):
             res = load_result(root, spec)
             n = np.arange(1, res.iterations + 1)
             kw = {"color": ALGO_COLOR[spec.algorithm], "label": ALGO_LABEL[spec.algorithm], "lw": 0.9}
-            axes[r, 0].plot(n, res.regrets, **kw)
+            axes[r, 0].plot(n, _floor(res.regrets), **kw)
+            _mark_clipped(axes[r, 0], n, res.regrets, kw["color"])
             axes[r, 1].plot(n, _metric(res, "distance") / summ["supervisor_metric"], **kw)
         for r, label in enumerate(("without AOR", "with AOR")):
             axes[r, 0].set_ylabel(f"{label}\ninstantaneous regret")
             axes[r, 0].set_yscale("log")
+            axes[r, 0].set_ylim(REGRET_FLOOR, REGRET_CEILING * 10)
             axes[r, 1].set_ylabel("distance / supervisor's")
             axes[r, 1].axhline(1.0, color="k", ls="--", lw=0.8)
         axes[0, 1].legend(loc="lower right")
