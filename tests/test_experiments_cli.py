@@ -1,0 +1,51 @@
+"""The ``experiment`` and ``sweep`` subcommands registered by regretlab.experiments.cli."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import pytest
+
+pytest.importorskip("gymnasium")
+
+from regretlab.experiments import cli  # noqa: E402
+
+
+def _parser():
+    parser = argparse.ArgumentParser(prog="regretlab")
+    cli.register(parser.add_subparsers(dest="command", required=True))
+    return parser
+
+
+@pytest.mark.parametrize("command", ["experiment", "sweep"])
+def test_help_teaches(command, capsys):
+    with pytest.raises(SystemExit) as exc:
+        _parser().parse_args([command, "--help"])
+    assert exc.value.code == 0
+    text = capsys.readouterr().out
+    assert "--original" in text and "--scheduler" in text and "example" in text
+
+
+def test_experiment_command_runs_quick(tmp_path, capsys):
+    args = _parser().parse_args(["experiment", "force-sweep", "--quick", "--algorithms", "dagger", "--out",
+                                 str(tmp_path), "--no-progress", "--json"])
+    assert args.func(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["runs"] == 2 and (tmp_path / "figure.png").is_file()
+
+
+def test_sweep_command_runs(tmp_path, capsys):
+    args = _parser().parse_args(["sweep", "--env", "cartpole", "--algorithms", "dagger", "--aor", "off,on",
+                                 "--force", "2", "--iterations", "2", "--out", str(tmp_path), "--no-progress"])
+    assert args.func(args) == 0
+    assert "2 runs" in capsys.readouterr().out
+
+
+def test_bad_values_are_refused():
+    with pytest.raises(SystemExit):
+        _parser().parse_args(["experiment", "nope"])
+    with pytest.raises(SystemExit):
+        _parser().parse_args(["sweep", "--algorithms", "dagger,ppo"])
+    with pytest.raises(SystemExit):
+        _parser().parse_args(["sweep", "--gate", "0.98"])

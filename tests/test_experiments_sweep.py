@@ -1,0 +1,47 @@
+"""Sweeps on joblib and on Dask (a LocalCluster on loopback) give the same table as sequential runs."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("gymnasium")
+
+from regretlab.experiments.definitions import Options  # noqa: E402
+from regretlab.experiments.sweep import Grid, run_sweep  # noqa: E402
+
+GRID = Grid(env="cartpole", algorithms=("dagger", "ig"), aor=(False,), forces=(2.0, 10.0), seeds=(None, 3), iterations=3)
+COLS = ["name", "dynamic_regret", "static_regret", "alpha_final", "metric_final"]
+
+
+def _table(frame):
+    return frame[COLS].sort_values("name").reset_index(drop=True)
+
+
+@pytest.fixture(scope="module")
+def sequential(tmp_path_factory):
+    return _table(run_sweep(GRID, tmp_path_factory.mktemp("seq"), Options(), progress=False))
+
+
+def test_grid_axes(sequential):
+    assert len(sequential) == 2 * 2 * 2
+    assert sequential["name"].is_unique
+
+
+def test_joblib_matches_sequential(sequential, tmp_path):
+    out = run_sweep(GRID, tmp_path, Options(), jobs=2, progress=False)
+    assert _table(out).equals(sequential)
+    assert (tmp_path / "table.csv").is_file() and (tmp_path / "table.parquet").is_file()
+
+
+def test_dask_local_cluster_matches_sequential(sequential, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp://", host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")
+        out = run_sweep(GRID, tmp_path, Options(), scheduler=cluster.scheduler_address, progress=False)
+    assert _table(out).equals(sequential)
+
+
+def test_mujoco_grid_refuses_seeds():
+    with pytest.raises(ValueError):
+        Grid(env="walker", seeds=(1,))
