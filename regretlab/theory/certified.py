@@ -30,7 +30,7 @@ import numpy as np
 from ..problems.linear import LinearSystem
 from ..sets import Ball, Box, Free, ThetaSet
 from .constants import box_vertices
-from .intervals import ETA, MR, U, einsum, gamma_n, norm2_upper, sym_eig_bounds, vector_norm_upper
+from .intervals import ETA, MR, U, apply_matrix, einsum, gamma_n, norm2_upper, sym_eig_bounds, vector_norm_upper
 
 
 @dataclass
@@ -89,7 +89,7 @@ def enclose_statistics(system: LinearSystem, box: MR, order: int = 2) -> BoxEncl
     k_vec[0, 0] = system.k
     for t in range(N):
         # labels u = K s + k and their derivatives (k only in the order-0 part)
-        Zu = einsum("qa,nKa->nKq", K, Z, m) + k_vec
+        Zu = apply_matrix(np.broadcast_to(K, (n, p, m)), Z, m) + k_vec
         s = Z[:, 0]
         # terms Z_K ⊗ s (and s ⊗ Z_K by symmetry below) for G, Z_K ⊗ u and s ⊗ Zu_K for C
         acc_G = acc_G + einsum("nKa,nb->nKab", Z, s, 1)
@@ -109,7 +109,7 @@ def enclose_statistics(system: LinearSystem, box: MR, order: int = 2) -> BoxEncl
         if order >= 2:
             Eds = einsum("nki,aq->nkiqa", Z[:, 1:1 + d], B, 1).reshape(n, d, d, m)  # [k, j] = E_j ds_k
             F = _set_slice(F, slice(1 + d, None), (Eds + Eds.swapaxes(1, 2)).reshape(n, d * d, m))
-        Z_nat = einsum("nab,nKb->nKa", M, Z, m) + F  # natural extension, intersected with the ball form
+        Z_nat = apply_matrix(M, Z, m) + F  # natural extension, intersected with the ball form
         Z = ball.step(F).intersect(Z_nat)
         ball.tighten(Z)
     # G-derivatives: K-th term + its transpose (for K ≥ 1), cross terms ds_j ds_kᵀ symmetrized
@@ -197,7 +197,7 @@ class _BallRollout:
         m = self.Mh.shape[-1]
         with np.errstate(over="ignore", invalid="ignore"):
             dev = (np.abs(Z.mid - self.zh) + Z.rad) * (1 + 4 * U)
-            Wd = np.einsum("nab,nKb->nKa", self.absW, dev)
+            Wd = dev @ np.swapaxes(self.absW, 1, 2)
             alt = np.sqrt(np.sum(Wd * Wd, axis=-1)) * (1 + 4 * (2 * m + 4) * U) + ETA
             self.rho = np.where(np.isfinite(alt), np.minimum(self.rho, alt), self.rho)
 
@@ -205,11 +205,11 @@ class _BallRollout:
         """Advance z ← M z + F and return the componentwise enclosure of the new vectors."""
         m = self.Mh.shape[-1]
         with np.errstate(over="ignore", invalid="ignore"):
-            new = np.einsum("nab,nKb->nKa", self.Mh, self.zh) + F.mid
+            new = self.zh @ np.swapaxes(self.Mh, 1, 2) + F.mid
             absz = np.abs(self.zh)
-            rnd = 2 * gamma_n(m + 2) * (np.einsum("nab,nKb->nKa", np.abs(self.Mh), absz) + np.abs(F.mid))
-            v = (F.rad + np.einsum("nab,nKb->nKa", self.Mr, absz) + rnd) * (1 + 4 * (m + 3) * U)
-            Wv = np.einsum("nab,nKb->nKa", self.absW, v)
+            rnd = 2 * gamma_n(m + 2) * (absz @ np.swapaxes(np.abs(self.Mh), 1, 2) + np.abs(F.mid))
+            v = (F.rad + absz @ np.swapaxes(self.Mr, 1, 2) + rnd) * (1 + 4 * (m + 3) * U)
+            Wv = v @ np.swapaxes(self.absW, 1, 2)
             forcing = np.sqrt(np.sum(Wv * Wv, axis=-1)) * (1 + 4 * (2 * m + 4) * U)
             self.rho = (forcing + self.L[:, None] * self.rho) * (1 + 4 * U) + ETA
             self.zh = new
@@ -377,7 +377,7 @@ def _misses_ball(lo, hi, ball: Ball) -> np.ndarray:
 
 
 def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time_limit: float = 10.0,
-                     max_boxes: int = 200_000, batch: int = 48, cap: float | None = None,
+                     max_boxes: int = 200_000, batch: int = 96, cap: float | None = None,
                      abs_tol: float = 0.0) -> tuple[float, float, int, bool]:
     """Certified max over Θ of a function given by ``objective(lo, hi) -> (upper bounds, centre values)``.
 
@@ -448,7 +448,7 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time
 
 
 #: default time budgets (seconds) per constant; β needs the most refinement
-DEFAULT_BUDGET = {"alpha": 6.0, "gamma": 8.0, "beta": 25.0, "G": 8.0}
+DEFAULT_BUDGET = {"alpha": 4.0, "gamma": 8.0, "beta": 25.0, "G": 8.0}
 
 
 def certify_constant(system: LinearSystem, which: str, rel_tol: float = 0.05, time_limit: float | None = None,

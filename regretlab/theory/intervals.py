@@ -126,6 +126,24 @@ class MR:
         return self.mid.shape
 
 
+def apply_matrix(M, Z, n: int) -> MR:
+    """An enclosure of Z_K ↦ M Z_K for batches: M (b, m, m), Z (b, K, m) → (b, K, m) = Z @ Mᵀ."""
+    M = M if isinstance(M, MR) else MR.exact(M)
+    Z = Z if isinstance(Z, MR) else MR.exact(Z)
+    with np.errstate(over="ignore", invalid="ignore"):
+        MT = np.swapaxes(M.mid, -1, -2)
+        absMT = np.abs(MT)
+        absZ = np.abs(Z.mid)
+        mid = Z.mid @ MT
+        scale = absZ @ absMT
+        rad = np.zeros_like(mid)
+        if np.any(M.rad):
+            rad = rad + absZ @ np.swapaxes(M.rad, -1, -2)
+        if np.any(Z.rad):
+            rad = rad + Z.rad @ (absMT + np.swapaxes(M.rad, -1, -2))
+        return MR(mid, _inflate(rad, scale, n))
+
+
 def einsum(spec: str, a, b, n: int) -> MR:
     """An enclosure of ``np.einsum(spec, a, b)`` for interval or exact (ndarray) operands.
 

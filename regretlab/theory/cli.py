@@ -1,0 +1,70 @@
+"""The ``regretlab check SYSTEM.toml`` subcommand (DESIGN §3), registered by :mod:`regretlab.cli`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+EPILOG = """\
+what it computes (over the whole of Θ):
+  α = inf λ_min(∇²f_θ')  γ = sup λ_max(∇²f_θ')  G = sup ‖∇f_θ'(θ)‖  β = sup ‖∂_θ'∇f_θ'(θ)‖₂
+  (Assumptions 1-4), each as an interval [lower, upper]: attained values (witnesses) on one side,
+  rigorous interval branch-and-bound bounds on the other; λ = β/α, ψ = α/γ, D = diam Θ; the true
+  contraction modulus sup ‖J_F‖₂ of F(θ') = argmin_Θ f_θ'; every fixed point θ* = F(θ*); whether
+  λ < 1 (Prop. 1, Cor. 1), 2λ < ψ (Imitation Gradient) and λ log 4 < ψ^(3/2) (Multiple Imitation
+  Gradient) hold (true = certified, false = refuted, null = undecided); the theorems' η and K.
+
+examples:
+  regretlab check system.toml
+  regretlab check system.toml --json > constants.json
+  regretlab check scalar.toml --symbolic
+
+With --json the output is one object with keys dimension, constants{alpha,gamma,beta,G:{lower,
+upper,certified},D}, lambda, psi, contraction_modulus, fixed_points[{theta,modulus,residual,
+attracting}], conditions{contraction,imitation_gradient,multiple_imitation_gradient}, step_sizes
+{imitation_gradient_eta, multiple_imitation_gradient_eta_max, multiple_imitation_gradient_K}.
+"""
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add the ``check`` subcommand to the ``regretlab`` argument parser's subparsers."""
+    p = subparsers.add_parser(
+        "check", help="constants α, γ, β, G, λ, ψ, fixed points and theorem conditions of a system",
+        description="Verify the conditions of the paper's theorems for a linear system: certified bounds "
+                    "of the constants of Assumptions 1-4, the fixed points θ* of F, the step sizes.",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("system", metavar="SYSTEM.toml", help="system file (format: DESIGN §2 / docs/system-format.md)")
+    p.add_argument("--json", action="store_true", help="print the DESIGN §3 JSON object instead of the report")
+    p.add_argument("--symbolic", action="store_true",
+                   help="also print the exact sympy expressions of f, ∇f, ∇²f, ∂_θ'∇f (N ≤ 10 and d ≤ 2, "
+                        "or scalar systems; with the exact map F for scalar systems)")
+    p.add_argument("--budget", type=float, default=None, metavar="SECONDS",
+                   help="time budget of the certified β search (default 25; α 4, γ 8, G 8 s)")
+    p.add_argument("--rel-tol", type=float, default=0.05, metavar="R",
+                   help="stop refining a certified bound once within R of the best witness (default 0.05)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
+    p.set_defaults(func=cmd_check)
+    return p
+
+
+def cmd_check(args) -> int:
+    """Handler of ``regretlab check``: 0 on success (errors are raised as RegretlabError)."""
+    from ..config import load_system
+    from ..errors import InputError
+    from .report import analyze, format_report
+
+    if args.rel_tol is not None and not args.rel_tol > 0:
+        raise InputError(f"--rel-tol must be > 0, got {args.rel_tol}")
+    budget = None
+    if args.budget is not None:
+        if not args.budget > 0:
+            raise InputError(f"--budget must be > 0 seconds, got {args.budget}")
+        budget = {"beta": args.budget}
+    system = load_system(args.system)
+    report = analyze(system, symbolic=args.symbolic and not args.json, budget=budget, rel_tol=args.rel_tol,
+                     seed=args.seed)
+    if args.json:
+        print(json.dumps(report.to_json(), indent=2))
+    else:
+        print(format_report(report))
+    return 0
