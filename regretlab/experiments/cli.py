@@ -29,7 +29,7 @@ alpha tuned every 10 iterations, eta = min(eta_1, c / alpha) once alpha moves.
 gate on f(theta*)/f(theta), IG tuned every 20 iterations on cart-pole, t = 0.01 for MuJoCo IG, their eta caps);
 each quirk is also a separate option below.
 
-output (DIR defaults to results/NAME[-original][-quick]):
+output (DIR defaults to runs/NAME[-original][-quick]):
   DIR/config.json  DIR/table.csv  DIR/summary.json  DIR/figure.png  DIR/figure.pdf
   DIR/runs/RUN/{config.json,result.json,records.parquet,timing.json,summary.json}
 an interrupted experiment resumes: run the same command again and finished runs are kept.
@@ -165,7 +165,7 @@ def cmd_sweep(args) -> int:
     grid = Grid(env=args.env, algorithms=args.algorithms or ("dagger", "ig", "mig"), aor=args.aor,
                 forces=args.force or ((10.0,) if args.env == "cartpole" else (5.0,)),
                 angles=args.angles or (None,), seeds=args.seeds or (None,), iterations=args.iterations)
-    out = args.out or f"results/sweep-{args.env}"
+    out = args.out or f"runs/sweep-{args.env}"
     table = run_sweep(grid, out, _options(args), jobs=args.jobs, scheduler=args.scheduler,
                       progress=not args.no_progress)
     cols = ["name", "average_dynamic_regret", "regret_last10_mean", "lambda_hat_mean", "alpha_final", "metric_final"]

@@ -351,7 +351,7 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
 
 def default_out(name: str, opt: Options) -> Path:
     suffix = ("-original" if opt.original else "") + ("-quick" if opt.quick else "")
-    return Path("results") / f"{name}{suffix}"
+    return Path("runs") / f"{name}{suffix}"
 
 
 def run_experiment(name: str, out=None, options: Options | None = None, *, jobs: int = 1, scheduler=None,
