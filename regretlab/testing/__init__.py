@@ -1,0 +1,1 @@
+"""Testing helpers users can import: hypothesis strategies and seeded generators of random systems."""

@@ -1,0 +1,123 @@
+"""Random linear systems for property tests — hypothesis strategies and a seeded numpy generator.
+
+:func:`random_system` draws (A, B, K) and a :class:`LinearSystem` deterministically from a numpy
+``Generator``: A with a prescribed spectral radius (stable < 1 or unstable > 1), B generic, and an LQR
+supervisor K = −(R + BᵀPB)⁻¹BᵀPA (stabilizing, from scipy's discrete Riccati solver), Θ a box (or a
+ball) around the supervisor's gain θ_sup = Kᵀ. The hypothesis strategies wrap it (hypothesis draws
+the sizes, the kind and a seed), so users can test their own claims the same way:
+
+    from hypothesis import given
+    from regretlab.testing.strategies import linear_systems
+
+    @given(linear_systems(max_dim=4, kinds=("stable",)))
+    def test_my_claim(system): ...
+
+``kinds``: "stable" (ρ(A) < 1), "unstable" (ρ(A) > 1, Θ may contain unstable closed loops) and
+"regularized" (a large ridge weight, where the theorems' conditions tend to hold).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..problems.linear import LinearSystem
+from ..sets import Ball, Box
+
+KINDS = ("stable", "unstable", "regularized")
+
+
+def matrix_with_radius(rng, m: int, radius: float) -> np.ndarray:
+    """A random m × m matrix scaled to spectral radius ``radius``."""
+    A = rng.normal(size=(m, m))
+    rho = float(np.max(np.abs(np.linalg.eigvals(A))))
+    return A * (radius / rho) if rho > 0 else np.eye(m) * radius
+
+
+def lqr_gain(A, B, Q=None, R=None) -> np.ndarray:
+    """Supervisor gain K (u* = Ks) of the discrete LQR, via scipy.linalg.solve_discrete_are."""
+    from scipy.linalg import solve_discrete_are
+
+    m, p = B.shape
+    Q = np.eye(m) if Q is None else Q
+    R = np.eye(p) if R is None else R
+    P = solve_discrete_are(A, B, Q, R)
+    return -np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+
+
+def random_abk(rng, m: int, p: int, kind: str = "stable") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, K): ρ(A) ∈ [0.3, 0.95] ("stable", "regularized") or [1.02, 1.25] ("unstable"), LQR K."""
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    radius = rng.uniform(1.02, 1.25) if kind == "unstable" else rng.uniform(0.3, 0.95)
+    A = matrix_with_radius(rng, m, radius)
+    B = rng.normal(size=(m, p)) * 0.5
+    try:
+        K = lqr_gain(A, B)
+    except (np.linalg.LinAlgError, ValueError):
+        K = -0.1 * rng.normal(size=(p, m))
+    return A, B, K
+
+
+def random_system(rng, m: int = 1, p: int = 1, kind: str = "stable", steps: int | None = None,
+                  alpha: float | None = None, width: float | None = None, set_kind: str = "box",
+                  reduction: str = "mean", offset: bool = True) -> LinearSystem:
+    """A random :class:`LinearSystem` with Θ = box (or ball) of half-width ``width`` around θ_sup = Kᵀ.
+
+    Defaults: N ∈ [5, 30]; ridge weight log-uniform in [0.02, 2] (in [20, 200] for "regularized");
+    width ∈ [0.05, 0.4]·(1 + |θ_sup|); θ₁ uniform in Θ; k ~ 0.1·N(0, I) when ``offset``.
+    """
+    A, B, K = random_abk(rng, m, p, kind)
+    steps = int(rng.integers(5, 31)) if steps is None else steps
+    if alpha is None:
+        alpha = float(np.exp(rng.uniform(np.log(20), np.log(200)))) if kind == "regularized" \
+            else float(np.exp(rng.uniform(np.log(0.02), np.log(2.0))))
+    theta_sup = K.T.ravel()
+    d = m * p
+    half = (rng.uniform(0.05, 0.4) if width is None else width) * (1 + np.abs(theta_sup))
+    s1 = rng.normal(size=m)
+    k = 0.1 * rng.normal(size=p) if offset else np.zeros(p)
+    if set_kind == "box":
+        ts = Box(theta_sup - half, theta_sup + half)
+        theta1 = ts.lower + rng.random(d) * (ts.upper - ts.lower)
+    elif set_kind == "ball":
+        r = float(np.min(half))
+        ts = Ball(theta_sup, r)
+        u = rng.normal(size=d)
+        theta1 = theta_sup + r * rng.random() * u / np.linalg.norm(u)
+    else:
+        raise ValueError(f"set_kind must be 'box' or 'ball', got {set_kind!r}")
+    return LinearSystem(A, B, K, s1, steps, k=k, alpha=alpha, reduction=reduction, theta_set=ts, theta1=theta1)
+
+
+def dims(max_dim: int = 6):
+    """Pairs (m, p) with m·p ≤ max_dim."""
+    return [(m, p) for m in range(1, max_dim + 1) for p in range(1, max_dim + 1) if m * p <= max_dim]
+
+
+# -- hypothesis strategies (hypothesis is imported lazily: it is a test dependency) -------------
+def abk_triples(max_m: int = 4, max_p: int = 2, kinds=KINDS):
+    """Strategy of (A, B, K) triples (see :func:`random_abk`)."""
+    from hypothesis import strategies as st
+
+    return st.tuples(st.integers(1, max_m), st.integers(1, max_p), st.sampled_from(list(kinds)),
+                     st.integers(0, 2 ** 32 - 1)).map(
+        lambda t: random_abk(np.random.default_rng(t[3]), t[0], t[1], t[2]))
+
+
+def linear_systems(max_dim: int = 6, kinds=KINDS, set_kinds=("box",), max_steps: int = 30, **kwargs):
+    """Strategy of :class:`LinearSystem` from scalar (d = 1) to d = ``max_dim`` (see :func:`random_system`)."""
+    from hypothesis import strategies as st
+
+    pairs = dims(max_dim)
+
+    def build(t):
+        (m, p), kind, set_kind, steps, seed = t
+        return random_system(np.random.default_rng(seed), m, p, kind=kind, steps=steps, set_kind=set_kind, **kwargs)
+
+    return st.tuples(st.sampled_from(pairs), st.sampled_from(list(kinds)), st.sampled_from(list(set_kinds)),
+                     st.integers(2, max_steps), st.integers(0, 2 ** 32 - 1)).map(build)
+
+
+def scalar_systems(kinds=KINDS, **kwargs):
+    """Strategy of scalar systems (m = p = 1)."""
+    return linear_systems(max_dim=1, kinds=kinds, **kwargs)

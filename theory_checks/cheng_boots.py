@@ -1,0 +1,13 @@
+"""Cheng & Boots (2018) Theorem 2 for DAgger: f_n(θ_n) − f_n(θ*_n) ≤ (λe^{1−λ}G)²/(2αn^{2(1−λ)}) (n ≥ 2)."""
+
+from regretlab.algorithms import DAgger
+from regretlab.theory.theorems import cheng_boots_theorem_2, contraction_condition
+
+CLAIM = "Cheng-Boots Theorem 2 (DAgger instantaneous regret)"
+
+
+def check(ctx):
+    c = ctx.constants
+    if c is None or not contraction_condition(c):
+        return []
+    return [cheng_boots_theorem_2(ctx.run("dagger", DAgger(), ctx.iterations), c)]

@@ -1,0 +1,23 @@
+"""Proposition 1, infinitesimally: the true contraction modulus ‖J_F(θ')‖₂ (implicit function theorem)
+never exceeds λ = β/α — the paper's λ < 1 is sufficient for a contraction, not necessary."""
+
+import numpy as np
+
+from regretlab.errors import RegretlabError
+from regretlab.theory.fixedpoint import modulus_at
+from regretlab.theory.theorems import TheoremCheck
+
+CLAIM = "||J_F||_2 <= lambda (contraction modulus vs beta/alpha)"
+
+
+def check(ctx):
+    c = ctx.constants
+    if c is None:
+        return []
+    out = []
+    for th in ctx.points(6):
+        try:
+            out.append(TheoremCheck("modulus <= lambda", modulus_at(ctx.system, th), c.lam, True))
+        except (RegretlabError, np.linalg.LinAlgError):
+            continue
+    return out

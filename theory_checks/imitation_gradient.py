@@ -1,0 +1,13 @@
+"""Imitation Gradient theorem (Theorem 3): λ < 1, 2λ < ψ and η = α(α² − 2γβ)/(2γ²(α² − β²)) ⇒
+R_D ≤ GD/(1 − ρ − ηβγ/α). Run with the theorem's η; measured R_D against the bound."""
+
+from regretlab.theory.theorems import imitation_gradient_condition, imitation_gradient_theorem
+
+CLAIM = "Imitation Gradient theorem (R_D bound with its eta)"
+
+
+def check(ctx):
+    c = ctx.constants
+    if c is None or not imitation_gradient_condition(c):
+        return []
+    return [imitation_gradient_theorem(ctx.system, c, iterations=ctx.iterations * 3)]

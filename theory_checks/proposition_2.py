@@ -1,0 +1,16 @@
+"""Proposition 2: started at a fixed point θ*, DAgger, Imitation Gradient and Multiple Imitation Gradient
+stay at θ* (every on-policy algorithm preserves the stationary point)."""
+
+from regretlab.algorithms import DAgger, ImitationGradient, MultipleImitationGradient
+from regretlab.theory.theorems import proposition_2
+
+CLAIM = "Proposition 2 (fixed points are stationary for DAgger/IG/MIG)"
+
+
+def check(ctx):
+    fp = ctx.fixed_point
+    if fp is None:
+        return []
+    gamma = ctx.system.loss_at(fp.theta).smoothness
+    algs = [DAgger(), ImitationGradient(0.5 / gamma), MultipleImitationGradient(0.5 / gamma, 5)]
+    return [proposition_2(ctx.system, a, fp.theta, iterations=5) for a in algs]

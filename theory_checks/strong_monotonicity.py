@@ -1,0 +1,14 @@
+"""Section 6.5: the variational-inequality map θ ↦ ∇f_θ(θ) satisfies
+⟨∇f_θ(θ) − ∇f_θ̂(θ̂), θ − θ̂⟩ ≥ (α − β)‖θ − θ̂‖² — (α − β)-strongly monotone when α > β."""
+
+from regretlab.theory.theorems import strong_monotonicity
+
+CLAIM = "Strong monotonicity (alpha - beta) of the VI map"
+
+
+def check(ctx):
+    c = ctx.constants
+    if c is None:
+        return []
+    P = ctx.points(8)
+    return [strong_monotonicity(ctx.system, P[i], P[i + 1], c) for i in range(0, len(P) - 1, 2)]
