@@ -169,7 +169,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="The main job on the bundled linear system: each algorithm without and with "
                                    "AOR, a table of the results and a figure of the instantaneous regret.")
     p.add_argument("--out", default="demo-output", help="directory for the figure and results (default demo-output)")
-    p.add_argument("--iterations", "-n", type=int, default=300, help="iterations per run (default 300)")
+    p.add_argument("--iterations", "-n", type=int, default=500, help="iterations per run (default 500)")
     p.add_argument("--no-progress", action="store_true", help="hide progress bars")
     p.set_defaults(func=cmd_demo)
 

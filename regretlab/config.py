@@ -5,6 +5,7 @@ from __future__ import annotations
 import tomllib
 from pathlib import Path
 
+from ._validate import as_finite_array
 from .errors import ConfigError, InputError
 from .problems.linear import LinearSystem
 from .sets import theta_set_from_dict
@@ -43,10 +44,9 @@ def system_from_dict(doc: dict, where: str = "system") -> LinearSystem:
     supervisor = _check_table(doc, "supervisor", where)
     learner = _check_table(doc, "learner", where)
     try:
-        import numpy as np
-
-        B = np.asarray(system["B"], dtype=float)
-        dim = int(np.asarray(system["A"], dtype=float).shape[0] * (B.shape[1] if B.ndim == 2 else 1))
+        A = as_finite_array(system["A"], "A", ndim=2)
+        B = as_finite_array(system["B"], "B")
+        dim = A.shape[0] * (B.shape[1] if B.ndim == 2 else 1)
         theta_set = theta_set_from_dict(learner.get("theta_set", {"kind": "free"}), dim)
         return LinearSystem(
             system["A"], system["B"], supervisor["K"], system["s1"], system["steps"],

@@ -24,7 +24,7 @@ def demo_system_path() -> Path:
     return Path(str(resources.files("regretlab") / "data" / DEMO_SYSTEM))
 
 
-def demo_runs(iterations: int = 300, progress: bool = False) -> dict:
+def demo_runs(iterations: int = 500, progress: bool = False) -> dict:
     """Run the six configurations of the demo; returns ``{label: RunResult}``."""
     from .algorithms import AOR, DAgger, ImitationGradient, MultipleImitationGradient
     from .config import load_system
@@ -40,7 +40,7 @@ def demo_runs(iterations: int = 300, progress: bool = False) -> dict:
     return runs
 
 
-def run_demo(out="demo-output", iterations: int = 300, progress: bool = True) -> int:
+def run_demo(out="demo-output", iterations: int = 500, progress: bool = True) -> int:
     """Print the demo table, write the figure and every run's records into ``out``."""
     from .plotting import plot_runs
     from .summary import totals_table
@@ -54,7 +54,7 @@ def run_demo(out="demo-output", iterations: int = 300, progress: bool = True) ->
         "",
         totals_table(runs),
         "",
-        "settles: the last 50 iterates θ_n span less than 1e-6·max(1, ‖θ_N‖).",
+        "settles: the last 50 iterates θ_n span at most 1e-6·max(1, ‖θ_N‖) (spread = that span).",
     ]
     text = "\n".join(report)
     print(text)

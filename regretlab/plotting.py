@@ -25,12 +25,15 @@ def plot_runs(runs: dict, path, title: str = "") -> Path:
     """Plot several runs (``{label: RunResult}``): regret (log scale), first coordinate of θ_n, and α_n."""
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.0))
+    colors = {}
     for label, result in runs.items():
         n = np.arange(1, result.iterations + 1)
-        style = "--" if "aor" in label.lower() else "-"
-        axes[0].plot(n, np.maximum(result.regrets, 1e-18), style, label=label, lw=1.2)
-        axes[1].plot(n, result.thetas[:, 0], style, label=label, lw=1.2)
-        axes[2].plot(n, result.alphas, style, label=label, lw=1.2)
+        base = label.lower().replace("+aor", "")
+        color = colors.setdefault(base, f"C{len(colors)}")
+        style = dict(ls="--" if "+aor" in label.lower() else "-", color=color, lw=1.2, label=label)
+        axes[0].plot(n, np.maximum(result.regrets, 1e-18), **style)
+        axes[1].plot(n, result.thetas[:, 0], **style)
+        axes[2].plot(n, result.alphas, **style)
     axes[0].set(yscale="log", xlabel="iteration n", ylabel=r"$f_n(\theta_n) - f_n(\theta_n^*)$",
                 title="instantaneous regret")
     axes[1].set(xlabel="iteration n", ylabel=r"$\theta_n[0]$", title="policy parameter (first entry)")

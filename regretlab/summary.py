@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-#: a run "settles" when the last ``SETTLE_TAIL`` iterates span less than ``SETTLE_TOL``·max(1, ‖θ_N‖)
+#: a run "settles" when the last ``SETTLE_TAIL`` iterates span at most ``SETTLE_TOL``·max(1, ‖θ_N‖)
 SETTLE_TAIL = 50
 SETTLE_TOL = 1e-6
 

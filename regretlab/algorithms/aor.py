@@ -4,7 +4,9 @@ Wraps any regularized on-policy algorithm: after each Update(θ_n, α̂_n),
 
 * Estimate: λ̄_n = mean of the last ``window`` valid samples λ̂_m = ‖θ*_m − θ*_{m−1}‖ / ‖θ_m − θ_{m−1}‖
   (a lower estimate of λ = β/α by Proposition 1);
-* Tune:     α̂_{n+1} = t·λ̄_n·α̂_n + (1 − t)·α̂_n, every ``every`` iterations (Algorithm 4: every one).
+* Tune:     α̂_{n+1} = t·λ̄_n·α̂_n + (1 − t)·α̂_n, every ``every`` iterations (Algorithm 4: every one),
+  provided a new valid λ̂ arrived since the last tune (λ̂ of a too-small step is skipped as noise, and
+  re-using stale samples would keep moving α — and with it the fixed point — after the run settled).
 
 Options reproduce the authors' code (ORIGINAL_EXPERIMENTS.md): ``prior_ones`` averages the window
 with that many pseudo-samples equal to 1 (their λ̄ = (mean + 1)/2 is ``prior_ones=10``), ``gate``
@@ -93,6 +95,7 @@ class AORState:
         self.ratios: deque[float] = deque(maxlen=config.gate[0] if config.gate else 1)
         self.tuned = False
         self.tunes = 0
+        self.fresh = 0  # valid samples since the last tune
 
     def estimate(self) -> float | None:
         """Estimate: λ̄ = (Σ window samples + prior_ones)/(#samples + prior_ones), ``None`` if no sample."""
@@ -112,12 +115,13 @@ class AORState:
         """Record iteration n's λ̂_n and f_n(θ*_n)/f_n(θ_n); Tune; return α̂_{n+1}."""
         if lambda_hat is not None:
             self.samples.append(lambda_hat)
+            self.fresh += 1
         if optimal_ratio is not None and np.isfinite(optimal_ratio):
             self.ratios.append(optimal_ratio)
         if n % self.config.every != 0:
             return self.alpha
         lam_bar = self.estimate()
-        if lam_bar is None:
+        if lam_bar is None or self.fresh == 0:  # no new evidence since the last tune: keep α
             return self.alpha
         gate = self.config.gate
         if gate is not None and (not self.ratios or np.mean(self.ratios) >= gate[1]):
@@ -133,6 +137,7 @@ class AORState:
                 "set AOR(max_growth=...) to cap the growth"
             )
         self.alpha = new_alpha
+        self.fresh = 0
         self.tuned = True
         self.tunes += 1
         return self.alpha

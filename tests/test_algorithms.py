@@ -1,0 +1,111 @@
+"""Each algorithm's update against an independent hand computation (Algorithms 1–3, mirror descent)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from regretlab.algorithms import DAgger, ImitationGradient, MirrorDescentIG, MultipleImitationGradient
+from regretlab.errors import InputError
+from regretlab.runner import run
+from regretlab.sets import Ball, Box
+
+
+def pooled_ridge_fit(S, U, alpha_total, c, theta_set):
+    """The batch ridge fit on pooled data, solved independently with cvxpy (Clarabel)."""
+    import cvxpy as cp
+
+    m, p = S.shape[1], U.shape[1]
+    X = cp.Variable((m, p))
+    objective = c * cp.sum_squares(S @ X - U) + 0.5 * alpha_total * cp.sum_squares(X)
+    var = cp.vec(X, order="C")
+    cp.Problem(cp.Minimize(objective), theta_set.cvxpy_constraints(var)).solve(
+        solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+    return np.asarray(X.value).ravel()
+
+
+def test_dagger_equals_batch_ridge_fit_on_pooled_data(example_system):
+    sys = example_system
+    result = run(sys, DAgger(), 6)
+    S = np.vstack([sys.states(t) for t in result.thetas[:5]])
+    U = sys.labels(S)
+    expected = pooled_ridge_fit(S, U, 5 * sys.alpha, sys.weight, sys.theta_set)
+    assert np.allclose(result.thetas[5], expected, atol=1e-6)
+
+
+def test_dagger_multi_output_on_a_ball():
+    from regretlab.problems import LinearSystem
+
+    rng = np.random.default_rng(4)
+    A = 0.3 * rng.standard_normal((3, 3))
+    B = rng.standard_normal((3, 2))
+    sys = LinearSystem(A, B, rng.standard_normal((2, 3)), rng.standard_normal(3), 12, alpha=0.05,
+                       theta_set=Ball(np.zeros(6), 0.4))
+    result = run(sys, DAgger(), 4)
+    S = np.vstack([sys.states(t) for t in result.thetas[:3]])
+    expected = pooled_ridge_fit(S, sys.labels(S), 3 * sys.alpha, sys.weight, sys.theta_set)
+    assert np.allclose(result.thetas[3], expected, atol=1e-6)
+
+
+def test_imitation_gradient_step_by_hand(example_system):
+    sys = example_system
+    eta = 0.3
+    result = run(sys, ImitationGradient(eta), 3)
+    theta1 = sys.theta1
+    S = sys.states(theta1)
+    U = sys.labels(S)
+    c = 1.0 / sys.steps
+    theta = theta1.reshape(2, 1)
+    grad = 2 * c * S.T @ (S @ theta - U) + sys.alpha * theta  # Section 4.2's display
+    expected = np.clip(theta1 - eta * grad.ravel(), sys.theta_set.lower, sys.theta_set.upper)
+    assert np.allclose(result.thetas[1], expected, rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.parametrize("divide", [False, True])
+def test_multiple_imitation_gradient_steps_by_hand(example_system, divide):
+    sys = example_system
+    eta, K = 0.2, 7
+    result = run(sys, MultipleImitationGradient(eta, K, divide_eta_by_K=divide), 2)
+    loss = sys.loss_at(sys.theta1)
+    step = eta / K if divide else eta
+    theta = sys.theta1.copy()
+    for _ in range(K):
+        theta = np.clip(theta - step * (loss.H @ theta - loss.b), sys.theta_set.lower, sys.theta_set.upper)
+    assert np.allclose(result.thetas[1], theta, rtol=1e-13, atol=1e-15)
+
+
+def test_mig_with_one_step_is_ig(example_system):
+    a = run(example_system, MultipleImitationGradient(0.25, 1), 20)
+    b = run(example_system, ImitationGradient(0.25), 20)
+    assert np.array_equal(a.thetas, b.thetas)
+
+
+def test_mirror_descent_with_half_squared_norm_is_ig(example_system):
+    a = run(example_system, MirrorDescentIG(0.25), 8)
+    b = run(example_system, ImitationGradient(0.25), 8)
+    assert np.allclose(a.thetas, b.thetas, atol=1e-7)
+
+
+def test_mirror_descent_with_another_mirror_map_differs_and_stays_in_theta(example_system):
+    import cvxpy as cp
+
+    weights = np.array([1.0, 4.0])
+    h = lambda var: 0.5 * cp.sum(cp.multiply(weights, cp.square(var)))
+    grad_h = lambda theta: weights * theta
+    a = run(example_system, MirrorDescentIG(0.25, h=h, grad_h=grad_h), 5)
+    # with h = ½Σwθ², the unconstrained mirror step is θ − η∇f/w (a diagonally preconditioned step)
+    loss = example_system.loss_at(a.thetas[0])
+    step = a.thetas[0] - 0.25 * loss.grad(a.thetas[0]) / weights
+    expected = np.clip(step, example_system.theta_set.lower, example_system.theta_set.upper)
+    assert np.allclose(a.thetas[1], expected, atol=1e-7)
+
+
+def test_bad_algorithm_parameters():
+    with pytest.raises(InputError):
+        ImitationGradient(-1.0)
+    with pytest.raises(InputError):
+        ImitationGradient(float("nan"))
+    with pytest.raises(InputError):
+        MultipleImitationGradient(0.1, K=0)
+    with pytest.raises(InputError):
+        DAgger(aggregate_alpha="sometimes")

@@ -1,0 +1,91 @@
+"""The ridge loss: value/gradient/Hessian against finite differences and a direct evaluation, the
+row-major multi-output convention, declared constants, and the sufficient-statistics algebra."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from regretlab.errors import InputError
+from regretlab.losses import RidgeLoss, RidgeStats
+
+
+def data(seed, n, m, p):
+    rng = np.random.default_rng(seed)
+    return rng.standard_normal((n, m)), rng.standard_normal((n, p)), rng
+
+
+def direct_value(S, U, theta_matrix, alpha, c):
+    """c Σ_t ‖θᵀ s_t − u_t‖² + α/2 ‖θ‖²_F, evaluated from the raw data."""
+    return c * sum(np.sum((theta_matrix.T @ s - u) ** 2) for s, u in zip(S, U)) + 0.5 * alpha * np.sum(theta_matrix**2)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**31), n=st.integers(1, 30), m=st.integers(1, 4), p=st.integers(1, 3),
+       alpha=st.floats(0.01, 5.0), c=st.sampled_from([1.0, 0.1]))
+def test_value_grad_hessian(seed, n, m, p, alpha, c):
+    S, U, rng = data(seed, n, m, p)
+    loss = RidgeLoss.from_data(S, U, alpha, weight=c)
+    x = rng.standard_normal(m * p)
+    theta = x.reshape(m, p)  # row-major: x[i*p + j] = θ[i, j]
+    assert loss.value(x) == pytest.approx(direct_value(S, U, theta, alpha, c), rel=1e-10, abs=1e-10)
+    eps = 1e-6
+    fd = np.array([(loss.value(x + eps * e) - loss.value(x - eps * e)) / (2 * eps) for e in np.eye(m * p)])
+    assert np.allclose(loss.grad(x), fd, rtol=1e-5, atol=1e-5)
+    fd_h = np.array([(loss.grad(x + eps * e) - loss.grad(x - eps * e)) / (2 * eps) for e in np.eye(m * p)])
+    assert np.allclose(loss.hessian(x), fd_h, rtol=1e-5, atol=1e-5)
+    eig = np.linalg.eigvalsh(loss.hessian(x))
+    assert loss.strong_convexity == pytest.approx(eig[0], rel=1e-9, abs=1e-9)
+    assert loss.smoothness == pytest.approx(eig[-1], rel=1e-9)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**31), n=st.integers(2, 30), m=st.integers(1, 4), p=st.integers(1, 3))
+def test_declared_constants_bound_secants(seed, n, m, p):
+    """Assumptions 1–2 for the declared α_f, γ_f: α_f‖Δ‖² ≤ ⟨∇f(x)−∇f(y), Δ⟩ ≤ γ_f‖Δ‖²."""
+    S, U, rng = data(seed, n, m, p)
+    loss = RidgeLoss.from_data(S, U, 0.3, weight=1.0 / n)
+    for _ in range(5):
+        x, y = rng.standard_normal((2, m * p)) * 3
+        delta = x - y
+        inner = (loss.grad(x) - loss.grad(y)) @ delta
+        assert loss.strong_convexity * (delta @ delta) <= inner * (1 + 1e-10) + 1e-12
+        assert inner <= loss.smoothness * (delta @ delta) * (1 + 1e-10) + 1e-12
+
+
+def test_sum_of_losses_equals_pooled_data():
+    S1, U1, _ = data(1, 20, 3, 2)
+    S2, U2, _ = data(2, 15, 3, 2)
+    pooled = RidgeLoss.from_data(np.vstack([S1, S2]), np.vstack([U1, U2]), 0.4)
+    summed = RidgeLoss.from_data(S1, U1, 0.1) + RidgeLoss.from_data(S2, U2, 0.3)
+    x = np.linspace(-1, 1, 6)
+    assert summed.value(x) == pytest.approx(pooled.value(x), rel=1e-12)
+    assert summed.stats.n_samples == 35
+    assert sum([RidgeLoss.from_data(S1, U1, 0.1), RidgeLoss.from_data(S2, U2, 0.3)]).value(x) == pytest.approx(pooled.value(x))
+
+
+def test_excess_equals_value_difference_and_is_nonnegative():
+    from regretlab.sets import Box
+
+    S, U, rng = data(5, 40, 3, 1)
+    loss = RidgeLoss.from_data(S, U, 0.2, weight=1 / 40)
+    box = Box(-0.2 * np.ones(3), 0.2 * np.ones(3))
+    sol = loss.argmin(box)
+    for _ in range(10):
+        x = box.project(rng.standard_normal(3))
+        assert loss.excess(x, sol) == pytest.approx(loss.value(x) - sol.value, rel=1e-8, abs=1e-13)
+        assert loss.excess(x, sol) >= -1e-15
+
+
+def test_bad_inputs():
+    with pytest.raises(InputError, match="same n rows"):
+        RidgeStats.from_data(np.ones((3, 2)), np.ones((4, 1)))
+    with pytest.raises(InputError, match="finite"):
+        RidgeStats.from_data(np.array([[np.nan, 1.0]]), np.ones((1, 1)))
+    with pytest.raises(InputError, match="alpha"):
+        RidgeLoss.from_data(np.ones((3, 2)), np.ones((3, 1)), -1.0)
+    loss = RidgeLoss.from_data(np.ones((3, 2)), np.ones((3, 1)), 1.0)
+    with pytest.raises(InputError, match="length"):
+        loss.value(np.ones(3))

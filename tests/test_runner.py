@@ -1,0 +1,131 @@
+"""Runs: exact regret totals, static regret from sufficient statistics vs a pooled refit, λ̂/β̂,
+determinism, AOR, persistence, and failures that keep every completed iteration."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from regretlab.algorithms import AOR, DAgger, ImitationGradient, MultipleImitationGradient
+from regretlab.errors import RolloutOverflowError, RunAborted
+from regretlab.problems import LinearSystem
+from regretlab.results import RunResult
+from regretlab.runner import run
+from regretlab.sets import Box, Free
+
+
+def test_totals_are_sums_of_records(example_system):
+    r = run(example_system, ImitationGradient(0.3), 40)
+    assert r.iterations == 40
+    assert r.dynamic_regret == pytest.approx(sum(rec.regret for rec in r.records), rel=1e-14)
+    assert all(rec.regret >= -1e-14 for rec in r.records)
+    steps = np.diff(r.theta_stars, axis=0)
+    assert r.path_variation == pytest.approx(np.linalg.norm(steps, axis=1).sum())
+    assert r.squared_path_variation == pytest.approx((steps**2).sum())
+    for rec in r.records:
+        loss = example_system.loss_at(rec.theta)
+        assert rec.loss == pytest.approx(loss.value(rec.theta), rel=1e-13)
+        assert rec.regret == pytest.approx(rec.loss - rec.loss_star, rel=1e-6, abs=1e-12)
+        assert rec.kkt_residual <= 1e-12
+
+
+def test_static_regret_from_statistics_equals_pooled_refit(example_system):
+    import cvxpy as cp
+
+    sys = example_system
+    r = run(sys, ImitationGradient(0.3), 15, aor=AOR(t=0.5))  # α varies: each f_n keeps its own α_n
+    S = [sys.states(t) for t in r.thetas]
+    x = cp.Variable(2)
+    total = sum(sys.weight * cp.sum_squares(s @ x - sys.labels(s)[:, 0]) + 0.5 * a * cp.sum_squares(x)
+                for s, a in zip(S, r.alphas))
+    prob = cp.Problem(cp.Minimize(total), sys.theta_set.cvxpy_constraints(x))
+    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+    assert r.static_regret == pytest.approx(r.losses.sum() - prob.value, rel=1e-7, abs=1e-9)
+    assert r.static_regret <= r.dynamic_regret + 1e-12  # min Σf_n ≥ Σ min f_n
+
+
+def test_lambda_and_beta_hat_by_definition(example_system):
+    r = run(example_system, ImitationGradient(0.3), 10)
+    assert r.records[0].lambda_hat is None and r.records[0].beta_hat is None
+    n = 5
+    th, th0 = r.thetas[n], r.thetas[n - 1]
+    lam = np.linalg.norm(r.theta_stars[n] - r.theta_stars[n - 1]) / np.linalg.norm(th - th0)
+    grad_prev = example_system.loss_at(th0).grad(th)
+    grad_now = example_system.loss_at(th).grad(th)
+    beta = np.linalg.norm(grad_prev - grad_now) / np.linalg.norm(th - th0)
+    assert r.lambda_hats[n] == pytest.approx(lam, rel=1e-12)
+    assert r.beta_hats[n] == pytest.approx(beta, rel=1e-10)
+
+
+def test_lambda_hat_skipped_on_tiny_steps(example_system):
+    r = run(example_system, ImitationGradient(1e-12), 5)
+    assert all(rec.lambda_hat is None for rec in r.records)
+
+
+def test_runs_are_bit_identical(example_system):
+    a = run(example_system, MultipleImitationGradient(0.1, 5), 30, aor=AOR())
+    b = run(example_system, MultipleImitationGradient(0.1, 5), 30, aor=AOR())
+    assert json.dumps(a.to_dict()) == json.dumps(b.to_dict())
+
+
+def scalar_system(a=1.2, alpha=0.01, lo=-2.0, hi=0.0):
+    return LinearSystem([[a]], [[1.0]], [[-0.7]], [1.0], 20, k=[0.3], alpha=alpha, theta_set=Box([lo], [hi]),
+                        theta1=[hi])
+
+
+@pytest.mark.parametrize("algorithm", [DAgger(), ImitationGradient(1e-6), MultipleImitationGradient(1e-5, 20)])
+def test_aor_does_not_blow_up_alpha(algorithm):
+    """DESIGN §6: a naive Tune multiplied α by 1e73 on a scalar system; noise samples are skipped."""
+    r = run(scalar_system(), algorithm, 200, aor=AOR(t=0.5))
+    assert np.all(np.isfinite(r.alphas))
+    assert r.alphas.max() < 1e6
+
+
+def test_aor_tune_rule_and_original_prior():
+    aor = AOR(t=0.2, window=3, prior_ones=3)
+    state = aor.start(2.0)
+    assert state.observe(1, 3.0, 0.5) == pytest.approx(2.0 * (0.2 * (3.0 + 3) / 4 + 0.8))
+    gate = AOR(t=0.2, gate=(2, 0.9)).start(1.0)
+    assert gate.observe(1, 5.0, 0.95) == 1.0  # f*/f above the gate: no tuning
+    follow = AOR(eta_follows_alpha=(1e-3, 0.1)).start(1000.0)
+    assert follow.step_size(0.01) == 0.01  # before the first tune
+    follow.observe(1, 1.0, None)
+    assert follow.step_size(0.01) == pytest.approx(1e-4)
+
+
+def test_aor_raises_alpha_when_lambda_hat_exceeds_one():
+    from regretlab.demo import demo_system_path
+    from regretlab.config import load_system
+
+    sys = load_system(demo_system_path())
+    r = run(sys, ImitationGradient(0.2), 100, aor=AOR())
+    assert r.alphas[-1] > 2 * r.alphas[0]
+    assert np.nanmean(r.lambda_hats[:10]) > 1
+
+
+def test_unstable_rollout_aborts_with_partial_result():
+    sys = LinearSystem([[3.0]], [[1.0]], [[-2.5]], [1.0], 400, alpha=0.1, theta_set=Free(1), theta1=[-2.5])
+    with pytest.raises(RunAborted) as info:
+        run(sys, ImitationGradient(50.0), 50)
+    err = info.value
+    assert isinstance(err.__cause__, RolloutOverflowError)
+    assert "iteration" in str(err) and "spectral radius" in str(err)
+    partial = err.result
+    assert not partial.completed and 1 <= partial.iterations < 50
+    assert np.all(np.isfinite(partial.regrets))
+
+
+def test_save_and_load_round_trip(tmp_path, example_system):
+    r = run(example_system, ImitationGradient(0.3), 12, aor=AOR())
+    r.save(tmp_path / "a")
+    r.save(tmp_path / "b", table="csv")
+    back = RunResult.load(tmp_path / "a")
+    assert back.to_dict() == r.to_dict()
+    import pandas as pd
+
+    frame = pd.read_parquet(tmp_path / "a" / "records.parquet")
+    assert np.array_equal(frame["regret"].to_numpy(), r.regrets)
+    assert list(pd.read_csv(tmp_path / "b" / "records.csv").columns) == list(frame.columns)
+    assert not list(tmp_path.glob("**/*.tmp"))

@@ -1,0 +1,32 @@
+"""python-control interoperability: a discrete StateSpace with a dlqr supervisor (DESIGN §2)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from regretlab.algorithms import DAgger
+from regretlab.problems import LinearSystem, lqr_supervisor
+from regretlab.runner import run
+from regretlab.sets import Box
+
+
+def test_statespace_with_dlqr_supervisor_matches_raw_matrices():
+    import control
+
+    A = np.array([[1.0, 0.1], [0.0, 1.0]])
+    B = np.array([[0.0], [0.1]])
+    sys = control.ss(A, B, np.eye(2), np.zeros((2, 1)), dt=0.1)
+    K = lqr_supervisor(sys, Q=np.eye(2), R=np.eye(1))
+    K_lqr, _, _ = control.dlqr(A, B, np.eye(2), np.eye(1))
+    assert np.allclose(K, -K_lqr)
+    # the supervisor stabilizes the system
+    assert np.max(np.abs(np.linalg.eigvals(A + B @ K))) < 1
+    box = Box([-5.0, -5.0], [0.0, 0.0])
+    a = LinearSystem.from_statespace(sys, K, [1.0, 0.0], 40, alpha=0.1, theta_set=box, theta1=[-1.0, -1.0])
+    b = LinearSystem(A, B, K, [1.0, 0.0], 40, alpha=0.1, theta_set=box, theta1=[-1.0, -1.0])
+    ra, rb = run(a, DAgger(), 10), run(b, DAgger(), 10)
+    assert np.array_equal(ra.thetas, rb.thetas)
+    # the learner can represent the supervisor (θ = Kᵀ, k = 0): with a vanishing ridge weight the first
+    # DAgger step recovers it from any visited data
+    tiny = LinearSystem.from_statespace(sys, K, [1.0, 0.0], 40, alpha=1e-10, theta1=[-1.0, -1.0])
+    assert np.allclose(run(tiny, DAgger(), 2).thetas[1], K.ravel(), atol=1e-6)
