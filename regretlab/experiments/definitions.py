@@ -116,7 +116,7 @@ def specs_cartpole(opt: Options) -> list[RunSpec]:
 
 def specs_trials(opt: Options) -> list[RunSpec]:
     its = 3 if opt.quick else 100
-    angles = CARTPOLE_ANGLES[:2] if opt.quick else CARTPOLE_ANGLES
+    angles = CARTPOLE_ANGLES[:1] if opt.quick else CARTPOLE_ANGLES
     return [make_spec(f"angle{i}-{alg}-{'aor' if aor else 'plain'}", "cartpole", alg, opt, aor=aor,
                       force_mag=CARTPOLE_HARD_FORCE, iterations=its, initial_angle=float(a), tags={"trial": i})
             for i, a in enumerate(angles) for alg in opt.algorithms for aor in (False, True)]
@@ -229,7 +229,7 @@ def figure_trials(root, specs, summaries, opt):
     trials = sorted({s.tags["trial"] for s in specs})
     rows = [(alg, aor) for alg in opt.algorithms for aor in (False, True)]
     fig, axes = plt.subplots(len(rows), len(trials), figsize=(1.45 * len(trials) + 1, 1.1 * len(rows) + 0.8),
-                             squeeze=False, sharex=True)
+                             squeeze=False, sharex=True, sharey="row")
     sup_by_trial = {}
     for spec, summ in zip(specs, summaries):
         r = rows.index((spec.algorithm, spec.aor is not None))
@@ -241,11 +241,12 @@ def figure_trials(root, specs, summaries, opt):
         ax = axes[r, c]
         ax.plot(n[last], y[last], color=ALGO_COLOR[spec.algorithm], lw=0.9, ls="-" if spec.aor is None else "-")
         ax.axhline(summ["supervisor_metric"], color="k", ls="--", lw=0.6)
-        ax.set_yscale("log")
         ax.tick_params(labelsize=5)
         sup_by_trial[c] = spec.initial_angle
         if c == 0:
             ax.set_ylabel(f"{ALGO_LABEL[spec.algorithm]}{' +AOR' if spec.aor else ''}", fontsize=6)
+    for r in range(len(rows)):
+        axes[r, 0].set_ylim(bottom=0)  # after every curve is in: the row's shared autoscale covers them all
     for c, angle in sup_by_trial.items():
         axes[0, c].set_title(f"θ₀ = {angle:+.3f}", fontsize=6)
     fig.suptitle("Cart-pole hard, 10 initial pole angles: Σ|angle| over the last 50 iterations (Fig. 2)", fontsize=8)
