@@ -284,6 +284,9 @@ def test_hinge_certificate_small_at_solution_and_large_when_perturbed(data):
 # solver fallbacks
 # ------------------------------------------------------------------------------------------------
 def _patch_solve(monkeypatch, failing, mode="raise"):
+    """Make the solvers in ``failing`` fail: raise SolverError (InsufficientProgress), or (mode "status")
+    return a non-optimal status. Both of argmin's Clarabel paths are patched: Problem.solve and the lean
+    re-solve. Returns the list of solvers Problem.solve was called with."""
     import cvxpy as cp
 
     real = cp.Problem.solve
@@ -299,22 +302,30 @@ def _patch_solve(monkeypatch, failing, mode="raise"):
             return out
         return real(self, *args, solver=solver, **kwargs)
 
+    def fake_lean(self, options):
+        calls.append("CLARABEL-lean")
+        raise cp.error.SolverError("Solver 'CLARABEL' failed (status InsufficientProgress, forced by test)")
+
     monkeypatch.setattr(cp.Problem, "solve", fake)
+    if "CLARABEL" in failing:
+        monkeypatch.setattr(convex_mod._LeanClarabel, "solve", fake_lean)
     return calls
 
 
 @pytest.mark.parametrize("kind", KINDS)
-@pytest.mark.parametrize("mode", ["raise", "status"])
-def test_clarabel_failure_falls_back_and_says_so(monkeypatch, kind, mode):
+@pytest.mark.parametrize("mode,lean", [("raise", True), ("raise", False), ("status", False)])
+def test_clarabel_failure_falls_back_and_says_so(monkeypatch, kind, mode, lean):
     loss = make_loss(kind, 5, 20, 3, 0.2)
     box = Box(-0.5 * np.ones(3), 0.5 * np.ones(3))
     expected = loss.argmin(box)
+    monkeypatch.setattr(type(loss), "lean_resolve", lean)
     calls = _patch_solve(monkeypatch, {"CLARABEL"}, mode)
     sol = loss.argmin(box)
-    assert calls[:2] == ["CLARABEL", "SCS"]
+    assert calls[:2] == (["CLARABEL-lean", "SCS"] if lean else ["CLARABEL", "SCS"])
     note = sol.certificate.note
     assert "CLARABEL" in note and ("SolverError" in note if mode == "raise" else "infeasible_inaccurate" in note)
-    assert "SCS" in sol.certificate.method
+    assert "InsufficientProgress" in note or mode == "status"
+    assert "solved by SCS" in note and "SCS" in sol.certificate.method
     np.testing.assert_allclose(sol.theta, expected.theta, atol=1e-9)
     assert sol.certificate.kkt_residual <= 1e-9
 
@@ -324,11 +335,39 @@ def test_all_solvers_failing_raises_solver_failure_naming_them(monkeypatch, kind
     import cvxpy as cp
 
     loss = make_loss(kind, 6, 10, 2, 0.2)
+    loss.argmin(Free(2))  # so that the lean re-solve exists and must be failed too
     _patch_solve(monkeypatch, set(cp.installed_solvers()))
     with pytest.raises(SolverFailure) as info:
         loss.argmin(Free(2))
     message = str(info.value)
     assert "CLARABEL" in message and "SCS" in message and "InsufficientProgress" in message
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_lean_resolve_agrees_with_problem_solve_and_degrades_safely(monkeypatch, kind):
+    """The lean DPP re-solve is verified against cvxpy at build time; if it cannot be built, Problem.solve is used."""
+    losses = [make_loss(kind, s, 40, 3, 0.2) for s in range(3)]
+    ball = Ball(np.array([0.1, 0.0, -0.2]), 0.6)
+    convex_mod.clear_problem_cache()
+    with_lean = [loss.argmin(ball) for loss in losses]
+    (entry,) = convex_mod._PROBLEMS.values()
+    assert isinstance(entry.lean, convex_mod._LeanClarabel)
+    monkeypatch.setattr(type(losses[0]), "lean_resolve", False)
+    without = [loss.argmin(ball) for loss in losses]
+    for a, b in zip(with_lean, without):
+        np.testing.assert_allclose(a.theta, b.theta, atol=1e-12)
+    monkeypatch.undo()
+
+    def broken(self, *args, **kwargs):
+        raise ValueError("cvxpy internals changed (simulated)")
+
+    monkeypatch.setattr(convex_mod._LeanClarabel, "__init__", broken)
+    convex_mod.clear_problem_cache()
+    again = [loss.argmin(ball) for loss in losses]
+    (entry,) = convex_mod._PROBLEMS.values()
+    assert entry.lean is False
+    for a, b in zip(with_lean, again):
+        np.testing.assert_allclose(a.theta, b.theta, atol=1e-12)
 
 
 # ------------------------------------------------------------------------------------------------

@@ -99,12 +99,109 @@ def _bucket(n: int) -> int:
 class _Problem:
     """One compiled DPP problem: variable θ, data parameters, α, Θ's parameters, and its lock."""
 
-    __slots__ = ("problem", "theta", "params", "set_params", "margin", "lock", "theta_set_ref")
+    __slots__ = ("problem", "theta", "params", "set_params", "margin", "lock", "theta_set_ref", "lean")
 
     def __init__(self):
         self.lock = threading.Lock()
         self.margin = None
         self.theta_set_ref = None
+        self.lean = None  # None: not tried yet; False: unavailable; else a _LeanClarabel
+
+
+class _LeanClarabel:
+    """The DPP re-solve without ``Problem.solve``'s per-call overhead, for Clarabel.
+
+    cvxpy compiles the parametrized problem once into an affine map from the parameter vector to the
+    solver's data (``ParamConeProg.reduced_A`` / ``reduced_P`` / ``q``, with a fixed CSC pattern). This
+    applies that map with three sparse mat-vecs, assembles Clarabel's (P, q, A, b) on the fixed pattern
+    and calls Clarabel directly, reading θ off the solution vector — about 0.2 ms instead of cvxpy's
+    ~2.5 ms of wrapping per solve, which dominates for these small problems. It is built from cvxpy's own
+    compiled data and **verified** against it (same matrices, same θ as ``Problem.solve``) before use;
+    any mismatch or unexpected structure disables it and ``Problem.solve`` is used. Primal only: when
+    dual variables are needed (hinge certificate without an exact polish), ``Problem.solve`` runs.
+    """
+
+    def __init__(self, entry: "_Problem", options: dict):
+        import cvxpy as cp
+        import scipy.sparse as sp
+        from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import CLARABEL as _Conif
+        from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import dims_to_solver_cones
+
+        data, chain, _inv = entry.problem.get_problem_data(cp.CLARABEL, solver_opts=options)
+        pp = data["param_prob"]
+        if pp.P is None or getattr(pp, "reduced_P", None) is None:
+            raise ValueError("no quadratic objective")
+        pp.reduced_A.cache()
+        pp.reduced_P.cache()
+        self.pp, self.sp, self.conif = pp, sp, _Conif
+        self.cones = dims_to_solver_cones(data["dims"])
+        self.nvar = int(pp.x.size)
+        self.col = int(pp.var_id_to_col[entry.theta.id])
+        self.m = int(entry.theta.size)
+        self.param_cols = [(pp.id_to_param[i], col, pp.param_id_to_size[i])
+                           for i, col in pp.param_id_to_col.items() if i in pp.id_to_param]
+        const = [col for i, col in pp.param_id_to_col.items() if i not in pp.id_to_param]
+        if len(const) != 1:
+            raise ValueError("unexpected parameter layout")
+        self.const_col = const[0]
+        # A | b pattern (b is the last column), and the upper triangle of P
+        RA = pp.reduced_A
+        self.RA = RA.reduced_mat.tocsr()
+        idx, ptr, shape = RA.problem_data_index
+        self.A_shape = (int(shape[0]), self.nvar)
+        k = int(ptr[self.nvar])
+        self.A_k, self.A_idx, self.A_ptr = k, np.asarray(idx[:k]), np.asarray(ptr[: self.nvar + 1])
+        self.b_idx = np.asarray(idx[k:])
+        RP = pp.reduced_P
+        self.RP = RP.reduced_mat.tocsr()
+        pidx, pptr, _ = RP.problem_data_index
+        pcols = np.repeat(np.arange(self.nvar), np.diff(pptr))
+        self.P_keep = np.asarray(pidx) <= pcols
+        counts = np.bincount(pcols[self.P_keep], minlength=self.nvar)
+        self.P_idx = np.asarray(pidx)[self.P_keep]
+        self.P_ptr = np.concatenate([[0], np.cumsum(counts)])
+        self.Q = pp.q.tocsr() if hasattr(pp.q, "tocsr") else sp.csr_array(pp.q)
+        self.settings = {}
+        # verify against cvxpy's own assembly of the same parameter values
+        P, q, A, b = self._assemble()
+        ref_P = sp.triu(data["P"]).toarray()
+        if not (np.allclose(P.toarray(), ref_P, rtol=1e-13, atol=1e-13)
+                and np.allclose(q, data["c"], rtol=1e-13, atol=1e-13)
+                and np.allclose(A.toarray(), data["A"].toarray(), rtol=1e-13, atol=1e-13)
+                and np.allclose(b, data["b"], rtol=1e-13, atol=1e-13)):
+            raise ValueError("lean assembly differs from cvxpy's problem data")
+
+    def _assemble(self):
+        pvec = np.zeros(self.pp.total_param_size + 1)
+        pvec[self.const_col] = 1.0
+        for param, col, size in self.param_cols:
+            pvec[col: col + size] = np.asarray(param.value, dtype=float).flatten(order="F")
+        sp = self.sp
+        vals = self.RA @ pvec
+        A = sp.csc_array((-vals[: self.A_k], self.A_idx, self.A_ptr), shape=self.A_shape)
+        b = np.zeros(self.A_shape[0])
+        b[self.b_idx] = vals[self.A_k:]
+        pv = (self.RP @ pvec)[self.P_keep]
+        P = sp.csc_array((pv, self.P_idx, self.P_ptr), shape=(self.nvar, self.nvar))
+        q = np.asarray(self.Q @ pvec).ravel()[: self.nvar]
+        return P, q, A, b
+
+    def solve(self, options: dict):
+        """Returns (θ, cvxpy status, iterations); raises ``cp.error.SolverError`` on a Clarabel failure."""
+        import clarabel
+        import cvxpy as cp
+
+        key = tuple(sorted(options.items()))
+        settings = self.settings.get(key)
+        if settings is None:
+            settings = self.settings[key] = self.conif.parse_solver_opts(False, dict(options))
+        P, q, A, b = self._assemble()
+        result = clarabel.DefaultSolver(P, q, A, b, self.cones, settings).solve()
+        status = self.conif.STATUS_MAP.get(str(result.status), cp.SOLVER_ERROR)
+        if status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+            raise cp.error.SolverError(f"Solver 'CLARABEL' failed (status {result.status})")
+        x = np.asarray(result.x, dtype=float)[self.col: self.col + self.m]
+        return x, status, int(result.iterations)
 
 
 _PROBLEMS: "OrderedDict[tuple, _Problem]" = OrderedDict()
@@ -348,10 +445,19 @@ class ConvexDataLoss(Loss):
             for solver in SOLVER_ORDER:
                 if solver not in installed:
                     continue
+                if solver == "CLARABEL" and entry.lean and self.lean_resolve:
+                    try:
+                        x, status, iters = entry.lean.solve(self.lean_options())
+                    except cp.error.SolverError as exc:
+                        tried.append(f"{solver}: SolverError ({_short(exc)})")
+                        continue
+                    if np.all(np.isfinite(x)):
+                        yield x, None, solver, iters, status
+                    # not accepted by the caller: rerun through Problem.solve (which also gives duals)
                 try:
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore", UserWarning)  # statuses are checked below
-                        entry.problem.solve(solver=solver, **SOLVER_OPTIONS.get(solver, {}))
+                        entry.problem.solve(solver=solver, **self.solver_options(solver))
                 except cp.error.SolverError as exc:
                     tried.append(f"{solver}: SolverError ({_short(exc)})")
                     continue
@@ -363,13 +469,48 @@ class ConvexDataLoss(Loss):
                 if x is None or not np.all(np.isfinite(x)) or status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
                     tried.append(f"{solver}: status {status}" + (", no solution" if x is None else ""))
                     continue
+                if solver == "CLARABEL" and entry.lean is None and status == cp.OPTIMAL:
+                    entry.lean = self._make_lean(entry, np.array(x, dtype=float))
                 yield np.array(x, dtype=float), self._read_duals(entry), solver, _iterations(entry.problem), status
+
+    #: use the verified lean Clarabel re-solve (see :class:`_LeanClarabel`); ``False`` forces Problem.solve
+    lean_resolve: bool = True
+
+    def _make_lean(self, entry, x_ref):
+        """Build and verify the lean re-solve once per cached problem; ``False`` when unavailable."""
+        if not self.lean_resolve:
+            return None
+        try:
+            lean = _LeanClarabel(entry, self.solver_options("CLARABEL"))
+            x, status, _ = lean.solve(self.solver_options("CLARABEL"))  # same settings as x_ref
+        except Exception:  # any surprise in cvxpy's internals: keep using Problem.solve
+            return False
+        tol = 1e-5 * (1.0 + float(np.linalg.norm(x_ref)))
+        return lean if status == "optimal" and float(np.linalg.norm(x - x_ref)) <= tol else False
 
     def _failure(self, theta_set, tried) -> SolverFailure:
         return SolverFailure(
             f"every convex solver failed on {type(self).__name__}.argmin over {type(theta_set).__name__} "
             f"(n = {self.n_samples}, m = {self.dim}, alpha = {self.alpha}); tried: "
             + "; ".join(tried or ["no installed solver"]))
+
+    #: per-solver overrides of :data:`SOLVER_OPTIONS` for this loss
+    solver_overrides: dict = {}
+
+    @classmethod
+    def solver_options(cls, solver: str) -> dict:
+        """Keyword arguments passed to ``Problem.solve`` for ``solver`` (defaults + this loss's overrides)."""
+        return {**SOLVER_OPTIONS.get(solver, {}), **cls.solver_overrides.get(solver, {})}
+
+    @classmethod
+    def lean_options(cls) -> dict:
+        """Clarabel settings of the lean re-solve: :meth:`solver_options` without iterative refinement.
+
+        The first attempt only has to land where the exact polish (Newton / active set) takes over, and
+        refinement costs ~30% of Clarabel's time here; if that attempt is not accepted, Clarabel runs
+        again through ``Problem.solve`` with the full :meth:`solver_options`.
+        """
+        return {**cls.solver_options("CLARABEL"), "iterative_refinement_enable": False}
 
     def _read_duals(self, entry):
         return None if entry.margin is None else (None if entry.margin.dual_value is None
@@ -395,7 +536,18 @@ def _iterations(problem) -> int:
 
 
 class _SmoothConvexLoss(ConvexDataLoss):
-    """A smooth ConvexDataLoss: conic solve, then proximal-Newton polish to a KKT residual ≤ 1e-9."""
+    """A smooth ConvexDataLoss: conic solve, then proximal-Newton polish to a KKT residual ≤ 1e-9.
+
+    The conic solve only has to land in Newton's region of fast convergence, so it runs at 1e-6
+    tolerances (about half of Clarabel's iterations on the exponential cones of the logistic loss);
+    the polish, not the interior point, sets the final accuracy.
+    """
+
+    solver_overrides = {
+        "CLARABEL": {"tol_gap_abs": 1e-6, "tol_gap_rel": 1e-6, "tol_feas": 1e-6, "tol_ktratio": 1e-5},
+        "SCS": {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iters": 50_000},
+        "OSQP": {"eps_abs": 1e-7, "eps_rel": 1e-7, "max_iter": 50_000},
+    }
 
     def argmin(self, theta_set: ThetaSet, *, max_polish: int = 30) -> Solution:
         """θ* = argmin_{θ∈Θ} f(θ) to full precision, with a projected-gradient KKT certificate (step 1/γ).
@@ -575,6 +727,7 @@ class HingeLoss(ConvexDataLoss):
     """
 
     kind = "hinge"
+    solver_overrides = {"SCS": {"eps_abs": 1e-8, "eps_rel": 1e-8, "max_iters": 100_000}}
 
     def _check_labels(self, y):
         if not np.all(np.abs(y) == 1):
