@@ -322,7 +322,7 @@ def _scan_1d(system: LinearSystem, n_grid: int = 400) -> list[np.ndarray]:
 
 
 def find_fixed_points(system: LinearSystem, n_starts: int = 12, tol: float = 1e-10, seed: int = 0,
-                      max_points: int = 10) -> list[FixedPoint]:
+                      max_points: int = 10, scan: bool = True) -> list[FixedPoint]:
     """Every fixed point of F found by multistart deflated Newton (plus a bracketing scan if d = 1).
 
     Starts: θ₁, the centre, vertices/axis points of Θ and random points. Each new root is deflated
@@ -346,7 +346,7 @@ def find_fixed_points(system: LinearSystem, n_starts: int = 12, tol: float = 1e-
         found.append(np.asarray(x, dtype=float))
         methods.append(how)
 
-    if isinstance(ts, Box) and system.dim == 1:
+    if scan and isinstance(ts, Box) and system.dim == 1:
         for x in _scan_1d(system):
             add(x, "bracketing scan + Brent")
     for x0 in starts:

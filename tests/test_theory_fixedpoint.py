@@ -1,0 +1,113 @@
+"""F(θ') = argmin_Θ f_θ', its implicit-function Jacobian, fixed-point solvers and the search for all θ*."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+
+from regretlab.errors import InputError
+from regretlab.problems.linear import LinearSystem
+from regretlab.sets import Ball, Box
+from regretlab.testing.strategies import linear_systems
+from regretlab.theory.certified import certified_constants
+from regretlab.theory.fixedpoint import (anderson, banach, best_response, best_response_jacobian,
+                                         contraction_modulus, describe_fixed_point, find_fixed_points, newton)
+
+FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
+
+
+def three_fixed_points():
+    """A scalar system with λ ≥ 1 and three fixed points (one repelling) in Θ = [−3, 3]."""
+    return LinearSystem([[0.35]], [[0.87]], [[-1.75]], [1.0], 14, k=[0.09], alpha=0.2257,
+                        theta_set=Box([-3.0], [3.0]))
+
+
+def fd_jacobian(system, th, h=1e-6):
+    return np.stack([(best_response(system, th + h * e) - best_response(system, th - h * e)) / (2 * h)
+                     for e in np.eye(system.dim)], axis=1)
+
+
+def test_implicit_jacobian_matches_finite_differences_interior_active_and_ball():
+    box = LinearSystem([[1.0, 0.1], [0.0, 1.0]], [[0.0], [0.1]], [[-3.0, -2.5]], [1.0, 0.0], 60, k=[0.1],
+                       alpha=0.1, theta_set=Box([-5.0, -5.0], [-0.5, -0.5]), theta1=[-1.0, -1.0])
+    th = np.array([-2.0, -1.5])
+    np.testing.assert_allclose(best_response_jacobian(box, th), fd_jacobian(box, th), rtol=1e-5, atol=1e-7)
+    tight = LinearSystem(box.A, box.B, box.K, box.s1, 60, k=box.k, alpha=0.1,
+                         theta_set=Box([-5.0, -5.0], [-1.7, -0.5]), theta1=[-2.0, -1.0])
+    x = best_response(tight, th)
+    assert x[0] == pytest.approx(-1.7)  # an active coordinate: its row of J_F is zero
+    J = best_response_jacobian(tight, th)
+    np.testing.assert_allclose(J, fd_jacobian(tight, th), rtol=1e-5, atol=1e-7)
+    assert np.all(J[0] == 0)
+    ball = LinearSystem(box.A, box.B, box.K, box.s1, 60, k=box.k, alpha=0.1,
+                        theta_set=Ball([-3.0, -2.5], 0.3), theta1=[-3.0, -2.5])
+    th = np.array([-3.2, -2.4])
+    assert np.linalg.norm(best_response(ball, th) - ball.theta_set.center) == pytest.approx(0.3)
+    np.testing.assert_allclose(best_response_jacobian(ball, th), fd_jacobian(ball, th), rtol=1e-5, atol=1e-7)
+
+
+@settings(max_examples=6, deadline=None)
+@given(linear_systems(max_dim=2, max_steps=8, kinds=("stable", "regularized")))
+def test_F_is_a_contraction_wherever_certified_lambda_below_one(system):
+    cert = certified_constants(system, rel_tol=0.1, budget=FAST)
+    if not (cert["alpha"].certified and cert["beta"].certified):
+        return
+    lam = cert["beta"].bound / cert["alpha"].bound
+    if lam >= 1:
+        return
+    rng = np.random.default_rng(0)
+    lo, hi = system.theta_set.lower, system.theta_set.upper
+    for _ in range(5):
+        a, b = lo + rng.random(system.dim) * (hi - lo), lo + rng.random(system.dim) * (hi - lo)
+        assert np.linalg.norm(best_response(system, a) - best_response(system, b)) <= lam * np.linalg.norm(a - b) + 1e-12
+    ref = newton(system, tol=1e-13)
+    run = banach(system, q=lam, tol=1e-11)
+    assert run.converged
+    assert np.linalg.norm(run.theta - ref.theta) <= run.error_bound + 1e-12  # the a-posteriori bound is valid
+    assert len(find_fixed_points(system, n_starts=3)) == 1  # Corollary 1
+
+
+def test_newton_and_anderson_need_far_fewer_evaluations_than_banach():
+    s = LinearSystem([[1.0, 0.1], [0.0, 1.0]], [[0.0], [0.1]], [[-3.0, -2.5]], [1.0, 0.0], 60, k=[0.1],
+                     alpha=0.1, theta_set=Box([-5.0, -5.0], [-0.5, -0.5]), theta1=[-1.0, -1.0])
+    b, n, a = banach(s, tol=1e-10), newton(s, tol=1e-10), anderson(s, tol=1e-10)
+    assert b.converged and n.converged and a.converged
+    np.testing.assert_allclose(n.theta, b.theta, atol=1e-8)
+    np.testing.assert_allclose(a.theta, b.theta, atol=1e-8)
+    assert b.f_evals >= 5 * (n.f_evals + n.jac_evals)
+    assert b.f_evals >= 3 * a.f_evals
+
+
+def test_all_three_fixed_points_are_found_with_and_without_the_scan():
+    s = three_fixed_points()
+    pts = find_fixed_points(s)
+    assert len(pts) == 3
+    moduli = sorted(p.modulus for p in pts)
+    assert moduli[0] < 1 < moduli[-1]  # attracting and repelling ones
+    defl = find_fixed_points(s, scan=False, n_starts=20)
+    np.testing.assert_allclose(sorted(p.theta[0] for p in defl), sorted(p.theta[0] for p in pts), atol=1e-8)
+    for p in pts:
+        assert p.residual < 1e-10
+        assert p.merit < 1e-12  # f_θ*(θ*) = min_Θ f_θ*
+        assert p.attracting == (p.modulus < 1)
+
+
+def test_repelling_fixed_point_is_found_by_newton_not_banach():
+    s = three_fixed_points()
+    rep = next(p for p in find_fixed_points(s) if p.modulus > 1)
+    run = newton(s, rep.theta + 0.01)
+    assert run.converged and abs(run.theta[0] - rep.theta[0]) < 1e-9
+    far = banach(s, rep.theta + 0.01, max_iter=200)
+    assert abs(far.theta[0] - rep.theta[0]) > 1e-3
+
+
+def test_contraction_modulus_is_sharper_than_the_fixed_point_modulus_sup():
+    s = three_fixed_points()
+    mod = contraction_modulus(s, n_samples=40)
+    assert mod.value >= max(p.modulus for p in find_fixed_points(s)) * (1 - 1e-6)
+
+
+def test_describe_rejects_bad_shape():
+    with pytest.raises(InputError):
+        banach(three_fixed_points(), theta0=[0.0, 1.0])
+    p = describe_fixed_point(three_fixed_points(), [-0.67497307])
+    assert p.residual < 1e-6
