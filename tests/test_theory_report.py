@@ -1,0 +1,94 @@
+"""`regretlab check`: the DESIGN §3 JSON keeps its keys and semantics; the CLI and its errors."""
+
+import json
+
+import numpy as np
+import pytest
+
+from regretlab.cli import main
+from regretlab.problems.linear import LinearSystem
+from regretlab.sets import Free
+from regretlab.testing.strategies import random_system
+from regretlab.theory.report import analyze, check_system, format_report
+
+FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
+CONST_KEYS = {"alpha", "gamma", "beta", "G", "D"}
+
+
+def assert_contract(doc, dim):
+    assert set(doc) == {"dimension", "constants", "lambda", "psi", "contraction_modulus", "fixed_points",
+                        "conditions", "step_sizes"}
+    assert doc["dimension"] == dim
+    assert set(doc["constants"]) == CONST_KEYS
+    for k in ("alpha", "gamma", "beta", "G"):
+        assert set(doc["constants"][k]) == {"lower", "upper", "certified"}
+        assert isinstance(doc["constants"][k]["certified"], bool)
+    for k in ("lambda", "psi", "contraction_modulus"):
+        assert set(doc[k]) == {"lower", "upper"}
+    for p in doc["fixed_points"]:
+        assert set(p) == {"theta", "modulus", "residual", "attracting"}
+        assert len(p["theta"]) == dim and p["attracting"] == (p["modulus"] < 1)
+    assert set(doc["conditions"]) == {"contraction", "imitation_gradient", "multiple_imitation_gradient"}
+    assert all(v in (True, False, None) for v in doc["conditions"].values())
+    assert set(doc["step_sizes"]) == {"imitation_gradient_eta", "multiple_imitation_gradient_eta_max",
+                                      "multiple_imitation_gradient_K"}
+    json.dumps(doc, allow_nan=False)  # strict JSON: no NaN/Infinity
+
+
+def test_check_json_on_the_design_example(example_toml, capsys):
+    assert main(["check", str(example_toml), "--json", "--budget", "5"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert_contract(doc, 2)
+    c = doc["constants"]
+    for k in ("alpha", "gamma", "beta", "G"):
+        assert c[k]["certified"] and c[k]["lower"] <= c[k]["upper"]
+    assert c["alpha"]["lower"] >= 0.1
+    assert c["beta"]["upper"] <= 1.5 * c["beta"]["lower"]
+    assert doc["lambda"]["lower"] <= doc["lambda"]["upper"]
+    # λ ≈ 360 ≫ 1: refuted; the contraction modulus is far below β/α
+    assert doc["conditions"]["contraction"] is False
+    assert doc["contraction_modulus"]["lower"] < doc["lambda"]["lower"]
+    assert doc["step_sizes"]["imitation_gradient_eta"] is None
+    assert len(doc["fixed_points"]) >= 1 and doc["fixed_points"][0]["residual"] < 1e-9
+
+
+def test_certified_conditions_give_step_sizes():
+    s = random_system(np.random.default_rng(7), 2, 1, kind="regularized", steps=8)
+    r = analyze(s, budget=FAST)
+    doc = r.to_json()
+    assert_contract(doc, 2)
+    assert doc["conditions"] == {"contraction": True, "imitation_gradient": True, "multiple_imitation_gradient": True}
+    assert doc["step_sizes"]["imitation_gradient_eta"] > 0
+    assert doc["step_sizes"]["multiple_imitation_gradient_K"] >= 1
+    assert doc["contraction_modulus"]["upper"] == doc["lambda"]["upper"] < 1
+    assert len(doc["fixed_points"]) == 1 and doc["fixed_points"][0]["attracting"]
+    text = format_report(r)
+    assert "HOLDS" in text and "Imitation Gradient η" in text and "spectral radius" in text
+
+
+def test_free_theta_set_is_refuted_not_certified():
+    s = LinearSystem([[0.9]], [[0.5]], [[-0.4]], [1.0], 5, alpha=0.3, theta_set=Free(1))
+    doc = check_system(s, budget=FAST)
+    assert_contract(doc, 1)
+    assert doc["constants"]["D"] is None and doc["constants"]["beta"]["upper"] is None
+    assert doc["constants"]["beta"]["certified"] is False
+    assert doc["conditions"]["contraction"] is False
+
+
+def test_text_report_and_symbolic_flag(tmp_path, capsys):
+    path = tmp_path / "scalar.toml"
+    path.write_text('[system]\nA = [[0.9]]\nB = [[0.5]]\ns1 = [1.0]\nsteps = 8\n[supervisor]\nK = [[-0.4]]\n'
+                    '[learner]\nalpha = 0.5\ntheta_set = { kind = "box", lower = [-1.0], upper = [0.5] }\n')
+    assert main(["check", str(path), "--symbolic", "--budget", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "Conditions:" in out and "Fixed points" in out and "F(θ')" in out
+
+
+def test_check_errors(tmp_path, capsys):
+    assert main(["check", str(tmp_path / "missing.toml")]) == 2
+    assert "cannot read" in capsys.readouterr().err
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[system]\nA = [[1.0]]\n")
+    assert main(["check", str(bad)]) == 2
+    with pytest.raises(SystemExit):
+        main(["check", "--help"])
