@@ -139,3 +139,16 @@ def test_d4_certified_beta_within_1_5_of_witness_in_60_seconds():
     b = certify_constant(s, "beta", rel_tol=0.05, time_limit=55)
     assert time.perf_counter() - t0 < 60
     assert b.certified and b.ratio <= 1.5
+
+
+def test_centre_route_for_many_vertices_is_still_an_upper_bound(monkeypatch):
+    """For 2^d > MAX_VERTICES the sup over θ uses the triangle inequality around the centre: valid, looser."""
+    import regretlab.theory.certified as C
+    from regretlab.testing.strategies import random_system
+
+    s = random_system(np.random.default_rng(5), 2, 1, kind="stable", steps=8)
+    exact = {k: certify_constant(s, k, rel_tol=0.02, time_limit=2.0) for k in ("beta", "G")}
+    monkeypatch.setattr(C, "MAX_VERTICES", 1)
+    for k, ref in exact.items():
+        loose = certify_constant(s, k, rel_tol=0.02, time_limit=2.0)
+        assert loose.certified and loose.bound >= ref.witness * (1 - 1e-12)

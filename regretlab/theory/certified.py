@@ -29,7 +29,7 @@ import numpy as np
 
 from ..problems.linear import LinearSystem
 from ..sets import Ball, Box, Free, ThetaSet
-from .constants import box_vertices
+from .constants import MAX_VERTICES, box_vertices
 from .intervals import ETA, MR, U, apply_matrix, einsum, gamma_n, norm2_upper, sym_eig_bounds, vector_norm_upper
 
 
@@ -298,7 +298,14 @@ class _Objective:
         self.system = system
         self.which = which
         ts = system.theta_set
-        self.vertices = box_vertices(ts) if isinstance(ts, Box) else None
+        # sup over θ of a convex function: at the vertices of a box when they can be enumerated
+        # (2^d ≤ MAX_VERTICES); otherwise (and on a ball) the triangle inequality around the centre
+        self.enumerate = isinstance(ts, Box) and 2 ** ts.dim <= MAX_VERTICES
+        self.vertices = box_vertices(ts) if self.enumerate else None
+        if isinstance(ts, Box):
+            self.centre, self.half = 0.5 * (ts.lower + ts.upper), np.nextafter(0.5 * (ts.upper - ts.lower), np.inf)
+        else:
+            self.centre, self.half = ts.center, None
 
     def __call__(self, lo, hi) -> tuple[np.ndarray, np.ndarray]:
         s = self.system
@@ -318,7 +325,7 @@ class _Objective:
                 return -lo_ev, -cen_lo  # maximize −λ_min
             return hi_ev, cen_hi
         if self.which == "beta":
-            if isinstance(ts, Box):
+            if self.enumerate:
                 V = self.vertices
                 J_nat = _jac_at(s, E.dG, E.dC, V)
                 J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, V), _djac_at(s, E.d2G, E.d2C, V), rad, 2)
@@ -326,7 +333,7 @@ class _Objective:
                 ub = norm2_upper(J.mid, J.rad).max(axis=1)
                 wit = np.linalg.norm(np.nan_to_num(J_c.mid), ord=2, axis=(-2, -1)).max(axis=1)
                 return ub, wit
-            c, r = ts.center, ts.radius
+            c = self.centre
             J_nat = _jac_at(s, E.dG, E.dC, c[None])
             J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, c[None]), _djac_at(s, E.d2G, E.d2C, c[None]), rad, 2)
             J = J_nat.intersect(J_c)
@@ -334,11 +341,16 @@ class _Objective:
             Jv = _jac_at(s, E.dG, E.dC, np.eye(s.dim))
             Wm = (Jv.mid - J0.mid).reshape(len(lo), s.dim, -1).swapaxes(1, 2)
             Wr = (Jv.rad + J0.rad).reshape(len(lo), s.dim, -1).swapaxes(1, 2) * (1 + 4 * U)
-            ub = norm2_upper(J.mid[:, 0], J.rad[:, 0]) + r * norm2_upper(Wm, Wr) * (1 + 4 * U)
+            if self.half is None:  # ball: ‖Σ y_i J_i‖₂ ≤ ‖W y‖ ≤ ‖W‖₂ r with W = [vec J_1 … vec J_d]
+                spread = ts.radius * norm2_upper(Wm, Wr) * (1 + 4 * U)
+            else:  # box: ‖Σ y_i J_i‖₂ ≤ Σ_i h_i ‖J_i‖₂
+                Jim, Jir = Jv.mid - J0.mid, Jv.rad + J0.rad
+                spread = np.sum(self.half * norm2_upper(Jim, Jir * (1 + 4 * U)), axis=1) * (1 + 4 * (s.dim + 2) * U)
+            ub = norm2_upper(J.mid[:, 0], J.rad[:, 0]) + spread
             wit = np.linalg.norm(np.nan_to_num(J_c.mid[:, 0]), ord=2, axis=(-2, -1))
             return ub, wit
         # gradient bound G
-        if isinstance(ts, Box):
+        if self.enumerate:
             V = self.vertices
             g_nat = _grad_at(s, E.G, E.C, V)
             g_c = _centred(_grad_at(s, Ec.G, Ec.C, V), _dgrad_at(s, E.dG, E.dC, V), rad, 2)
@@ -346,7 +358,8 @@ class _Objective:
             ub = vector_norm_upper(g.mid, g.rad).max(axis=1)
             wit = np.linalg.norm(np.nan_to_num(g_c.mid), axis=-1).max(axis=1)
             return ub, wit
-        c, r = ts.center, ts.radius
+        c = self.centre
+        r = ts.radius if self.half is None else float(np.nextafter(np.linalg.norm(self.half) * (1 + 4 * s.dim * U), np.inf))
         g_nat = _grad_at(s, E.G, E.C, c[None])
         g_c = _centred(_grad_at(s, Ec.G, Ec.C, c[None]), _dgrad_at(s, E.dG, E.dC, c[None]), rad, 2)
         g = g_nat.intersect(g_c)
