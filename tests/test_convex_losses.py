@@ -321,13 +321,34 @@ def test_clarabel_failure_falls_back_and_says_so(monkeypatch, kind, mode, lean):
     monkeypatch.setattr(type(loss), "lean_resolve", lean)
     calls = _patch_solve(monkeypatch, {"CLARABEL"}, mode)
     sol = loss.argmin(box)
-    assert calls[:2] == (["CLARABEL-lean", "SCS"] if lean else ["CLARABEL", "SCS"])
+    if lean:  # the direct re-solve fails, then Clarabel through Problem.solve, then SCS
+        assert calls[:3] == ["CLARABEL-lean", "CLARABEL", "SCS"]
+    else:
+        assert calls[:2] == ["CLARABEL", "SCS"]
     note = sol.certificate.note
     assert "CLARABEL" in note and ("SolverError" in note if mode == "raise" else "infeasible_inaccurate" in note)
     assert "InsufficientProgress" in note or mode == "status"
     assert "solved by SCS" in note and "SCS" in sol.certificate.method
     np.testing.assert_allclose(sol.theta, expected.theta, atol=1e-9)
     assert sol.certificate.kkt_residual <= 1e-9
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_direct_resolve_failure_retries_clarabel_through_problem_solve(monkeypatch, kind):
+    import cvxpy as cp
+
+    loss = make_loss(kind, 7, 30, 3, 0.2)
+    box = Box(-0.5 * np.ones(3), 0.5 * np.ones(3))
+    expected = loss.argmin(box)
+
+    def fail(self, options):
+        raise cp.error.SolverError("Solver 'CLARABEL' failed (status InsufficientProgress, forced by test)")
+
+    monkeypatch.setattr(convex_mod._LeanClarabel, "solve", fail)
+    sol = loss.argmin(box)
+    assert convex_mod.LEAN_LABEL in sol.certificate.note and "solved by CLARABEL" in sol.certificate.note
+    assert sol.certificate.method.startswith("CLARABEL")
+    np.testing.assert_allclose(sol.theta, expected.theta, atol=1e-10)
 
 
 @pytest.mark.parametrize("kind", KINDS)

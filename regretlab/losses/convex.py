@@ -31,21 +31,25 @@ Exact minimization over Θ (:meth:`argmin`). Each problem is built **once** per 
 number of samples, m, kind of Θ) with ``cp.Parameter`` s for the data, the weights, α and Θ's bounds
 (Disciplined Parametrized Programming), cached, and re-solved with new parameter values. Sample counts
 are rounded up to a few buckets per octave and padded with zero-weight rows, so DAgger's growing pooled
-data set recompiles only O(log n) times. The solve uses Clarabel; on ``cp.error.SolverError`` (e.g.
-InsufficientProgress) or a non-optimal status it retries with SCS (tight tolerances), then the other
-installed solvers that accept the problem, records the fallback in ``Certificate.note``, and raises
-:class:`~regretlab.errors.SolverFailure` naming each solver tried and why it failed when all do.
+data set recompiles only O(log n) times. Re-solves apply cvxpy's compiled parameter-to-data map and
+call Clarabel directly (:class:`_LeanClarabel`, verified against ``Problem.solve`` when first built).
+On ``cp.error.SolverError`` (e.g. InsufficientProgress) or a non-optimal status the solve is retried:
+Clarabel through ``Problem.solve`` with full settings, then SCS (tight tolerances), then the other
+installed solvers that accept the problem. Fallbacks are recorded in ``Certificate.note``; when every
+solver fails, :class:`~regretlab.errors.SolverFailure` names each one tried and why it failed.
 
 Certificates. Smooth losses are **polished** after the conic solve by proximal-Newton steps
 (x⁺ = argmin_Θ of the exact second-order model, solved exactly by :func:`regretlab.qp.minimize_quadratic`,
-with a backtracking line search), which converge quadratically from the interior-point point to the
-KKT residual ‖x − P_Θ(x − ∇f(x)/γ)‖/max(1, ‖x‖) of rounding level (≤ 1e-9 guaranteed or an error).
-The hinge loss's certificate has two parts: the KKT residual of a subgradient αθ − Σ_t λ_t y_t s_t
-built from the dual variables λ_t ∈ [0, c_t] of the margin constraints, and an independent, rigorous
+with a backtracking line search), which converge quadratically from the interior-point point to a
+KKT residual ‖x − P_Θ(x − ∇f(x)/γ)‖/max(1, ‖x‖) at rounding level (≤ 1e-9 is enforced: otherwise the
+next solver is tried, and finally SolverFailure). The hinge loss is a QP; its conic point is polished
+by an exact primal-dual active-set method (samples on the kink held at margin 1, active box bounds
+fixed, a ball's multiplier found by a monotone root search), which ends with the KKT conditions holding
+to rounding. Its certificate has two parts: the KKT residual of the subgradient αθ − Σ_t λ_t y_t s_t
+for multipliers λ_t ∈ [0, c_t] (returned as ``Solution.multipliers``), and an independent, rigorous
 Lagrangian duality gap f(θ) − q(λ) ≥ f(θ) − f(θ*) with
 q(λ) = min_{θ∈Θ} Σ_t λ_t(1 − y_t s_tᵀθ) + (α/2)‖θ‖² evaluated in closed form through P_Θ; by
-α-strong convexity ‖θ − θ*‖² ≤ 2·gap/α. On a box or R^m the hinge solution is then polished by an
-exact active-set solve (samples on the kink held at margin 1) whenever the resulting dual is valid.
+α-strong convexity ‖θ − θ*‖² ≤ 2·gap/α.
 
 The cache shares one cvxpy problem among all losses of the same shape: it is guarded by a lock, so
 concurrent ``argmin`` calls on one shape serialize.
@@ -80,6 +84,8 @@ SOLVER_OPTIONS = {
     "HIGHS": {},
     "SCIPY": {},
 }
+#: how the lean Clarabel re-solve (see :class:`_LeanClarabel`) is named in certificate notes
+LEAN_LABEL = "CLARABEL (direct DPP re-solve)"
 #: the KKT residual every smooth-loss argmin must reach (or SolverFailure is raised)
 KKT_TOLERANCE = 1e-9
 _CACHE_SIZE = 32
@@ -447,13 +453,14 @@ class ConvexDataLoss(Loss):
                     continue
                 if solver == "CLARABEL" and entry.lean and self.lean_resolve:
                     try:
-                        x, status, iters = entry.lean.solve(self.lean_options())
+                        x, status, iters = entry.lean.solve(self.lean_options(theta_set))
                     except cp.error.SolverError as exc:
-                        tried.append(f"{solver}: SolverError ({_short(exc)})")
-                        continue
-                    if np.all(np.isfinite(x)):
-                        yield x, None, solver, iters, status
-                    # not accepted by the caller: rerun through Problem.solve (which also gives duals)
+                        tried.append(f"{LEAN_LABEL}: SolverError ({_short(exc)})")
+                    else:
+                        if np.all(np.isfinite(x)):
+                            yield x, None, LEAN_LABEL, iters, status
+                    # failed or not accepted by the caller: rerun through Problem.solve with the full
+                    # settings (iterative refinement on), which also gives the dual variables
                 try:
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore", UserWarning)  # statuses are checked below
@@ -503,14 +510,19 @@ class ConvexDataLoss(Loss):
         return {**SOLVER_OPTIONS.get(solver, {}), **cls.solver_overrides.get(solver, {})}
 
     @classmethod
-    def lean_options(cls) -> dict:
-        """Clarabel settings of the lean re-solve: :meth:`solver_options` without iterative refinement.
+    def lean_options(cls, theta_set: ThetaSet | None = None) -> dict:
+        """Clarabel settings of the lean re-solve: :meth:`solver_options`, without iterative refinement
+        unless Θ is a ball.
 
         The first attempt only has to land where the exact polish (Newton / active set) takes over, and
-        refinement costs ~30% of Clarabel's time here; if that attempt is not accepted, Clarabel runs
-        again through ``Problem.solve`` with the full :meth:`solver_options`.
+        refinement costs ~30% of Clarabel's time here; with a ball's second-order cone, dropping it made
+        Clarabel stop with InsufficientProgress on some instances, so it is kept there. If the attempt is
+        not accepted, Clarabel runs again through ``Problem.solve`` with the full :meth:`solver_options`.
         """
-        return {**cls.solver_options("CLARABEL"), "iterative_refinement_enable": False}
+        options = cls.solver_options("CLARABEL")
+        if not isinstance(theta_set, Ball):
+            options["iterative_refinement_enable"] = False
+        return options
 
     def _read_duals(self, entry):
         return None if entry.margin is None else (None if entry.margin.dual_value is None
@@ -557,7 +569,8 @@ class _SmoothConvexLoss(ConvexDataLoss):
         """
         self._check_set(theta_set)
         tried: list[str] = []
-        for x0, _duals, solver, iters, status in self._conic_candidates(theta_set, tried):
+        for x0, _duals, label, iters, status in self._conic_candidates(theta_set, tried):
+            solver = label.split()[0]
             x, steps, residual = self._polish(theta_set, theta_set.project(x0), max_polish)
             if residual <= KKT_TOLERANCE:
                 notes = list(tried)
@@ -567,7 +580,7 @@ class _SmoothConvexLoss(ConvexDataLoss):
                     notes.append(f"solved by {solver}")
                 cert = Certificate(residual, f"{solver}+proximal-newton", iters + steps, None, "; ".join(notes))
                 return Solution(x, self.value(x), cert)
-            tried.append(f"{solver}: status {status}, KKT residual {residual:.2g} after {steps} Newton steps")
+            tried.append(f"{label}: status {status}, KKT residual {residual:.2g} after {steps} Newton steps")
         raise self._failure(theta_set, tried)
 
     def kkt_residual(self, theta, theta_set: ThetaSet) -> float:
@@ -587,7 +600,11 @@ class _SmoothConvexLoss(ConvexDataLoss):
                 steps -= 1
                 break
             H = self.hessian(x)
-            y, _, _ = minimize_quadratic(H, H @ x - g, theta_set)
+            try:
+                y, _, _ = minimize_quadratic(H, H @ x - g, theta_set)
+            except TypeError:  # no exact QP solver for this kind of Θ: keep the conic point
+                steps -= 1
+                break
             d = y - x
             decrease = float(g @ d)  # ≤ 0 (model decrease); tiny when converged
             t = 1.0
@@ -818,7 +835,8 @@ class HingeLoss(ConvexDataLoss):
         """
         self._check_set(theta_set)
         tried: list[str] = []
-        for x, duals, solver, iters, status in self._conic_candidates(theta_set, tried):
+        for x, duals, label, iters, status in self._conic_candidates(theta_set, tried):
+            solver = label.split()[0]
             x = theta_set.project(x)
             lam = np.zeros(self.n_samples) if duals is None else duals[: self.n_samples]
             _, lam = self.subgradient_from_duals(x, lam, tol=1e-7)
@@ -834,7 +852,7 @@ class HingeLoss(ConvexDataLoss):
                     x, lam, gap, method = xp, lamp, gap_p, solver + "+active-set"
             value = self.value(x)
             if polished is None and not (status == "optimal" and gap <= 1e-7 * (1.0 + abs(value))):
-                tried.append(f"{solver}: status {status}, duality gap {gap:.2g}, active-set polish failed")
+                tried.append(f"{label}: status {status}, duality gap {gap:.2g}, active-set polish failed")
                 continue
             notes = list(tried)
             if status != "optimal":
@@ -842,13 +860,22 @@ class HingeLoss(ConvexDataLoss):
             elif tried:
                 notes.append(f"solved by {solver}")
             cert = Certificate(self.kkt_residual(x, lam, theta_set), method, iters, max(gap, 0.0),
-                               "; ".join(notes + ["duality_gap = f(θ) − q(λ) ≥ f(θ) − min_Θ f"]))
+                               "; ".join(notes))
             sol = Solution(x, value, cert)
             sol.multipliers = lam  # the certifying λ ∈ [0, c]: check with kkt_residual / duality_gap
             return sol
         raise self._failure(theta_set, tried)
 
     def _polish(self, theta_set, x, lam, max_iter: int = 50):
+        """The exact active-set polish (:meth:`_active_set`), tried from partitions read off x with kink
+        tolerances 1e-6, 1e-8, 1e-4 and 1e-3 (relative) until one converges."""
+        for rel in (1e-6, 1e-8, 1e-4, 1e-3):
+            out = self._active_set(theta_set, x, rel, max_iter)
+            if out is not None:
+                return out
+        return None
+
+    def _active_set(self, theta_set, x, rel: float, max_iter: int):
         """Exact primal-dual active-set solve, started from the partition read off the conic point x.
 
         The samples split into margin > 0 (P, λ_t = c_t), margin = 0 (K, the kink) and margin < 0 (N,
@@ -864,7 +891,7 @@ class HingeLoss(ConvexDataLoss):
             return None
         A, c, a = self._A, self.weights, self.alpha
         margins = 1.0 - A @ x
-        tol = 1e-6 * (1.0 + np.abs(A).sum(axis=1) * np.abs(x).max(initial=0.0))
+        tol = rel * (1.0 + np.abs(A).sum(axis=1) * np.abs(x).max(initial=0.0))
         state = np.where(margins > tol, 1, np.where(margins < -tol, -1, 0))  # P: 1, K: 0, N: −1
         m = self.dim
         box = type(theta_set) is Box
