@@ -81,28 +81,15 @@ def enclose_statistics(system: LinearSystem, box: MR, order: int = 2) -> BoxEncl
     z0[:, 0] = system.s1
     ball = _BallRollout(M, z0)
     Z = ball.componentwise()
-    acc_G = MR(np.zeros((n, nd, m, m)))
-    acc_C = MR(np.zeros((n, nd, m, p)))
-    acc_dd_G = MR(np.zeros((n, d, d, m, m))) if order >= 2 else None
-    acc_dd_C = MR(np.zeros((n, d, d, m, p))) if order >= 2 else None
-    k_vec = np.zeros((1, nd, p))
-    k_vec[0, 0] = system.k
+    k_vec = np.zeros((1, 1, nd, p))
+    k_vec[0, 0, 0] = system.k
+    mids, rads = [], []
     for t in range(N):
-        # labels u = K s + k and their derivatives (k only in the order-0 part)
-        Zu = apply_matrix(np.broadcast_to(K, (n, p, m)), Z, m) + k_vec
-        s = Z[:, 0]
-        # terms Z_K ⊗ s (and s ⊗ Z_K by symmetry below) for G, Z_K ⊗ u and s ⊗ Zu_K for C
-        acc_G = acc_G + einsum("nKa,nb->nKab", Z, s, 1)
-        inc = einsum("nKa,nq->nKaq", Z, Zu[:, 0], 1)
-        inc = _set_slice(inc, slice(1, None), inc[:, 1:] + einsum("na,nKq->nKaq", s, Zu[:, 1:], 1))
-        acc_C = acc_C + inc
-        if order >= 2:
-            ds = Z[:, 1:1 + d]
-            dus = Zu[:, 1:1 + d]
-            acc_dd_G = acc_dd_G + einsum("nja,nkb->njkab", ds, ds, 1)
-            acc_dd_C = acc_dd_C + einsum("nja,nkq->njkaq", ds, dus, 1)
+        mids.append(Z.mid)
+        rads.append(Z.rad)
         if t + 1 == N:
             break
+        s = Z[:, 0]
         # forcing terms of Z_{t+1} = M Z_t + F_t: E_j x = B[:, q] x[i] for j = i·p + q
         F = MR(np.zeros((n, nd, m)))
         F = _set_slice(F, slice(1, 1 + d), einsum("ni,aq->niqa", s, B, 1).reshape(n, d, m))
@@ -112,6 +99,17 @@ def enclose_statistics(system: LinearSystem, box: MR, order: int = 2) -> BoxEncl
         Z_nat = apply_matrix(M, Z, m) + F  # natural extension, intersected with the ball form
         Z = ball.step(F).intersect(Z_nat)
         ball.tighten(Z)
+    # sums over t = 1..N in one contraction each (N-term rounding bounds)
+    Zt = MR(np.stack(mids, axis=1), np.stack(rads, axis=1))  # (n, N, nd, m)
+    Zu = apply_matrix(np.broadcast_to(K, (n, p, m)), Zt.reshape(n, N * nd, m), m).reshape(n, N, nd, p) + k_vec
+    s = Zt[:, :, 0]
+    acc_G = einsum("ntKa,ntb->nKab", Zt, s, N)  # Σ_t Z_K sᵀ
+    acc_C = einsum("ntKa,ntq->nKaq", Zt, Zu[:, :, 0], N)  # Σ_t Z_K uᵀ
+    acc_C = _set_slice(acc_C, slice(1, None), acc_C[:, 1:] + einsum("nta,ntKq->nKaq", s, Zu[:, :, 1:], N))
+    if order >= 2:
+        ds = Zt[:, :, 1:1 + d]
+        acc_dd_G = einsum("ntja,ntkb->njkab", ds, ds, N)
+        acc_dd_C = einsum("ntja,ntkq->njkaq", ds, Zu[:, :, 1:1 + d], N)
     # G-derivatives: K-th term + its transpose (for K ≥ 1), cross terms ds_j ds_kᵀ symmetrized
     c = MR(np.array(system.weight), np.array(abs(system.weight) * 2 * U))
     G = acc_G[:, 0].scale(c)

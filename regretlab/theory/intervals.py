@@ -153,14 +153,15 @@ def einsum(spec: str, a, b, n: int) -> MR:
     a = a if isinstance(a, MR) else MR.exact(a)
     b = b if isinstance(b, MR) else MR.exact(b)
     with np.errstate(over="ignore", invalid="ignore"):
-        mid = np.einsum(spec, a.mid, b.mid)
+        opt = n >= 8  # contractions go through BLAS (tensordot); any summation order obeys the γ_n bound
+        mid = np.einsum(spec, a.mid, b.mid, optimize=opt)
         absa, absb = np.abs(a.mid), np.abs(b.mid)
-        scale = np.einsum(spec, absa, absb)
+        scale = np.einsum(spec, absa, absb, optimize=opt)
         rad = np.zeros_like(mid)
         if np.any(b.rad):
-            rad = rad + np.einsum(spec, absa, b.rad)
+            rad = rad + np.einsum(spec, absa, b.rad, optimize=opt)
         if np.any(a.rad):
-            rad = rad + np.einsum(spec, a.rad, absb + b.rad)
+            rad = rad + np.einsum(spec, a.rad, absb + b.rad, optimize=opt)
         return MR(mid, _inflate(rad, scale, n))
 
 
