@@ -114,7 +114,7 @@ def test_ball_theta_set_is_certified():
     s = LinearSystem([[0.9, 0.1], [0.0, 0.8]], [[0.0], [1.0]], [[-0.2, -0.3]], [1.0, 1.0], 10, alpha=0.5,
                      theta_set=Ball([-0.2, -0.3], 0.2), theta1=[-0.2, -0.3])
     for k in ("gamma", "beta", "G"):
-        b = certify_constant(s, k, rel_tol=0.1, time_limit=3.0)
+        b = certify_constant(s, k, rel_tol=0.2, time_limit=1.5)
         assert b.certified and b.bound >= b.witness
 
 

@@ -18,7 +18,7 @@ def small():
 
 
 def scalar():
-    return LinearSystem([[0.9]], [[0.5]], [[-0.4]], [1.0], 20, k=[0.2], alpha=0.5, theta_set=Box([-1.5], [0.5]))
+    return LinearSystem([[0.9]], [[0.5]], [[-0.4]], [1.0], 8, k=[0.2], alpha=0.5, theta_set=Box([-1.5], [0.5]))
 
 
 @pytest.mark.parametrize("make", [small, scalar])

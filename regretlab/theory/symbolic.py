@@ -143,7 +143,7 @@ def symbolic_best_response(system: LinearSystem):
     model = symbolic_loss(system)
     x, y = model.theta[0], model.gen[0]
     sol = sp.solve(sp.diff(model.loss, x), x)
-    return y, sp.simplify(sol[0])
+    return y, sol[0]
 
 
 def fixed_point_derivative(system: LinearSystem, theta_star: float) -> float:
@@ -177,7 +177,7 @@ def describe_symbolic(system: LinearSystem) -> str:
                      f"c s₁² (1 − μ^(2N))/(1 − μ²),  C(θ') = c (K s₁² Σ μ^(2t) + k s₁ Σ μ^t),  N = {system.steps}")
         lines.append("  f_θ'(θ) = G(θ')θ² − 2C(θ')θ + κ(θ') + (α/2)θ²,  ∇f = 2G(θ')θ − 2C(θ') + αθ,  ∇²f = 2G(θ') + α")
     show("f_θ'(θ)", model.loss)
-    show("∇f_θ'(θ)", model.grad.T)
+    show("∇f_θ'(θ)", model.grad.T.applyfunc(sp.expand))
     show("∇²f_θ'", model.hessian)
     show("∂_θ'∇f_θ'(θ)", model.cross)
     if system.m == 1 and system.p == 1:
