@@ -38,50 +38,65 @@ def cholesky(H: np.ndarray) -> np.ndarray:
     return c
 
 
-def solve_free(H: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """argmin over R^d: x = H⁻¹b by Cholesky."""
-    L = cholesky(H)
-    x, info = lapack.dpotrs(L, b, lower=1)
+def solve_free(H: np.ndarray, b: np.ndarray, L: np.ndarray | None = None) -> np.ndarray:
+    """argmin over R^d: x = H⁻¹b by Cholesky (``L`` a precomputed factor)."""
+    x, info = lapack.dpotrs(cholesky(H) if L is None else L, b, lower=1)
     if info != 0:  # pragma: no cover - dpotrs only fails on bad arguments
         raise SolverFailure(f"LAPACK dpotrs failed with info={info}")
     return x
 
 
 def _reduced_solve(H, b, x, free):
-    """Fix x outside ``free`` and solve H_FF x_F = b_F − H_FA x_A exactly; returns a new x."""
+    """Fix x outside ``free`` (a boolean mask) and solve H_FF x_F = b_F − H_FA x_A exactly; returns x."""
     x = x.copy()
-    if free.all():
-        return np.linalg.solve(H, b)
-    fixed = ~free
-    if free.any():
-        rhs = b[free] - H[np.ix_(free, fixed)] @ x[fixed]
+    F = np.flatnonzero(free)
+    if F.size:
+        A = np.flatnonzero(~free)
+        rows = H[F]
+        rhs = b[F] - rows[:, A] @ x[A] if A.size else b[F]
         try:
-            x[free] = np.linalg.solve(H[np.ix_(free, free)], rhs)
+            x[F] = np.linalg.solve(rows[:, F], rhs)
         except np.linalg.LinAlgError as exc:
             raise _not_pd("singular reduced system") from exc
     return x
 
 
-def solve_box(H, b, lower, upper, x0=None, max_iter=None):
+def solve_box(H, b, lower, upper, x0=None, L=None, max_iter=None):
     """argmin over the box lower ≤ x ≤ upper, exactly, by primal-dual active sets (fallback: BVLS).
 
-    Returns ``(x, iterations)``.
+    With x₀ = H⁻¹b and the coordinates A guessed active fixed at their bounds v_A, the minimizer is
+    x = x₀ + H⁻¹E_Aμ with μ solving (H⁻¹)_AA μ = v_A − x₀_A, and its gradient is Hx − b = E_Aμ: the
+    multipliers are μ. Each iteration costs |A| triangular solve pairs with the Cholesky factor of H
+    and one |A| × |A| solve. The guess is updated from primal
+    violations (a free x_i outside its bounds) and dual ones (μ_i of the wrong sign); an unchanged guess
+    satisfies the KKT conditions. Returns ``(x, iterations)``.
     """
     d = b.size
+    if L is None:
+        L = cholesky(H)
     if x0 is None:
-        x0 = np.linalg.solve(H, b)
+        x0, _ = lapack.dpotrs(L, b, lower=1)
+    identity = np.eye(d)
     at_lower = x0 < lower
     at_upper = x0 > upper
     seen = set()
     limit = max_iter if max_iter is not None else 2 * d + 10
-    x = x0
     for iteration in range(1, limit + 1):
-        free = ~(at_lower | at_upper)
-        x = np.where(at_lower, lower, np.where(at_upper, upper, x))
-        x = _reduced_solve(H, b, x, free)
-        g = H @ x - b
-        new_lower = (at_lower & (g >= 0)) | (free & (x < lower))
-        new_upper = (at_upper & (g <= 0)) | (free & (x > upper))
+        A = np.flatnonzero(at_lower | at_upper)
+        g = np.zeros(d)
+        if A.size:
+            target = np.where(at_lower[A], lower[A], upper[A])
+            columns, _ = lapack.dpotrs(L, identity[:, A], lower=1)  # (H⁻¹)[:, A]
+            _, mu, info = lapack.dposv(columns[A], target - x0[A], lower=1)  # (H⁻¹)_AA ≻ 0
+            if info != 0:
+                break  # numerically singular reduced system: use the guaranteed method
+            x = x0 + columns @ mu
+            x[A] = target
+            g[A] = mu
+        else:
+            x = x0.copy()
+        new_lower = np.where(at_lower, g >= 0, x < lower)
+        new_upper = np.where(at_upper, g <= 0, x > upper)
         if np.array_equal(new_lower, at_lower) and np.array_equal(new_upper, at_upper):
             return x, iteration
         key = (new_lower.tobytes(), new_upper.tobytes())
@@ -108,51 +123,78 @@ def _solve_box_bvls(H, b, lower, upper):
     return np.clip(_reduced_solve(H, b, x, free), lower, upper)
 
 
+#: below this dimension the ball solver diagonalizes H once (cheap Newton steps on d numbers);
+#: above it, each Newton step factors H + μI instead of paying for an O(d³) eigensolver up front
+EIGH_MAX_DIM = 32
+
+
 def solve_ball(H, b, center, radius, x0=None, max_iter=100):
     """argmin over ‖x − c‖ ≤ r: the trust-region subproblem via the secular equation (Moré–Sorensen).
 
     With y = x − c and g = b − Hc, minimize ½yᵀHy − gᵀy s.t. ‖y‖ ≤ r. If H⁻¹g is inside, done;
     otherwise y(μ) = (H + μI)⁻¹g with μ > 0 solving φ(μ) = 1/‖y(μ)‖ − 1/r = 0. φ is concave and
-    increasing, so Newton's method started below the root (μ = a lower bound) converges monotonically
-    and quadratically. Returns ``(x, mu, iterations)``.
+    increasing, so Newton's method started below the root (μ = 0 or a lower bound) converges
+    monotonically and quadratically. The Newton step needs ‖y‖ and yᵀ(H + μI)⁻¹y: from one
+    eigendecomposition of H when d ≤ ``EIGH_MAX_DIM``, else from a Cholesky factor of H + μI per step.
+    Returns ``(x, mu, iterations)``.
     """
     g = b - H @ center
-    if x0 is None:
-        y = solve_free(H, g)
-    else:
-        y = x0 - center
+    y = solve_free(H, g) if x0 is None else x0 - center
     norm_y = float(np.linalg.norm(y))
     if norm_y <= radius:
         return center + y, 0.0, 0
-    # lower bound of the root: ‖y(μ)‖ ≥ ‖g‖/(λ_max + μ) and λ_max ≤ ‖H‖_∞
-    lam_max = float(np.abs(H).sum(axis=1).max())
-    mu = max(0.0, float(np.linalg.norm(g)) / radius - lam_max)
-    eye = np.eye(b.size)
+    if b.size <= EIGH_MAX_DIM:
+        lam, Q = np.linalg.eigh(H)
+        w2 = (Q.T @ g) ** 2
+        newton = lambda mu: _secular_terms_eigen(lam, w2, mu)
+        # ‖y(μ)‖ ≥ |w_i|/(λ_i + μ) for each eigen-component i, and ≥ ‖g‖/(λ_max + μ): the root is above
+        mu = max(0.0, float(np.max(np.sqrt(w2) / radius - lam)), float(np.linalg.norm(g)) / radius - float(lam[-1]))
+    else:
+        eye = np.eye(b.size)
+        newton = lambda mu: _secular_terms_cholesky(H + mu * eye, g)
+        # ‖y(μ)‖ ≥ ‖g‖/(λ_max + μ) and λ_max ≤ ‖H‖_∞: the root is above
+        mu = max(0.0, float(np.linalg.norm(g)) / radius - float(np.abs(H).sum(axis=1).max()))
     for iteration in range(1, max_iter + 1):
-        L = cholesky(H + mu * eye)
-        y, _ = lapack.dpotrs(L, g, lower=1)
-        w, _ = lapack.dtrtrs(L, y, lower=1)
-        norm_y = float(np.linalg.norm(y))
-        step = (norm_y / float(np.linalg.norm(w))) ** 2 * (norm_y - radius) / radius
-        mu_next = mu + step
-        if step <= 4 * np.finfo(float).eps * max(mu, 1.0) or mu_next <= mu:
+        norm_y, curvature = newton(mu)
+        step = norm_y**2 / curvature * (norm_y - radius) / radius
+        if step <= 4 * np.finfo(float).eps * max(mu, 1.0):
             break
-        mu = mu_next
+        mu += step
     else:
         raise SolverFailure(f"secular-equation Newton did not converge in {max_iter} iterations")
+    if b.size <= EIGH_MAX_DIM:
+        y = Q @ ((Q.T @ g) / (lam + mu))
+    else:
+        y = solve_free(H + mu * np.eye(b.size), g)
     # the Newton iterate sits on the boundary to rounding; place it there exactly
-    return center + y * (radius / norm_y), mu, iteration
+    return center + y * (radius / float(np.linalg.norm(y))), mu, iteration
+
+
+def _secular_terms_eigen(lam, w2, mu):
+    """‖y(μ)‖ and yᵀ(H + μI)⁻¹y = Σ w_i²/(λ_i + μ)³ from H's eigenvalues λ and w = Qᵀg."""
+    inv = 1.0 / (lam + mu)
+    terms = w2 * inv * inv
+    return float(np.sqrt(terms.sum())), float((terms * inv).sum())
+
+
+def _secular_terms_cholesky(shifted_H, g):
+    """‖y(μ)‖ and yᵀ(H + μI)⁻¹y = ‖L⁻¹y‖² with H + μI = LLᵀ."""
+    L = cholesky(shifted_H)
+    y, _ = lapack.dpotrs(L, g, lower=1)
+    w, _ = lapack.dtrtrs(L, y, lower=1)
+    return float(np.linalg.norm(y)), float(w @ w)
 
 
 def minimize_quadratic(H, b, theta_set: ThetaSet):
     """argmin_{x∈Θ} ½xᵀHx − bᵀx, exactly. Returns ``(x, method, iterations)``."""
-    x0 = solve_free(H, b)
+    L = cholesky(H)
+    x0 = solve_free(H, b, L)
     if isinstance(theta_set, Free):
         return x0, "cholesky", 0
     if isinstance(theta_set, Box):
         if theta_set.contains_exactly(x0.tolist()):
             return x0, "cholesky", 0
-        x, iters = solve_box(H, b, theta_set.lower, theta_set.upper, x0=x0)
+        x, iters = solve_box(H, b, theta_set.lower, theta_set.upper, x0=x0, L=L)
         return x, "active-set", iters
     if isinstance(theta_set, Ball):
         x, _mu, iters = solve_ball(H, b, theta_set.center, theta_set.radius, x0=x0)

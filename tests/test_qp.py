@@ -28,7 +28,10 @@ def cvxpy_reference(H, b, theta_set):
     x = cp.Variable(b.size)
     L = np.linalg.cholesky(H)
     prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(L.T @ x) - b @ x), theta_set.cvxpy_constraints(x))
-    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-13, tol_gap_rel=1e-13, tol_feas=1e-13)
+    try:
+        prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-13, tol_gap_rel=1e-13, tol_feas=1e-13)
+    except cp.error.SolverError:  # too tight for this instance: the reference at default accuracy
+        prob.solve(solver=cp.CLARABEL)
     return np.asarray(x.value)
 
 
@@ -111,6 +114,18 @@ def test_ball_solution_on_boundary_satisfies_kkt():
     mu = -(g @ x) / (x @ x)
     assert mu > 0
     assert np.linalg.norm(g + mu * x) <= 1e-9 * np.linalg.norm(g)
+
+
+@pytest.mark.parametrize("d", [5, 40])  # both secular-equation paths: eigendecomposition and Cholesky
+def test_ball_paths_agree_with_reference(d):
+    H, b, _ = random_qp(d, d, condition=1e2)
+    ball = Ball(np.ones(d) * 0.1, 0.05)
+    x, method, iterations = minimize_quadratic(H, b, ball)
+    assert method == "secular-newton" and iterations < 30
+    lipschitz = float(np.abs(H).sum(axis=1).max())
+    assert projected_gradient_residual(x, H @ x - b, ball, lipschitz) <= 1e-12
+    ref = ball.project(cvxpy_reference(H, b, ball))
+    assert objective(H, b, x) <= objective(H, b, ref) + 1e-10 * (1 + abs(objective(H, b, ref)))
 
 
 def test_singular_hessian_is_not_strongly_convex():

@@ -97,17 +97,23 @@ class LinearSystem:
         return self.A + self.B @ self.theta_matrix(theta).T
 
     def states(self, theta_gen) -> np.ndarray:
-        """The N × m matrix of states s_1..s_N visited by θ' = ``theta_gen``.
+        """The N × m matrix of states s_1..s_N, s_t = (A + Bθ'ᵀ)^{t−1} s_1, visited by θ' = ``theta_gen``.
 
-        Raises :class:`RolloutOverflowError` if the closed loop blows the states past 1e150.
+        Computed by doubling: rows [k, 2k) are rows [0, k) times (M^k)ᵀ, so log₂N products instead of a
+        Python loop of N steps. Raises :class:`RolloutOverflowError` if the states pass 1e150.
         """
         M = self.closed_loop(theta_gen)
         S = np.empty((self.steps, self.m))
-        s = self.s1
-        S[0] = s
-        for t in range(1, self.steps):
-            s = M @ s
-            S[t] = s
+        S[0] = self.s1
+        power_T = M.T  # (M^filled)ᵀ
+        filled = 1
+        with np.errstate(over="ignore", invalid="ignore"):
+            while filled < self.steps:
+                take = min(filled, self.steps - filled)
+                np.matmul(S[:take], power_T, out=S[filled:filled + take])
+                filled += take
+                if filled < self.steps:
+                    power_T = power_T @ power_T
         if not np.all(np.abs(S) < STATE_LIMIT):  # also catches inf and nan
             radius = float(np.max(np.abs(np.linalg.eigvals(M))))
             raise RolloutOverflowError(
