@@ -181,6 +181,7 @@ def _mark_clipped(ax, n, values, color):
     v = np.asarray(values, dtype=float)
     over = ~(v <= REGRET_CEILING)  # includes nan from an aborted run's last values
     if over.any():
+        ax.set_ylim(top=REGRET_CEILING * 10)
         i = int(np.argmax(over))
         ax.plot([n[i]], [REGRET_CEILING], marker="^", color=color, ms=5, clip_on=False)
         ax.annotate("diverges", (n[i], REGRET_CEILING), xytext=(3, -9), textcoords="offset points",
@@ -212,7 +213,6 @@ def figure_cartpole(root, specs, summaries, opt):
         axes[r, 0].set_ylabel(f"{title}\ninstantaneous regret")
         axes[r, 1].set_ylabel("Σ|angle| (rad)")
         axes[r, 0].set_yscale("log")
-        axes[r, 0].set_ylim(REGRET_FLOOR, REGRET_CEILING * 10)
         axes[r, 1].set_yscale("log")
     axes[0, 1].legend(loc="upper right")
     for ax in axes[-1]:
@@ -271,7 +271,6 @@ def figure_locomotion(title):
         for r, label in enumerate(("without AOR", "with AOR")):
             axes[r, 0].set_ylabel(f"{label}\ninstantaneous regret")
             axes[r, 0].set_yscale("log")
-            axes[r, 0].set_ylim(REGRET_FLOOR, REGRET_CEILING * 10)
             axes[r, 1].set_ylabel("distance / supervisor's")
             axes[r, 1].axhline(1.0, color="k", ls="--", lw=0.8)
         axes[0, 1].legend(loc="lower right")
