@@ -389,11 +389,12 @@ def _misses_ball(lo, hi, ball: Ball) -> np.ndarray:
 
 def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time_limit: float = 10.0,
                      max_boxes: int = 200_000, batch: int = 96, cap: float | None = None,
-                     abs_tol: float = 0.0) -> tuple[float, float, int, bool]:
+                     abs_tol: float = 0.0, initial_best: float | None = None) -> tuple[float, float, int, bool]:
     """Certified max over Θ of a function given by ``objective(lo, hi) -> (upper bounds, centre values)``.
 
     Returns (certified upper bound, best centre value, boxes evaluated, converged). ``cap`` is an
-    a-priori valid upper bound (e.g. −α for the maximization of −λ_min), applied to every box.
+    a-priori valid upper bound (e.g. −α for the maximization of −λ_min), applied to every box;
+    ``initial_best`` an attained value known beforehand (it only affects pruning and stopping).
     """
     start = time.perf_counter()
     lo0, hi0 = _initial_box(theta_set)
@@ -404,6 +405,8 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time
     if cap is not None:
         ubs = np.minimum(ubs, cap)
     best = float(np.nanmax(wits)) if np.any(np.isfinite(wits)) else -np.inf
+    if initial_best is not None and np.isfinite(initial_best):
+        best = max(best, float(initial_best))  # an attained value found elsewhere (e.g. at a vertex)
     evaluated = 1
     discarded = -np.inf
     converged = False
@@ -459,7 +462,7 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time
 
 
 #: default time budgets (seconds) per constant; β needs the most refinement
-DEFAULT_BUDGET = {"alpha": 4.0, "gamma": 8.0, "beta": 25.0, "G": 8.0}
+DEFAULT_BUDGET = {"alpha": 3.0, "gamma": 8.0, "beta": 25.0, "G": 10.0}
 
 
 def certify_constant(system: LinearSystem, which: str, rel_tol: float = 0.05, time_limit: float | None = None,
@@ -484,10 +487,11 @@ def certify_constant(system: LinearSystem, which: str, rel_tol: float = 0.05, ti
     obj = _Objective(system, which)
     cap = -system.alpha if which == "alpha" else None
     # for α, −λ_min ≤ −ridge weight: stop when the bound is close to the witness
-    ub, best, boxes, converged = branch_and_bound(obj, ts, rel_tol=rel_tol, time_limit=limit,
-                                                  max_boxes=max_boxes, cap=cap)
+    seed = None
     if witness is not None and np.isfinite(witness):
-        best = max(best, -witness if which == "alpha" else witness)
+        seed = -witness if which == "alpha" else witness
+    ub, best, boxes, converged = branch_and_bound(obj, ts, rel_tol=rel_tol, time_limit=limit,
+                                                  max_boxes=max_boxes, cap=cap, initial_best=seed)
     secs = time.perf_counter() - t0
     if which == "alpha":
         bound = -ub

@@ -39,7 +39,7 @@ def register(subparsers) -> argparse.ArgumentParser:
                    help="also print the exact sympy expressions of f, ∇f, ∇²f, ∂_θ'∇f (N ≤ 10 and d ≤ 2, "
                         "or scalar systems; with the exact map F for scalar systems)")
     p.add_argument("--budget", type=float, default=None, metavar="SECONDS",
-                   help="time budget of the certified β search (default 25; α 4, γ 8, G 8 s)")
+                   help="time budget of the certified β search (default 25; α 3, γ 8, G 10 s)")
     p.add_argument("--rel-tol", type=float, default=0.05, metavar="R",
                    help="stop refining a certified bound once within R of the best witness (default 0.05)")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
