@@ -122,3 +122,15 @@ def test_theorem_1_dagger_corollary_and_lemmas_on_a_run():
                     T.strong_monotonicity(s, a, b, c)):
             assert chk.holds, (chk.name, chk.measured, chk.bound)
     assert T.corollary_1(s, c, n_starts=3).holds
+
+
+def test_mig_bound_needs_interior_optima():
+    """With θ*_n at a corner of Θ (Assumption 3 violated) the MIG bound fails; the check says not applicable."""
+    from theory_checks._common import Context, family
+
+    s = family("full", 0)[37]
+    c = Context(s, "full", 37).constants
+    assert c is not None and T.multiple_imitation_gradient_condition(c)
+    chk = T.multiple_imitation_gradient_theorem(s, c, iterations=5)
+    assert not chk.applicable and "Assumption 3): False" in chk.detail
+    assert chk.measured > chk.bound  # the bound indeed fails without Assumption 3

@@ -269,8 +269,8 @@ def imitation_gradient_theorem(system: LinearSystem, c: TheoryConstants, iterati
                                theta1=None) -> TheoremCheck:
     """Theorem 3: λ < 1, 2λ < ψ and η = α(α² − 2γβ)/(2γ²(α² − β²)) ⇒ R_D ≤ GD/(1 − ρ − ηβγ/α).
 
-    Runs Imitation Gradient with that η; measured = R_D. Assumption 3 (interior optima) is used by the
-    proof: ``detail`` reports whether every θ*_n of the run was interior.
+    Runs Imitation Gradient with that η; measured = R_D. The proof also uses Assumption 3 (interior
+    optima, ∇f_n(θ*_n) = 0): the check is applicable only when every θ*_n of the run is interior.
     """
     from ..algorithms import ImitationGradient
 
@@ -281,14 +281,19 @@ def imitation_gradient_theorem(system: LinearSystem, c: TheoryConstants, iterati
     eta = imitation_gradient_eta(c)
     result = _run(system, ImitationGradient(eta), iterations, theta1=theta1)
     interior = _all_interior(system, result.theta_stars)
-    return TheoremCheck("Imitation Gradient theorem", result.dynamic_regret, imitation_gradient_bound(c, eta), True,
-                        f"η = {eta:.6g}, N = {iterations}, interior optima (Assumption 3): {interior}")
+    return TheoremCheck("Imitation Gradient theorem", result.dynamic_regret, imitation_gradient_bound(c, eta),
+                        interior, f"η = {eta:.6g}, N = {iterations}, interior optima (Assumption 3): {interior}")
 
 
 def multiple_imitation_gradient_theorem(system: LinearSystem, c: TheoryConstants, iterations: int = 100,
                                         eta: float | None = None, theta1=None) -> TheoremCheck:
     """Theorem 4: λ < 1, λ log 4 < ψ^{3/2}, η < η_max and K = ⌈(1/η + α) log 4/(2α)⌉ ⇒
-    R_D ≤ γD²/(1 − 4β²η²γ³K²/α³). Runs MIG (K steps of size η each); measured = R_D."""
+    R_D ≤ γD²/(1 − 4β²η²γ³K²/α³). Runs MIG (K steps of size η each); measured = R_D.
+
+    Applicable only when every θ*_n of the run is interior (Assumption 3): the proof's last step
+    f_n(θ_n) − f_n(θ*_n) ≤ (γ/2)‖θ_n − θ*_n‖² needs ∇f_n(θ*_n) = 0, and with θ*_n at a corner of Θ
+    the bound does fail (theory_checks --full finds such a system).
+    """
     from ..algorithms import MultipleImitationGradient
 
     applicable = multiple_imitation_gradient_condition(c)
@@ -301,9 +306,11 @@ def multiple_imitation_gradient_theorem(system: LinearSystem, c: TheoryConstants
         raise InputError(f"Theorem 4 needs 0 < η < {eta_max:.6g}, got {eta}")
     K = multiple_imitation_gradient_K(c, eta)
     result = _run(system, MultipleImitationGradient(eta, K), iterations, theta1=theta1)
+    interior = _all_interior(system, result.theta_stars)
     return TheoremCheck("Multiple Imitation Gradient theorem", result.dynamic_regret,
-                        multiple_imitation_gradient_bound(c, eta, K), True,
-                        f"η = {eta:.6g} (< {eta_max:.6g}), K = {K}, N = {iterations}")
+                        multiple_imitation_gradient_bound(c, eta, K), interior,
+                        f"η = {eta:.6g} (< {eta_max:.6g}), K = {K}, N = {iterations}, "
+                        f"interior optima (Assumption 3): {interior}")
 
 
 def _all_interior(system, theta_stars) -> bool:
