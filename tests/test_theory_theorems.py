@@ -126,11 +126,13 @@ def test_theorem_1_dagger_corollary_and_lemmas_on_a_run():
 
 def test_mig_bound_needs_interior_optima():
     """With θ*_n at a corner of Θ (Assumption 3 violated) the MIG bound fails; the check says not applicable."""
-    from theory_checks._common import Context, family
+    from theory_checks._common import family
 
     s = family("full", 0)[37]
-    c = Context(s, "full", 37).constants
-    assert c is not None and T.multiple_imitation_gradient_condition(c)
+    # certified constants of this system (certified_constants with a 3 s budget; recomputing costs ~10 s)
+    c = T.TheoryConstants(alpha=25.651617820577663, gamma=25.857044230037314, beta=0.06293552994202022,
+                          G=58.41645139073603, D=s.theta_set.diameter)
+    assert T.multiple_imitation_gradient_condition(c)
     chk = T.multiple_imitation_gradient_theorem(s, c, iterations=5)
     assert not chk.applicable and "Assumption 3): False" in chk.detail
     assert chk.measured > chk.bound  # the bound indeed fails without Assumption 3
