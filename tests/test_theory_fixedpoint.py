@@ -111,3 +111,15 @@ def test_describe_rejects_bad_shape():
         banach(three_fixed_points(), theta0=[0.0, 1.0])
     p = describe_fixed_point(three_fixed_points(), [-0.67497307])
     assert p.residual < 1e-6
+
+
+def test_boundary_fixed_point_of_the_projected_map():
+    """With the unconstrained θ* cut off by Θ, the fixed point sits on the boundary (an active coordinate)."""
+    s = LinearSystem([[1.0, 0.1], [0.0, 1.0]], [[0.0], [0.1]], [[-3.0, -2.5]], [1.0, 0.0], 60, k=[0.1], alpha=0.1,
+                     theta_set=Box([-5.0, -5.0], [-1.7, -0.5]), theta1=[-2.0, -1.0])
+    pts = find_fixed_points(s, n_starts=4)
+    assert len(pts) == 1
+    p = pts[0]
+    assert p.theta[0] == -1.7 and p.residual < 1e-12 and p.merit < 1e-12
+    run = banach(s, tol=1e-12)
+    np.testing.assert_allclose(run.theta, p.theta, atol=1e-9)
