@@ -181,7 +181,6 @@ def _mark_clipped(ax, n, values, color):
     v = np.asarray(values, dtype=float)
     over = ~(v <= REGRET_CEILING)  # includes nan from an aborted run's last values
     if over.any():
-        ax.set_ylim(top=REGRET_CEILING * 10)
         i = int(np.argmax(over))
         ax.plot([n[i]], [REGRET_CEILING], marker="^", color=color, ms=5, clip_on=False)
         ax.annotate("diverges", (n[i], REGRET_CEILING), xytext=(3, -9), textcoords="offset points",
