@@ -173,21 +173,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="hide progress bars")
     p.set_defaults(func=cmd_demo)
 
-    for register in _extension_registrars():
-        register(sub)
+    from .experiments.cli import register as register_experiments
+    from .theory.cli import register as register_check
+
+    register_check(sub)
+    register_experiments(sub)
     return parser
-
-
-def _extension_registrars():
-    """The subcommands defined next to the code they drive (theory: ``check``; experiments)."""
-    import importlib
-    import importlib.util
-
-    registrars = []
-    for module in ("regretlab.theory.cli", "regretlab.experiments.cli"):
-        if importlib.util.find_spec(module) is not None:  # TODO(lead): direct imports once both land
-            registrars.append(importlib.import_module(module).register)
-    return registrars
 
 
 def main(argv=None) -> int:

@@ -12,7 +12,7 @@ from regretlab.sets import Ball, Box
 
 
 def pooled_ridge_fit(S, U, alpha_total, c, theta_set):
-    """The batch ridge fit on pooled data, solved independently with cvxpy (Clarabel)."""
+    """The batch ridge fit on pooled data, solved independently with cvxpy (Clarabel); also its objective."""
     import cvxpy as cp
 
     m, p = S.shape[1], U.shape[1]
@@ -21,7 +21,20 @@ def pooled_ridge_fit(S, U, alpha_total, c, theta_set):
     var = cp.vec(X, order="C")
     cp.Problem(cp.Minimize(objective), theta_set.cvxpy_constraints(var)).solve(
         solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
-    return np.asarray(X.value).ravel()
+    return theta_set.project(np.asarray(X.value).ravel())
+
+
+def assert_is_pooled_fit(theta, S, U, alpha_total, c, theta_set):
+    """θ is the exact pooled ridge fit: equal to the raw-data fit to rounding, and never worse than the
+    interior-point solution (whose own accuracy bounds the distance via strong convexity)."""
+    from regretlab.losses import RidgeLoss
+
+    pooled = RidgeLoss.from_data(S, U, alpha_total, weight=c)
+    assert np.allclose(theta, pooled.argmin(theta_set).theta, rtol=1e-10, atol=1e-12)
+    reference = pooled_ridge_fit(S, U, alpha_total, c, theta_set)
+    gap = pooled.value(reference) - pooled.value(theta)
+    assert gap >= -1e-12 * (1 + abs(pooled.value(theta)))
+    assert 0.5 * pooled.strong_convexity * np.sum((theta - reference) ** 2) <= gap + 1e-12
 
 
 def test_dagger_equals_batch_ridge_fit_on_pooled_data(example_system):
@@ -29,8 +42,7 @@ def test_dagger_equals_batch_ridge_fit_on_pooled_data(example_system):
     result = run(sys, DAgger(), 6)
     S = np.vstack([sys.states(t) for t in result.thetas[:5]])
     U = sys.labels(S)
-    expected = pooled_ridge_fit(S, U, 5 * sys.alpha, sys.weight, sys.theta_set)
-    assert np.allclose(result.thetas[5], expected, atol=1e-6)
+    assert_is_pooled_fit(result.thetas[5], S, U, 5 * sys.alpha, sys.weight, sys.theta_set)
 
 
 def test_dagger_multi_output_on_a_ball():
@@ -43,8 +55,7 @@ def test_dagger_multi_output_on_a_ball():
                        theta_set=Ball(np.zeros(6), 0.4))
     result = run(sys, DAgger(), 4)
     S = np.vstack([sys.states(t) for t in result.thetas[:3]])
-    expected = pooled_ridge_fit(S, sys.labels(S), 3 * sys.alpha, sys.weight, sys.theta_set)
-    assert np.allclose(result.thetas[3], expected, atol=1e-6)
+    assert_is_pooled_fit(result.thetas[3], S, sys.labels(S), 3 * sys.alpha, sys.weight, sys.theta_set)
 
 
 def test_imitation_gradient_step_by_hand(example_system):
