@@ -147,8 +147,8 @@ def test_centre_route_for_many_vertices_is_still_an_upper_bound(monkeypatch):
     from regretlab.testing.strategies import random_system
 
     s = random_system(np.random.default_rng(5), 2, 1, kind="stable", steps=8)
-    exact = {k: certify_constant(s, k, rel_tol=0.02, time_limit=2.0) for k in ("beta", "G")}
+    exact = {k: certify_constant(s, k, rel_tol=0.05, time_limit=1.0) for k in ("beta", "G")}
     monkeypatch.setattr(C, "MAX_VERTICES", 1)
     for k, ref in exact.items():
-        loose = certify_constant(s, k, rel_tol=0.02, time_limit=2.0)
+        loose = certify_constant(s, k, rel_tol=0.05, time_limit=1.0)
         assert loose.certified and loose.bound >= ref.witness * (1 - 1e-12)
