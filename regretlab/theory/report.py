@@ -22,7 +22,7 @@ import numpy as np
 from ..problems.linear import LinearSystem
 from ..sets import Free
 from . import theorems as T
-from .certified import DEFAULT_BUDGET, CertifiedBound, certified_constants
+from .certified import CertifiedBound, certified_constants
 from .constants import NumericConstants, numeric_constants
 from .fixedpoint import FixedPoint, Modulus, contraction_modulus, find_fixed_points
 
@@ -123,6 +123,11 @@ def _unbounded(system: LinearSystem) -> bool:
 def analyze(system: LinearSystem, symbolic: bool = False, budget: dict | None = None, rel_tol: float = 0.05,
             seed: int = 0, n_samples: int = 200) -> TheoryReport:
     """Constants (numeric witnesses + certified bounds), λ, ψ, contraction modulus, fixed points, conditions."""
+    with np.errstate(all="ignore"):  # unstable closed loops overflow some samples: they become NaN, not noise
+        return _analyze(system, symbolic, budget, rel_tol, seed, n_samples)
+
+
+def _analyze(system, symbolic, budget, rel_tol, seed, n_samples) -> TheoryReport:
     secs = {}
     t = time.perf_counter()
     num = numeric_constants(system, n_samples=n_samples, seed=seed)
