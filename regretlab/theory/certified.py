@@ -339,8 +339,11 @@ class _Objective:
             Jv = _jac_at(s, E.dG, E.dC, np.eye(s.dim))
             Wm = (Jv.mid - J0.mid).reshape(len(lo), s.dim, -1).swapaxes(1, 2)
             Wr = (Jv.rad + J0.rad).reshape(len(lo), s.dim, -1).swapaxes(1, 2) * (1 + 4 * U)
-            if self.half is None:  # ball: ‖Σ y_i J_i‖₂ ≤ ‖W y‖ ≤ ‖W‖₂ r with W = [vec J_1 … vec J_d]
-                spread = ts.radius * norm2_upper(Wm, Wr) * (1 + 4 * U)
+            if self.half is None:
+                # ball: ‖Σ y_i J_i‖₂ ≤ min(‖W y‖, Σ|y_i|‖J_i‖₂) ≤ r·min(‖W‖₂, (Σ‖J_i‖₂²)^{1/2}), W = [vec J_1 … vec J_d]
+                each = norm2_upper(Jv.mid - J0.mid, (Jv.rad + J0.rad) * (1 + 4 * U))
+                alt = np.sqrt(np.sum(each * each, axis=1)) * (1 + 4 * (s.dim + 2) * U)
+                spread = ts.radius * np.minimum(norm2_upper(Wm, Wr), alt) * (1 + 4 * U)
             else:  # box: ‖Σ y_i J_i‖₂ ≤ Σ_i h_i ‖J_i‖₂
                 Jim, Jir = Jv.mid - J0.mid, Jv.rad + J0.rad
                 spread = np.sum(self.half * norm2_upper(Jim, Jir * (1 + 4 * U)), axis=1) * (1 + 4 * (s.dim + 2) * U)
