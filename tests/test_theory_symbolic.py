@@ -53,3 +53,22 @@ def test_limits_are_enforced_and_reported():
     assert "not shown" in describe_symbolic(big)
     assert "∂_θ'∇f_θ'(θ)" in describe_symbolic(small())
     assert "F(θ')" in describe_symbolic(scalar())
+
+
+def test_three_routes_agree_on_the_constants_of_a_scalar_system():
+    """symbolic (exact polynomial extrema) ∈ [numeric witness, certified bound] and close to both."""
+    from regretlab.theory.certified import certified_constants
+    from regretlab.theory.constants import numeric_constants
+    from regretlab.theory.symbolic import symbolic_constants
+
+    s = scalar()
+    exact = symbolic_constants(s)
+    num = numeric_constants(s, n_samples=100)
+    cert = certified_constants(s, rel_tol=1e-3, budget={"alpha": 2, "gamma": 2, "beta": 2, "G": 2})
+    assert cert["alpha"].bound <= exact["alpha"] * (1 + 1e-12) and exact["alpha"] <= num.alpha.value * (1 + 1e-9)
+    assert num.alpha.value == pytest.approx(exact["alpha"], rel=1e-6)
+    for k in ("gamma", "beta", "G"):
+        w = getattr(num, k).value
+        assert w <= exact[k] * (1 + 1e-9) <= cert[k].bound * (1 + 1e-9), k
+        assert w == pytest.approx(exact[k], rel=1e-6), k
+        assert cert[k].bound <= exact[k] * 1.01, k

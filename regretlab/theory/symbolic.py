@@ -8,7 +8,9 @@ For θ' (``gen``) and θ (``theta``) symbols, with the system's numbers as exact
 * :func:`symbolic_best_response` — for a scalar system (m = p = 1) the exact map F(θ') = 2C(θ')/(2G(θ') + α)
   as a rational function (unconstrained; on a box it is clipped), with G, C geometric sums in closed
   form for any N, and :func:`fixed_point_derivative` F'(θ*) at a fixed point;
-* :func:`lambdified` — numeric callables of these expressions.
+* :func:`lambdified` — numeric callables of these expressions;
+* :func:`symbolic_constants` — α, γ, β, G of a scalar system on a box from the exact polynomials
+  (endpoints and real critical points), the reference the numeric and certified routes are tested against.
 
 Limits: the polynomial expansion is restricted to N ≤ 10 steps and d = m·p ≤ 2 parameters (degree
 2(N − 1) in θ' — beyond that the expressions are too large to read); scalar systems have no limit on N.
@@ -184,3 +186,41 @@ def describe_symbolic(system: LinearSystem) -> str:
         y, F = symbolic_best_response(system)
         show("F(θ') = argmin_θ f_θ'(θ) (unconstrained) = 2C/(2G + α)", F)
     return "\n".join(lines)
+
+
+def symbolic_constants(system: LinearSystem, digits: int = 30) -> dict:
+    """α, γ, β, G of a scalar system on a box Θ = [a, b], from the exact polynomials (Section 8.1).
+
+    Each constant is an extremum over θ' ∈ [a, b] (and θ ∈ {a, b} for the affine-in-θ maps ∇f and
+    ∂_{θ'}∇f, whose absolute values are convex in θ) of a polynomial in θ'; it is attained at an
+    endpoint or at a real critical point, found as the real roots of the derivative (sympy ``nroots``
+    to ``digits`` digits). Returns floats {"alpha", "gamma", "beta", "G"}.
+    """
+    import sympy as sp
+
+    from ..sets import Box
+
+    if not (system.m == 1 and system.p == 1 and isinstance(system.theta_set, Box)):
+        raise InputError("symbolic_constants needs a scalar system (m = p = 1) on a box Θ")
+    model = symbolic_derivatives(system)
+    x, y = model.theta[0], model.gen[0]
+    a, b = _rat(system.theta_set.lower[0]), _rat(system.theta_set.upper[0])
+
+    def candidates(expr):
+        expr = sp.expand(expr)
+        pts = [a, b]
+        der = sp.diff(expr, y)
+        if der.free_symbols:
+            poly = sp.Poly(der, y)
+            if poly.degree() > 0:
+                for r in poly.nroots(n=digits, maxsteps=200):
+                    if abs(sp.im(r)) < 1e-20 and a <= sp.re(r) <= b:
+                        pts.append(sp.re(r))
+        return [expr.subs(y, p) for p in pts]
+
+    hess = model.hessian[0, 0]
+    vals = [float(v) for v in candidates(hess)]
+    out = {"alpha": min(vals), "gamma": max(vals)}
+    for name, expr in (("beta", model.cross[0, 0]), ("G", model.grad[0])):
+        out[name] = max(abs(float(v)) for vertex in (a, b) for v in candidates(expr.subs(x, vertex)))
+    return out
