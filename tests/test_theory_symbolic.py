@@ -2,10 +2,12 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
 
 from regretlab.errors import InputError
 from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Box
+from regretlab.testing.strategies import scalar_systems
 from regretlab.theory.fixedpoint import best_response, best_response_jacobian, find_fixed_points
 from regretlab.theory.rollout import rollout_derivatives
 from regretlab.theory.symbolic import (describe_symbolic, fixed_point_derivative, lambdified,
@@ -72,3 +74,18 @@ def test_three_routes_agree_on_the_constants_of_a_scalar_system():
         assert w <= exact[k] * (1 + 1e-9) <= cert[k].bound * (1 + 1e-9), k
         assert w == pytest.approx(exact[k], rel=1e-6), k
         assert cert[k].bound <= exact[k] * 1.01, k
+
+
+@settings(max_examples=4, deadline=None)
+@given(scalar_systems(max_steps=6))
+def test_symbolic_constants_bound_the_numeric_witnesses_on_random_scalar_systems(system):
+    from regretlab.theory.constants import numeric_constants
+    from regretlab.theory.symbolic import symbolic_constants
+
+    exact = symbolic_constants(system)
+    num = numeric_constants(system, n_samples=60)
+    assert exact["alpha"] <= num.alpha.value * (1 + 1e-9)
+    assert num.alpha.value == pytest.approx(exact["alpha"], rel=1e-5)
+    for k in ("gamma", "beta", "G"):
+        assert getattr(num, k).value <= exact[k] * (1 + 1e-9) + 1e-12, k
+        assert getattr(num, k).value == pytest.approx(exact[k], rel=1e-5, abs=1e-12), k
