@@ -311,10 +311,16 @@ def figure_force(root, specs, summaries, opt):
         rows = [(s.force_mag, summ) for s, summ in zip(specs, summaries) if s.algorithm == alg]
         f = [x for x, _ in rows]
         kw = {"color": ALGO_COLOR[alg], "label": ALGO_LABEL[alg], "marker": "o", "lw": 1, "ms": 3}
-        axes[0, 0].plot(f, [np.nan if r["lambda_hat_mean"] is None else r["lambda_hat_mean"] for _, r in rows], **kw)
-        axes[0, 1].plot(f, [r["average_dynamic_regret"] for _, r in rows], **kw)
+        lam = np.array([np.nan if r["lambda_hat_mean"] is None else r["lambda_hat_mean"] for _, r in rows], dtype=float)
+        lam[~(lam > 0)] = np.nan  # λ̂ = 0 (θ* did not move) has no place on a log axis
+        axes[0, 0].plot(f, lam, **kw)
+        reg = np.array([r["average_dynamic_regret"] for _, r in rows], dtype=float)
+        axes[0, 1].plot(f, _floor(reg), **kw)
+        for x, v in zip(f, reg):
+            if not v <= REGRET_CEILING:
+                axes[0, 1].plot([x], [REGRET_CEILING], marker="^", color=ALGO_COLOR[alg], ms=5)
     axes[0, 0].set_ylabel("mean λ̂ over the run")
-    axes[0, 1].set_ylabel("average dynamic regret R_D/N")
+    axes[0, 1].set_ylabel("average dynamic regret R_D/N (▲: diverged)")
     for ax in axes[0]:
         ax.set_xscale("log", base=2)
         ax.set_yscale("log")
