@@ -13,16 +13,16 @@ of the uncontended cost on a shared machine.
 
 from __future__ import annotations
 
+import resource
 import subprocess
 import sys
-import tempfile
-import textwrap
 import time
 import timeit
 from pathlib import Path
 
 import numpy as np
 
+from regretlab.demo import bundled_system_path
 from regretlab.losses import RidgeLoss
 from regretlab.qp import minimize_quadratic
 from regretlab.sets import Ball, Box
@@ -75,38 +75,24 @@ def bench_qp():
     return rows
 
 
-RUN_SYSTEM = textwrap.dedent("""\
-    [system]
-    A = [[1.0, 0.1], [0.0, 1.0]]
-    B = [[0.0], [0.1]]
-    s1 = [1.0, 0.0]
-    steps = 60
-    [supervisor]
-    K = [[-3.0, -2.5]]
-    k = [0.1]
-    [learner]
-    alpha = 0.1
-    theta1 = [-1.0, -1.0]
-    theta_set = { kind = "box", lower = [-5.0, -5.0], upper = [-0.5, -0.5] }
-    """)
-
-
 def bench_cli_run(iterations=2000, repeats=3):
+    """Wall and CPU time of the whole ``regretlab run`` process (imports, 2000 exact iterations, JSON)."""
     exe = Path(sys.executable).with_name("regretlab")
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "lds.toml"
-        path.write_text(RUN_SYSTEM)
-        times = []
-        for _ in range(repeats):
-            start = time.perf_counter()
-            subprocess.run([str(exe), "run", str(path), "--algorithm", "dagger", "--iterations", str(iterations),
-                            "--json"], check=True, stdout=subprocess.DEVNULL)
-            times.append(time.perf_counter() - start)
+    path = bundled_system_path("double_integrator.toml")  # the DESIGN §2 example: 2 states, N = 60
+    walls, cpus = [], []
+    for _ in range(repeats):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
-        subprocess.run([sys.executable, "-c", "import regretlab.cli"], check=True)
-        import_time = time.perf_counter() - start
-    return {"iterations": iterations, "best_s": min(times), "median_s": float(np.median(times)),
-            "import_s": import_time, "goal_s": 3.0, "ok": min(times) <= 3.0}
+        subprocess.run([str(exe), "run", str(path), "--algorithm", "dagger", "--iterations", str(iterations),
+                        "--json"], check=True, stdout=subprocess.DEVNULL)
+        walls.append(time.perf_counter() - start)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import regretlab.cli"], check=True)
+    import_time = time.perf_counter() - start
+    return {"iterations": iterations, "best_s": min(walls), "median_s": float(np.median(walls)),
+            "cpu_s": min(cpus), "import_s": import_time, "goal_s": 3.0, "ok": min(walls) <= 3.0}
 
 
 def main():

@@ -19,9 +19,14 @@ DEMO_ETA_MIG = 0.05
 DEMO_K = 10
 
 
+def bundled_system_path(name: str) -> Path:
+    """Path of a system file shipped in ``regretlab/data`` (``demo.toml``, ``double_integrator.toml``)."""
+    return Path(str(resources.files("regretlab") / "data" / name))
+
+
 def demo_system_path() -> Path:
     """Path of the bundled demo system file."""
-    return Path(str(resources.files("regretlab") / "data" / DEMO_SYSTEM))
+    return bundled_system_path(DEMO_SYSTEM)
 
 
 def demo_runs(iterations: int = 500, progress: bool = False) -> dict:

@@ -1,28 +1,12 @@
-"""Shared fixtures: the DESIGN §2 example system, written to a TOML file."""
+"""Shared fixtures: the DESIGN §2 example system (bundled as double_integrator.toml), in a temporary file."""
 
 from __future__ import annotations
 
-import textwrap
-
 import pytest
 
-EXAMPLE_TOML = textwrap.dedent("""\
-    [system]
-    A = [[1.0, 0.1], [0.0, 1.0]]
-    B = [[0.0], [0.1]]
-    s1 = [1.0, 0.0]
-    steps = 60
+from regretlab.demo import bundled_system_path
 
-    [supervisor]
-    K = [[-3.0, -2.5]]
-    k = [0.1]
-
-    [learner]
-    alpha = 0.1
-    reduction = "mean"
-    theta1 = [-1.0, -1.0]
-    theta_set = { kind = "box", lower = [-5.0, -5.0], upper = [-0.5, -0.5] }
-    """)
+EXAMPLE_TOML = bundled_system_path("double_integrator.toml").read_text()
 
 
 @pytest.fixture
