@@ -128,6 +128,10 @@ def _solve_box_bvls(H, b, lower, upper):
 EIGH_MAX_DIM = 32
 
 
+#: the secular equation is solved once ‖y(μ)‖ is within this relative distance of r
+SECULAR_RTOL = 1e-12
+
+
 def solve_ball(H, b, center, radius, x0=None, max_iter=100):
     """argmin over ‖x − c‖ ≤ r: the trust-region subproblem via the secular equation (Moré–Sorensen).
 
@@ -156,6 +160,8 @@ def solve_ball(H, b, center, radius, x0=None, max_iter=100):
         mu = max(0.0, float(np.linalg.norm(g)) / radius - float(np.abs(H).sum(axis=1).max()))
     for iteration in range(1, max_iter + 1):
         norm_y, curvature = newton(mu)
+        if norm_y - radius <= SECULAR_RTOL * radius:  # on the sphere to rounding (from below: ‖y‖ ≥ r)
+            break
         step = norm_y**2 / curvature * (norm_y - radius) / radius
         if step <= 4 * np.finfo(float).eps * max(mu, 1.0):
             break
