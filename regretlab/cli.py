@@ -83,6 +83,7 @@ def _algorithm(args, system):
 
 
 def cmd_run(args) -> int:
+    """``regretlab run``: one algorithm on one system; prints a table or the DESIGN §3 JSON."""
     from .config import load_system
     from .runner import run
     from .summary import fmt, iteration_table
@@ -131,12 +132,14 @@ def cmd_run(args) -> int:
 
 
 def cmd_demo(args) -> int:
+    """``regretlab demo``: see :func:`regretlab.demo.run_demo`."""
     from .demo import run_demo
 
     return run_demo(out=args.out, iterations=args.iterations, progress=not args.no_progress)
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``regretlab`` argument parser with every subcommand."""
     parser = argparse.ArgumentParser(
         prog="regretlab",
         description="Dynamic regret, convergence conditions and Adaptive On-Policy Regularization for "
@@ -182,6 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Entry point: parse ``argv``, run the command; exit status 0 ok, 1 failed run, 2 bad input."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -29,6 +29,7 @@ def fmt(x, digits: int = 6) -> str:
 
 
 def vec(v, digits: int = 5) -> str:
+    """A vector for a table: ``[0.1, 0.2]``."""
     return "[" + ", ".join(f"{x:.{digits}g}" for x in np.asarray(v).ravel()) + "]"
 
 

@@ -82,6 +82,7 @@ class AOR:
         return AORState(self, self.alpha1 if self.alpha1 is not None else float(alpha))
 
     def params(self) -> dict:
+        """The parameters as a JSON-ready dict (for result files)."""
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
 
 

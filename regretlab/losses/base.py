@@ -33,6 +33,7 @@ class Certificate:
     note: str = ""
 
     def to_dict(self) -> dict:
+        """The certificate as a JSON-ready dict."""
         return {
             "kkt_residual": self.kkt_residual,
             "method": self.method,

@@ -29,4 +29,6 @@ class Problem(Protocol):
     alpha: float
     theta1: np.ndarray
 
-    def loss_at(self, theta_gen: np.ndarray, alpha: float | None = None) -> Loss: ...
+    def loss_at(self, theta_gen: np.ndarray, alpha: float | None = None) -> Loss:
+        """Roll out θ' = ``theta_gen`` and return f_{θ'} (Eq. imitation-obj) with weight ``alpha``."""
+        ...

@@ -40,6 +40,7 @@ class Witness:
     how: str = "sampling + local optimization"
 
     def to_dict(self) -> dict:
+        """The witness as a JSON-ready dict."""
         return {"value": self.value, "theta_gen": self.theta_gen.tolist(),
                 "theta": None if self.theta is None else self.theta.tolist(), "how": self.how}
 

@@ -40,6 +40,7 @@ class CountingMap:
         return best_response(self.system, theta)
 
     def jacobian(self, theta) -> np.ndarray:
+        """J_F(θ), counted."""
         self.jac_calls += 1
         return best_response_jacobian(self.system, theta)
 
@@ -277,6 +278,7 @@ class FixedPoint:
         return bool(self.modulus < 1.0)
 
     def to_dict(self) -> dict:
+        """The ``fixed_points`` entry of the ``regretlab check`` JSON (DESIGN §3)."""
         return {"theta": self.theta.tolist(), "modulus": self.modulus, "residual": self.residual,
                 "attracting": self.attracting}
 

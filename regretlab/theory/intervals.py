@@ -113,16 +113,20 @@ class MR:
         return MR(self.mid[idx], self.rad[idx])
 
     def reshape(self, *shape) -> "MR":
+        """Reshape midpoints and radii alike."""
         return MR(self.mid.reshape(*shape), self.rad.reshape(*shape))
 
     def transpose(self, *axes) -> "MR":
+        """Transpose midpoints and radii alike."""
         return MR(self.mid.transpose(*axes), self.rad.transpose(*axes))
 
     def swapaxes(self, a, b) -> "MR":
+        """Swap two axes of midpoints and radii alike."""
         return MR(self.mid.swapaxes(a, b), self.rad.swapaxes(a, b))
 
     @property
     def shape(self):
+        """Shape of the interval array."""
         return self.mid.shape
 
 

@@ -66,6 +66,7 @@ class TheoryReport:
                                  _finite(self.system.theta_set.diameter) or math.inf)
 
     def to_json(self) -> dict:
+        """Exactly the JSON object of ``regretlab check --json`` (DESIGN §3)."""
         c = self.constants
         D = self.system.theta_set.diameter
         return {

@@ -138,6 +138,7 @@ class TheoremCheck:
 
     @property
     def holds(self) -> bool:
+        """measured ≤ bound (or ≥ for a lower bound) up to rounding; vacuously true when inapplicable."""
         if not self.applicable:
             return True
         if self.kind == "upper":
@@ -155,6 +156,7 @@ class TheoremCheck:
         return num / den
 
     def as_tuple(self) -> tuple[float, float]:
+        """(measured, bound), as PEPit's examples return them."""
         return self.measured, self.bound
 
 
