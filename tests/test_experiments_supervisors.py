@@ -13,9 +13,10 @@ from regretlab.experiments.supervisors import (GaussianMLPSupervisor, QNetworkSu
 from regretlab.experiments.train_supervisors import (cartpole_upright_steps, locomotion_distance,  # noqa: E402
                                                      random_policy_distance)
 
-#: distance (m) in T = 200 steps of the ×5 env that each MuJoCo supervisor must exceed; a random
-#: policy moves −0.1 m (Walker2d) and −0.4 m (Hopper) there
-MIN_DISTANCE = {"walker": 1.0, "hopper": 1.0}
+#: distance (m) in T = 200 steps of the ×5 env that each MuJoCo supervisor must exceed. Uniform random
+#: policies there travel 0.06 m (Walker2d) and −0.00 m (Hopper) on average over 10 seeds, at most 1.6 m;
+#: the shipped supervisors travel 2.88 m and 2.97 m
+MIN_DISTANCE = {"walker": 2.0, "hopper": 2.0}
 
 
 @pytest.mark.parametrize("name", ["cartpole", "walker", "hopper"])
@@ -46,9 +47,9 @@ def test_mujoco_supervisor_walks_forward(name):
     pytest.importorskip("mujoco")
     sup = load_supervisor(name)
     dist = locomotion_distance(lambda s: sup(s[None])[0], name, 5.0)
-    rand = random_policy_distance(name, 5.0)
+    rand = [random_policy_distance(name, 5.0, seed=s) for s in range(5)]
     assert dist > MIN_DISTANCE[name]
-    assert dist > rand + 1.0
+    assert dist > 2 * max(rand) and dist > np.mean(rand) + 2.0
     assert dist == pytest.approx(sup.meta["distance_force5_T200"], rel=1e-6)  # the shipped measurement
 
 
