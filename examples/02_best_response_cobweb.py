@@ -70,7 +70,10 @@ def main(argv=None) -> int:
 
         print(f"{name}: a = {system.A[0, 0]}, b = {system.B[0, 0]}, K = {system.K[0, 0]}, k = {system.k[0]}, "
               f"N = {system.steps}, α = {system.alpha}, Θ = [{lo}, {hi}]")
-        print(f"  λ = β/α ∈ [{lam['lower']:.4g}, {lam['upper']:.4g}]   (Proposition 1's Lipschitz constant of F)")
+        rho = np.abs(system.A[0, 0] + system.B[0, 0] * grid)
+        print(f"  λ = β/α ∈ [{lam['lower']:.4g}, {lam['upper']:.4g}]   (Proposition 1's Lipschitz constant of F); "
+              f"closed loop |a + bθ'| over Θ ∈ [{rho.min():.3g}, {rho.max():.3g}]"
+              + (" — unstable policies in Θ inflate β" if rho.max() > 1 else ""))
         print(f"  contraction modulus sup|F'| on a {n_grid}-point grid: {slopes.max():.4g}; "
               f"regretlab check's witness: {report['contraction_modulus']['lower']:.4g}")
         verdict = ("F is a contraction on Θ although λ ≥ 1: Proposition 1 is sufficient, not necessary"
