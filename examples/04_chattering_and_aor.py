@@ -79,9 +79,11 @@ def main(argv=None) -> int:
         print(f"{a:8.4f} {fp.theta[0]:9.5f} {fp.modulus:11.4g} {e:10.4g}")
     table = np.array(table)
     stable = table[table[:, 2] < 1]
+    own = find_fixed_points(system, n_starts=2)[0]
+    e_own = imitation_error(system, own.theta)
     if stable.size:
-        print(f"\n|F_α′(θ*)| < 1 from α ≈ {stable[0, 0]:.3g} on; e(θ*(α)) there is {stable[0, 3] / table[0, 3]:.3g}× "
-              f"its value at α = {table[0, 0]:.3g}.")
+        print(f"\n|F_α′(θ*)| < 1 from α ≈ {stable[0, 0]:.3g} on; e(θ*(α)) there is {stable[0, 3] / e_own:.3g}× "
+              f"its value {e_own:.3g} at the problem's α = {system.alpha}.")
     plain, tuned = runs["IG η=0.2"], runs["IG η=0.2 + AOR"]
     d_plain, d_tuned = runs["DAgger"], runs["DAgger + AOR"]
     print(f"IG: AOR raised α to {tuned.alphas[-1]:.3g} and cut the spread of the last {TAIL} iterates from "
