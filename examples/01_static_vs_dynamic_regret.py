@@ -100,6 +100,8 @@ def main(argv=None) -> int:
         lam = runs[(theta, "Θ = R", "DAgger")][3]
         print(f"θ = {theta}: λ̂ on Θ = R over {lam.size} samples: min {lam.min():.12g}, max {lam.max():.12g} "
               f"(|θ| = {abs(theta)})")
+        if not np.allclose(lam, abs(theta), rtol=1e-12, atol=0):
+            raise SystemExit(f"λ̂ should equal |θ| = {abs(theta)} exactly on Θ = R")
         boxed = runs[(theta, "Θ = [−1, 2]", "DAgger")][3]
         if boxed.size:
             print(f"          on the box: λ̂ in [{boxed.min():.4g}, {boxed.max():.4g}] — a lower estimate of λ "

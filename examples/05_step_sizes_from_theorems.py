@@ -84,6 +84,8 @@ def main(argv=None) -> int:
           "  R_D(N) − R_D(N/2) far from 0 with a spread > 0 means chattering (R_D grows linearly).")
     check = T.imitation_gradient_theorem(system, c, iterations=N)
     print(f"  theorem check: measured {check.measured:.5g} ≤ bound {check.bound:.5g}: {check.holds} ({check.detail})")
+    if not (check.applicable and check.holds):
+        raise SystemExit("the Imitation Gradient theorem's bound should hold here")
 
     eta_max = T.multiple_imitation_gradient_eta_max(c)
     eta = T.MIG_ETA_FRACTION * eta_max
@@ -99,6 +101,8 @@ def main(argv=None) -> int:
         print(f"  {K:4d} {result.dynamic_regret:13.5g} {bound:10.4g}{note}")
     check = T.multiple_imitation_gradient_theorem(system, c, iterations=N)
     print(f"  theorem check: measured {check.measured:.5g} ≤ bound {check.bound:.5g}: {check.holds} ({check.detail})")
+    if not (check.applicable and check.holds):
+        raise SystemExit("the Multiple Imitation Gradient theorem's bound should hold here")
     print("\nThe bounds hold but are loose (they are worst cases over Θ built from β, γ, G); "
           "a bound of ∞ only means the proof gives no guarantee for that η or K, not that the run diverges.")
 

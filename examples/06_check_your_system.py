@@ -120,6 +120,8 @@ def main(argv=None) -> int:
     agree = same["fixed_points"][0]["theta"] == report_file["fixed_points"][0]["theta"] and \
         same["constants"]["beta"] == report_file["constants"]["beta"]
     print(f"\ncheck_system(load_system(file)) equals the CLI's JSON (fixed point, β): {agree}")
+    if not agree:
+        raise SystemExit("the CLI and the Python API disagree on the same system — report this")
     star = np.array(report_api["fixed_points"][0]["theta"])
     print(f"LQR system: θ* − Kᵀ = {np.round(star - centre, 5).tolist()} (the ridge term α = {lqr.alpha} "
           "pulls θ* off the supervisor's gain)")

@@ -100,6 +100,8 @@ def main(argv=None) -> int:
     print(f"β on a {n_grid}⁴ grid of Θ × Θ from the formula: {best:.6g} at θ = {np.round(arg[:2], 3).tolist()}, θ' = {np.round(arg[2:], 3).tolist()}")
     print(f"regretlab check: β ∈ [{beta['lower']:.6g}, {beta['upper']:.6g}] (certified: {beta['certified']}), "
           f"α ≥ {alpha['lower']:.6g}, so λ = β/α ≤ {report['lambda']['upper']:.4g}")
+    if worst > 1e-10 or best > beta["upper"] * (1 + 1e-9):
+        raise SystemExit("the symbolic route disagrees with the numeric one — report this")
     print(f"the grid value (a witness) is ≤ the certified upper bound: {best <= beta['upper'] * (1 + 1e-9)}; "
           f"the bound is {beta['upper'] / best - 1:.2%} above it")
 
