@@ -22,18 +22,20 @@ from pathlib import Path
 
 import numpy as np
 
+from regretlab.config import load_system
+from regretlab.demo import demo_system_path
 from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Box
 from regretlab.theory import best_response, best_response_jacobian, check_system
 
 
 def systems() -> dict:
-    """Two scalar systems : one whose F contracts (Θ = [−0.6, 0.6]), one (the bundled demo, Θ = [−1, 1]) whose F does not."""
+    """Two scalar systems and the first point of each cobweb: one whose F contracts (Θ = [−0.6, 0.6]),
+    and the bundled demo system (``regretlab/data/demo.toml``), whose F does not."""
     return {
-        "contracting": LinearSystem([[0.5]], [[0.5]], [[-0.3]], [1.0], 20, k=[0.4], alpha=0.5,
-                                    theta_set=Box([-0.6], [0.6]), theta1=[0.55]),
-        "non-contracting (demo.toml)": LinearSystem([[0.8]], [[1.0]], [[-0.05]], [1.15], 30, k=[0.3], alpha=0.15,
-                                                    theta_set=Box([-1.0], [1.0]), theta1=[0.21]),
+        "contracting": (LinearSystem([[0.5]], [[0.5]], [[-0.3]], [1.0], 20, k=[0.4], alpha=0.5,
+                                     theta_set=Box([-0.6], [0.6])), 0.55),
+        "non-contracting (demo.toml)": (load_system(demo_system_path()), 0.21),
     }
 
 
@@ -50,7 +52,7 @@ def main(argv=None) -> int:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(12, 5.5), constrained_layout=True)
-    for ax, (name, system) in zip(axes, systems().items()):
+    for ax, (name, (system, start)) in zip(axes, systems().items()):
         lo, hi = system.theta_set.lower[0], system.theta_set.upper[0]
         grid = np.linspace(lo, hi, n_grid)
         F = np.array([best_response(system, [g])[0] for g in grid])
@@ -61,7 +63,7 @@ def main(argv=None) -> int:
         theta_star = star["theta"][0]
         local = abs(best_response_jacobian(system, [theta_star])[0, 0])
 
-        cob = [system.theta1[0]]
+        cob = [start]
         for _ in range(n_steps):
             cob.append(best_response(system, [cob[-1]])[0])
         cob = np.array(cob)

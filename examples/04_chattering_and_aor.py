@@ -1,7 +1,7 @@
 """Lesson 4 — chattering and Adaptive On-Policy Regularization (AOR, Algorithm 4, Section 9).
 
 On the bundled demo system (``regretlab/data/demo.toml``: s_{t+1} = 0.8 s_t + u_t, supervisor
-u* = −0.05 s + 0.3, N = 30, α = 0.15, Θ = [−1, 1]) the best-response map F has a single fixed point θ*
+u* = −0.05 s + 0.3, N = 30, α = 0.15, Θ = [−0.5, 0.4]) the best-response map F has a single fixed point θ*
 with |F'(θ*)| > 1: it repels. Imitation Gradient (Algorithm 2) and Multiple Imitation Gradient
 (Algorithm 3) step towards each round's θ*_n = F(θ_n), overshoot, and chatter. AOR estimates
 λ̂_n = ‖θ*_n − θ*_{n−1}‖ / ‖θ_n − θ_{n−1}‖ and tunes α̂_{n+1} = t·λ̄_n·α̂_n + (1 − t)·α̂_n until λ̂ ≈ 1.
