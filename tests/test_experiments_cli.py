@@ -49,3 +49,14 @@ def test_bad_values_are_refused():
         _parser().parse_args(["sweep", "--algorithms", "dagger,ppo"])
     with pytest.raises(SystemExit):
         _parser().parse_args(["sweep", "--gate", "0.98"])
+
+
+def test_report_tables(tmp_path, capsys):
+    from regretlab.experiments.definitions import Options, run_experiment
+    from regretlab.experiments.report import main as report
+
+    run_experiment("cartpole", tmp_path / "cartpole", Options(quick=True), progress=False)
+    run_experiment("force-sweep", tmp_path / "force-sweep", Options(quick=True, algorithms=("ig",)), progress=False)
+    assert report([str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    assert "| hard-aor | mig |" in text and "force 0.5" in text and "| cartpole | 9 |" in text
