@@ -166,7 +166,7 @@ def main(argv=None) -> int:
     axes[1].invert_xaxis()
     axes[1].set_xlabel("ε")
     axes[1].set_ylabel("‖∇f(θ+εv) − ∇f(θ−εv)‖ / 2ε")
-    axes[1].set_title("smoothness measured across a hinge kink: γ exists only for the smooth losses")
+    axes[1].set_title("difference quotient across a hinge kink:\nbounded by γ only for the smooth losses")
     axes[1].legend()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
