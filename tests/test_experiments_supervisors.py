@@ -45,6 +45,7 @@ def test_cartpole_supervisor_balances_200_steps_at_force_2():
 @pytest.mark.parametrize("name", ["walker", "hopper"])
 def test_mujoco_supervisor_walks_forward(name):
     pytest.importorskip("mujoco")
+    pytest.importorskip("imageio", reason="gymnasium's MuJoCo envs import imageio; it belongs in the experiments extra")
     sup = load_supervisor(name)
     dist = locomotion_distance(lambda s: sup(s[None])[0], name, 5.0)
     rand = [random_policy_distance(name, 5.0, seed=s) for s in range(5)]
