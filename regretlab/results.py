@@ -163,6 +163,7 @@ class RunResult:
 
     @classmethod
     def from_dict(cls, doc: dict) -> "RunResult":
+        """Rebuild a result from :meth:`to_dict`'s output (refuses anything but ``regretlab.run/1``)."""
         if doc.get("format") != "regretlab.run/1":
             raise ValueError(f"not a regretlab run file (format = {doc.get('format')!r})")
         arrays = {name: np.array([[np.nan if v is None else v for v in row] for row in vals], dtype=float)

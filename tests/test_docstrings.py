@@ -45,10 +45,10 @@ PENDING = {
     "regretlab.experiments.train_supervisors.train_cartpole",
     "regretlab.experiments.train_supervisors.train_locomotion",
     "regretlab.experiments.train_supervisors.main",
-    "regretlab.losses.base.Solution.certificate",
+    
     "regretlab.problems.gym.Rollout.total_reward", "regretlab.problems.gym.Rollout.steps",
     "regretlab.problems.gym.GymProblem.to_dict",
-    "regretlab.results.RunResult.from_dict",
+    
 }
 
 

@@ -55,6 +55,7 @@ class Solution:
 
     @cached_property
     def certificate(self) -> Certificate:
+        """The :class:`Certificate` of optimality (computed once, on first access)."""
         made = self._make_certificate
         return made if isinstance(made, Certificate) else made()
 
