@@ -127,6 +127,7 @@ def _options(args, algorithms=None):
 
 
 def cmd_experiment(args) -> int:
+    """Run ``regretlab experiment NAME`` (or ``all``); print a table or JSON; return the exit code."""
     from .definitions import EXPERIMENTS, run_experiment
 
     names = list(EXPERIMENTS) if args.name == "all" else [args.name]
@@ -160,6 +161,7 @@ def _print_table(summary):
 
 
 def cmd_sweep(args) -> int:
+    """Run ``regretlab sweep`` over the grid given on the command line; print the table; return 0."""
     from .sweep import Grid, run_sweep
 
     grid = Grid(env=args.env, algorithms=args.algorithms or ("dagger", "ig", "mig"), aor=args.aor,

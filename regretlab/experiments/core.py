@@ -74,10 +74,12 @@ class RunSpec:
             raise ValueError(f"{self.algorithm} needs a step size eta")
 
     def to_dict(self) -> dict:
+        """The spec as a JSON-ready dict (what ``config.json`` holds)."""
         return asdict(self)
 
     @classmethod
     def from_dict(cls, doc: dict) -> "RunSpec":
+        """The spec from :meth:`to_dict`'s output; unknown keys are refused."""
         names = {f.name for f in fields(cls)}
         unknown = set(doc) - names
         if unknown:
@@ -86,6 +88,7 @@ class RunSpec:
 
     # -- building the pieces ----------------------------------------------------------------------
     def env_factory(self) -> EnvFactory:
+        """The picklable env factory of the spec (force, initial angle or seeded initial state)."""
         if self.env == "cartpole":
             state = np.array(CARTPOLE_RESET, dtype=float)
             if self.state_seed is not None:  # a random reset U(−0.05, 0.05)^4, as in training
@@ -97,6 +100,7 @@ class RunSpec:
         return EnvFactory(self.env, force_mag=float(self.force_mag))
 
     def algorithm_object(self):
+        """DAgger, IG or MIG with the spec's step size and K."""
         from ..algorithms import DAgger, ImitationGradient, MultipleImitationGradient
 
         if self.algorithm == "dagger":
@@ -106,6 +110,7 @@ class RunSpec:
         return MultipleImitationGradient(self.eta, K=self.K, divide_eta_by_K=self.divide_eta_by_K)
 
     def aor_object(self):
+        """The :class:`~regretlab.algorithms.AOR` of the spec, or ``None`` without AOR."""
         if self.aor is None:
             return None
         from ..algorithms import AOR
@@ -143,6 +148,7 @@ _SUPERVISOR_METRICS: dict[tuple, dict] = {}
 
 
 def supervisor_metric(spec: RunSpec, problem) -> dict:
+    """The supervisor's own metrics on the spec's env (one rollout, cached per env and T)."""
     key = (repr(spec.env_factory()), spec.horizon)
     if key not in _SUPERVISOR_METRICS:
         _SUPERVISOR_METRICS[key] = problem.supervisor_rollout().metrics
@@ -218,10 +224,12 @@ def compute_run(spec_doc: dict, progress: bool = False) -> dict:
 
 # -- directories --------------------------------------------------------------------------------------
 def run_dir(root, spec: RunSpec) -> Path:
+    """ROOT/runs/NAME, the directory of one run."""
     return Path(root) / "runs" / spec.name
 
 
 def is_complete(root, spec: RunSpec) -> bool:
+    """Whether the run's ``summary.json`` (written last) exists: the run need not be redone."""
     return (run_dir(root, spec) / "summary.json").exists()
 
 
@@ -239,16 +247,19 @@ def save_run(root, payload: dict, table: str = "parquet") -> Path:
 
 
 def load_summary(root, spec: RunSpec) -> dict:
+    """The saved ``summary.json`` of a run."""
     return json.loads((run_dir(root, spec) / "summary.json").read_text(encoding="utf-8"))
 
 
 def load_result(root, spec: RunSpec):
+    """The saved :class:`~regretlab.results.RunResult` of a run (from JSON, no pickle)."""
     from ..results import RunResult
 
     return RunResult.load(run_dir(root, spec))
 
 
 def load_timing(root, spec: RunSpec) -> dict:
+    """The saved ``timing.json`` of a run (rollout, labelling and analysis seconds)."""
     return json.loads((run_dir(root, spec) / "timing.json").read_text(encoding="utf-8"))
 
 

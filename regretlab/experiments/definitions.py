@@ -61,6 +61,7 @@ class Options:
     algorithms: tuple = ALGORITHM_NAMES
 
     def to_dict(self) -> dict:
+        """The options as a JSON-ready dict (tuples as lists)."""
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
 
 
@@ -108,6 +109,7 @@ def make_spec(name: str, env: str, algorithm: str, opt: Options, *, aor: bool, f
 
 # -- the experiments' run lists --------------------------------------------------------------------------
 def specs_cartpole(opt: Options) -> list[RunSpec]:
+    """Fig. 1's runs: Easy / Hard / Hard + AOR × the algorithms."""
     its = 4 if opt.quick else 100
     rows = [("easy", CARTPOLE_EASY_FORCE, False), ("hard", CARTPOLE_HARD_FORCE, False), ("hard-aor", CARTPOLE_HARD_FORCE, True)]
     return [make_spec(f"{row}-{alg}", "cartpole", alg, opt, aor=aor, force_mag=force, iterations=its, tags={"row": row})
@@ -115,6 +117,7 @@ def specs_cartpole(opt: Options) -> list[RunSpec]:
 
 
 def specs_trials(opt: Options) -> list[RunSpec]:
+    """Fig. 2's runs: 10 initial pole angles (hard) × the algorithms × without / with AOR."""
     its = 3 if opt.quick else 100
     angles = CARTPOLE_ANGLES[:1] if opt.quick else CARTPOLE_ANGLES
     return [make_spec(f"angle{i}-{alg}-{'aor' if aor else 'plain'}", "cartpole", alg, opt, aor=aor,
@@ -131,6 +134,7 @@ def _specs_locomotion(env):
 
 
 def specs_alpha(opt: Options) -> list[RunSpec]:
+    """The α̂_n runs: AOR on hard cart-pole, Walker2d and Hopper × the algorithms."""
     out = []
     for env, its in (("cartpole", 100), ("walker", 300), ("hopper", 300)):
         force = CARTPOLE_HARD_FORCE if env == "cartpole" else None
@@ -140,6 +144,7 @@ def specs_alpha(opt: Options) -> list[RunSpec]:
 
 
 def specs_force(opt: Options) -> list[RunSpec]:
+    """The force sweep's runs: force ∈ FORCE_SWEEP × the algorithms, without AOR."""
     forces = FORCE_SWEEP[:2] if opt.quick else FORCE_SWEEP
     return [make_spec(f"force{f:g}-{alg}", "cartpole", alg, opt, aor=False, force_mag=f, iterations=4 if opt.quick else 100)
             for f in forces for alg in opt.algorithms]
@@ -192,6 +197,7 @@ def _metric(result, key):
 
 
 def figure_cartpole(root, specs, summaries, opt):
+    """Fig. 1: regret (left) and Σ|angle| with the supervisor's dashed (right) per row."""
     plt = _plt()
     rows = [("easy", "Easy (force 2)"), ("hard", "Hard (force 10)"), ("hard-aor", "Hard + AOR")]
     fig, axes = plt.subplots(3, 2, figsize=(7.5, 7), squeeze=False)
@@ -224,6 +230,7 @@ def figure_cartpole(root, specs, summaries, opt):
 
 
 def figure_trials(root, specs, summaries, opt):
+    """Fig. 2: Σ|angle| over the last 50 iterations, one column per initial angle."""
     plt = _plt()
     trials = sorted({s.tags["trial"] for s in specs})
     rows = [(alg, aor) for alg in opt.algorithms for aor in (False, True)]
@@ -256,6 +263,7 @@ def figure_trials(root, specs, summaries, opt):
 
 
 def figure_locomotion(title):
+    """A Fig. 3/4 drawer titled ``title``: regret and fraction of the supervisor's distance."""
     def figure(root, specs, summaries, opt):
         plt = _plt()
         fig, axes = plt.subplots(2, 2, figsize=(7.5, 5), squeeze=False)
@@ -284,6 +292,7 @@ def figure_locomotion(title):
 
 
 def figure_alpha(root, specs, summaries, opt):
+    """α̂_n under AOR, one panel per setting (log scale)."""
     plt = _plt()
     settings = [s for s in ("cartpole", "walker", "hopper") if any(sp.tags.get("setting") == s for sp in specs)]
     fig, axes = plt.subplots(1, len(settings), figsize=(2.8 * len(settings), 2.6), squeeze=False)
@@ -305,6 +314,7 @@ def figure_alpha(root, specs, summaries, opt):
 
 
 def figure_force(root, specs, summaries, opt):
+    """Mean λ̂ and average dynamic regret against force (log–log)."""
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(7, 2.8), squeeze=False)
     for alg in opt.algorithms:
@@ -355,6 +365,7 @@ EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
 
 
 def default_out(name: str, opt: Options) -> Path:
+    """runs/NAME[-original][-quick], the default output directory."""
     suffix = ("-original" if opt.original else "") + ("-quick" if opt.quick else "")
     return Path("runs") / f"{name}{suffix}"
 
@@ -405,4 +416,5 @@ def run_experiment(name: str, out=None, options: Options | None = None, *, jobs:
 
 
 def with_overrides(opt: Options, **changes) -> Options:
+    """A copy of ``opt`` with the given non-``None`` fields replaced."""
     return replace(opt, **{k: v for k, v in changes.items() if v is not None})

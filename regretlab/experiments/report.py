@@ -31,6 +31,7 @@ def _g(x, fmt="{:.3g}"):
 
 
 def cartpole(root: Path) -> str:
+    """Fig. 1's numbers: tail cost, chatter, regret first/last 10, final α per row and algorithm."""
     t = _table(root)
     if t is None:
         return ""
@@ -45,6 +46,7 @@ def cartpole(root: Path) -> str:
 
 
 def trials(root: Path) -> str:
+    """Fig. 2's numbers: per algorithm, in how many initial angles AOR reduced chatter."""
     t = _table(root)
     if t is None:
         return ""
@@ -64,6 +66,7 @@ def trials(root: Path) -> str:
 
 
 def locomotion(root: Path) -> str:
+    """Fig. 3/4's numbers: regret, fraction of the supervisor's distance, chatter, final α."""
     t = _table(root)
     if t is None:
         return ""
@@ -80,6 +83,7 @@ def locomotion(root: Path) -> str:
 
 
 def force(root: Path) -> str:
+    """The force sweep's mean (median) λ̂ per algorithm and force."""
     t = _table(root)
     if t is None:
         return ""
@@ -94,6 +98,7 @@ def force(root: Path) -> str:
 
 
 def alpha(root: Path) -> str:
+    """α̂ after the last iteration under AOR per setting and algorithm."""
     t = _table(root)
     if t is None:
         return ""
@@ -111,6 +116,7 @@ REPORTS = {"cartpole": cartpole, "cartpole-trials": trials, "walker": locomotion
 
 
 def walltimes(base: Path) -> str:
+    """Compute, rollout and analysis seconds of every experiment directory found under ``base``."""
     lines = ["| experiment | runs | compute time of all runs (s) | rollout + labels (s) | analysis (s) |", "|---|---|---|---|---|"]
     for name in REPORTS:
         for suffix in ("", "-original"):
@@ -123,6 +129,7 @@ def walltimes(base: Path) -> str:
 
 
 def main(argv=None) -> int:
+    """Print every table for the experiment directories under ``argv[0]`` (default ``runs``)."""
     argv = sys.argv[1:] if argv is None else argv
     base = Path(argv[0] if argv else "runs")
     for name, fn in REPORTS.items():

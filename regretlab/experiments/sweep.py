@@ -45,6 +45,7 @@ class Grid:
                 raise ValueError(f"unknown algorithm {alg!r}; choose from {ALGORITHM_NAMES}")
 
     def specs(self, opt: Options):
+        """One :class:`~regretlab.experiments.core.RunSpec` per grid point, named after its coordinates."""
         default_its = 100 if self.env == "cartpole" else 300
         its = self.iterations or (4 if opt.quick else default_its)
         out = []
@@ -61,6 +62,7 @@ class Grid:
         return out
 
     def to_dict(self):
+        """The grid as a JSON-ready dict."""
         return asdict(self)
 
 

@@ -57,6 +57,7 @@ def cartpole_upright_steps(sup, force_mag=CARTPOLE_EASY_FORCE, initial_angle=Non
 
 
 def evaluate_cartpole(sup, n_random=20):
+    """Quality of a cart-pole supervisor: upright steps and Σ|angle| (forces 2, 10), 10 angles, random resets."""
     fixed_steps, fixed_dev = cartpole_upright_steps(sup)
     angles = [cartpole_upright_steps(sup, initial_angle=a)[0] for a in CARTPOLE_ANGLES]
     env = cartpole_training_env()
@@ -87,6 +88,7 @@ def locomotion_distance(act, name, force_mag, steps=HORIZON):
 
 
 def standard_return(act, name, seed=0, max_steps=1000):
+    """Return and length of one episode of the standard v5 task (actions clipped to [−1, 1])."""
     env = locomotion_training_env(name)
     s, _ = env.reset(seed=seed)
     total, n, done = 0.0, 0, False
@@ -107,6 +109,7 @@ def random_policy_distance(name, force_mag, seed=0, steps=HORIZON):
 
 
 def evaluate_locomotion(sup, name):
+    """Quality of a MuJoCo supervisor: standard-task return, distances at force 1 and ×5, random baseline."""
     act = lambda s: sup(s[None])[0]  # noqa: E731
     returns = [standard_return(act, name, seed=s) for s in range(3)]
     return {"standard_return_mean": float(np.mean([r for r, _ in returns])),
@@ -125,10 +128,12 @@ def _linear_layers(module):
 
 
 def export_dqn(model, meta=None) -> QNetworkSupervisor:
+    """The numpy :class:`QNetworkSupervisor` of an SB3 DQN's Q-network."""
     return QNetworkSupervisor(_linear_layers(model.q_net.q_net), "relu", meta=meta)
 
 
 def export_ppo(model, vecnorm, meta=None) -> GaussianMLPSupervisor:
+    """The numpy :class:`GaussianMLPSupervisor` of an SB3 PPO policy's mean action with its VecNormalize."""
     layers = _linear_layers(model.policy.mlp_extractor.policy_net) + _linear_layers(model.policy.action_net)
     return GaussianMLPSupervisor(layers, "tanh", vecnorm.obs_rms.mean.copy(), vecnorm.obs_rms.var.copy(),
                                  float(vecnorm.clip_obs), float(vecnorm.epsilon), meta=meta)
@@ -164,6 +169,7 @@ def _callback(evaluate, export, score, minutes, every, log, out):
 
 
 def train_cartpole(steps, minutes, every, seed, out, log):
+    """Train the cart-pole DQN, keeping the best checkpoint at ``out``; returns (score, steps, evaluation)."""
     from stable_baselines3 import DQN
 
     env = cartpole_training_env()
@@ -182,6 +188,7 @@ def train_cartpole(steps, minutes, every, seed, out, log):
 
 
 def train_locomotion(name, steps, minutes, every, seed, out, log):
+    """Train a Walker2d/Hopper PPO expert, keeping the best checkpoint at ``out``."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
@@ -199,6 +206,7 @@ def train_locomotion(name, steps, minutes, every, seed, out, log):
 
 
 def main(argv=None) -> int:
+    """Command-line entry: train one supervisor and write its ``.npz``; returns the exit code."""
     parser = argparse.ArgumentParser(
         prog="python -m regretlab.experiments.train_supervisors",
         description="Train a supervisor of Section 10 with stable-baselines3 (CPU torch, one thread) and write "

@@ -50,10 +50,12 @@ class Rollout:
 
     @property
     def total_reward(self) -> float:
+        """Σ_t r_t, the return of the rollout."""
         return float(np.sum(self.rewards))
 
     @property
     def steps(self) -> int:
+        """The number of steps T' ≤ T actually taken."""
         return int(self.states.shape[0])
 
 
@@ -209,6 +211,7 @@ class GymProblem:
         return self.rollout_seconds + self.label_seconds
 
     def to_dict(self) -> dict:
+        """A JSON-ready description (env factory, supervisor, T, α, policy, seed, shapes, θ_1, Θ)."""
         return {"env": repr(self.env_factory), "supervisor": repr(self.supervisor), "horizon": self.horizon,
                 "alpha": self.alpha, "policy": self.policy_name, "seed": self.seed, "m": self.m, "p": self.p,
                 "theta1": self.theta1.tolist(), "theta_set": self.theta_set.to_dict()}
