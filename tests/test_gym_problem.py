@@ -94,6 +94,8 @@ def test_rejects_non_box_observations_and_bad_args():
         GymProblem(LinearEnv, linear_supervisor, horizon=5, policy="softmax")
     with pytest.raises(InputError):
         GymProblem(LinearEnv, linear_supervisor, horizon=5, theta1=[1.0])
+    with pytest.raises(InputError):
+        GymProblem(LinearEnv, lambda S: np.hstack([S, S]), horizon=5, policy="sign")
 
 
 @pytest.mark.filterwarnings("ignore:.*terminated = True")

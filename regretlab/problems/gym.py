@@ -124,6 +124,8 @@ class GymProblem:
         if probe.ndim != 2 or probe.shape[0] != 1:
             raise InputError(f"supervisor(states) must return an n × p array of labels; got shape {probe.shape} for n = 1")
         self.p = int(probe.shape[1])
+        if self.policy_name == "sign" and self.p != 1:
+            raise InputError(f"policy='sign' needs one label per state (two discrete actions); the supervisor gives {self.p}")
         self.dim = self.m * self.p
         self.alpha = alpha
         self.theta_set = Free(self.dim) if theta_set is None else theta_set
