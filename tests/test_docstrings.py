@@ -3,9 +3,6 @@
 Public = the names in a module's ``__all__`` or, without ``__all__``, the names not starting with ``_``
 that the module defines itself; modules whose dotted name has a part starting with ``_`` are private.
 A method may inherit its docstring from the interface it implements (``inspect.getdoc``).
-
-``PENDING`` lists the public callables that still lack a docstring (reported to the lead): they are
-skipped here and should be removed from the list as their docstrings are written.
 """
 
 from __future__ import annotations
@@ -18,39 +15,6 @@ import pkgutil
 import pytest
 
 import regretlab
-
-PENDING = {
-    "regretlab.experiments.cli.cmd_experiment", "regretlab.experiments.cli.cmd_sweep",
-    "regretlab.experiments.core.supervisor_metric", "regretlab.experiments.core.run_dir",
-    "regretlab.experiments.core.is_complete", "regretlab.experiments.core.load_summary",
-    "regretlab.experiments.core.load_result", "regretlab.experiments.core.load_timing",
-    "regretlab.experiments.core.RunSpec.to_dict", "regretlab.experiments.core.RunSpec.from_dict",
-    "regretlab.experiments.core.RunSpec.env_factory", "regretlab.experiments.core.RunSpec.algorithm_object",
-    "regretlab.experiments.core.RunSpec.aor_object",
-    "regretlab.experiments.definitions.specs_cartpole", "regretlab.experiments.definitions.specs_trials",
-    "regretlab.experiments.definitions.specs_alpha", "regretlab.experiments.definitions.specs_force",
-    "regretlab.experiments.definitions.figure_cartpole", "regretlab.experiments.definitions.figure_trials",
-    "regretlab.experiments.definitions.figure_locomotion", "regretlab.experiments.definitions.figure_alpha",
-    "regretlab.experiments.definitions.figure_force", "regretlab.experiments.definitions.default_out",
-    "regretlab.experiments.definitions.with_overrides", "regretlab.experiments.definitions.Options.to_dict",
-    "regretlab.experiments.report.cartpole", "regretlab.experiments.report.trials",
-    "regretlab.experiments.report.locomotion", "regretlab.experiments.report.force",
-    "regretlab.experiments.report.alpha", "regretlab.experiments.report.walltimes",
-    "regretlab.experiments.report.main",
-    "regretlab.experiments.sweep.Grid.specs", "regretlab.experiments.sweep.Grid.to_dict",
-    "regretlab.experiments.train_supervisors.evaluate_cartpole",
-    "regretlab.experiments.train_supervisors.standard_return",
-    "regretlab.experiments.train_supervisors.evaluate_locomotion",
-    "regretlab.experiments.train_supervisors.export_dqn", "regretlab.experiments.train_supervisors.export_ppo",
-    "regretlab.experiments.train_supervisors.train_cartpole",
-    "regretlab.experiments.train_supervisors.train_locomotion",
-    "regretlab.experiments.train_supervisors.main",
-    
-    "regretlab.problems.gym.Rollout.total_reward", "regretlab.problems.gym.Rollout.steps",
-    "regretlab.problems.gym.GymProblem.to_dict",
-    
-}
-
 
 def public_modules() -> list[str]:
     names = ["regretlab"]
@@ -103,16 +67,10 @@ MODULES = public_modules()
 
 @pytest.mark.parametrize("module_name", MODULES)
 def test_public_callables_have_docstrings(module_name):
-    missing = [name for name, _, documented in public_callables(module_name) if not documented and name not in PENDING]
+    missing = [name for name, _, documented in public_callables(module_name) if not documented]
     assert not missing, f"public callables without a docstring in {module_name}: {missing}"
 
 
 def test_every_public_module_has_a_docstring():
     missing = [name for name in MODULES if not (importlib.import_module(name).__doc__ or "").strip()]
     assert not missing, missing
-
-
-def test_the_pending_list_names_real_callables():
-    known = {name for module in MODULES for name, _, _ in public_callables(module)}
-    stale = sorted(PENDING - known)
-    assert not stale, f"PENDING names that no longer exist: {stale}"

@@ -7,9 +7,7 @@ import json
 
 import pytest
 
-pytest.importorskip("gymnasium")
-
-from regretlab.experiments import cli  # noqa: E402
+from regretlab.experiments import cli
 
 
 def _parser():

@@ -6,18 +6,9 @@ import json
 
 import pytest
 
-pytest.importorskip("gymnasium")
-
-from regretlab.experiments.definitions import EXPERIMENTS, Options, run_experiment  # noqa: E402
+from regretlab.experiments.definitions import EXPERIMENTS, Options, run_experiment
 
 QUICK = Options(quick=True)
-MUJOCO_EXPERIMENTS = {"walker", "hopper", "alpha"}
-
-
-def need_mujoco():
-    """gymnasium's MuJoCo envs need the mujoco package and imageio (the `experiments` extra)."""
-    pytest.importorskip("mujoco")
-    pytest.importorskip("imageio", reason="gymnasium's MuJoCo envs import imageio; it belongs in the experiments extra")
 RUN_FILES = {"config.json", "result.json", "records.parquet", "timing.json", "summary.json"}
 
 
@@ -32,8 +23,6 @@ def _records(root):
 
 @pytest.mark.parametrize("name", sorted(EXPERIMENTS))
 def test_quick_experiment_structure_and_determinism(name, tmp_path):
-    if name in MUJOCO_EXPERIMENTS:
-        need_mujoco()
     a = run_experiment(name, tmp_path / "a", QUICK, progress=False)
     b = run_experiment(name, tmp_path / "b", QUICK, progress=False)
     root = tmp_path / "a"

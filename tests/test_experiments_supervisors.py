@@ -5,12 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("gymnasium")
-
-from regretlab.experiments.envs import CARTPOLE_ANGLES, HORIZON  # noqa: E402
-from regretlab.experiments.supervisors import (GaussianMLPSupervisor, QNetworkSupervisor, load_npz,  # noqa: E402
+from regretlab.experiments.envs import CARTPOLE_ANGLES, HORIZON
+from regretlab.experiments.supervisors import (GaussianMLPSupervisor, QNetworkSupervisor, load_npz,
                                                load_supervisor, supervisor_path)
-from regretlab.experiments.train_supervisors import (cartpole_upright_steps, locomotion_distance,  # noqa: E402
+from regretlab.experiments.train_supervisors import (cartpole_upright_steps, locomotion_distance,
                                                      random_policy_distance)
 
 #: distance (m) in T = 200 steps of the ×5 env that each MuJoCo supervisor must exceed. Uniform random
@@ -44,8 +42,6 @@ def test_cartpole_supervisor_balances_200_steps_at_force_2():
 
 @pytest.mark.parametrize("name", ["walker", "hopper"])
 def test_mujoco_supervisor_walks_forward(name):
-    pytest.importorskip("mujoco")
-    pytest.importorskip("imageio", reason="gymnasium's MuJoCo envs import imageio; it belongs in the experiments extra")
     sup = load_supervisor(name)
     dist = locomotion_distance(lambda s: sup(s[None])[0], name, 5.0)
     rand = [random_policy_distance(name, 5.0, seed=s) for s in range(5)]

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-pytest.importorskip("gymnasium")
-
-from regretlab.experiments.definitions import Options  # noqa: E402
-from regretlab.experiments.sweep import Grid, run_sweep  # noqa: E402
+from regretlab.experiments.definitions import Options
+from regretlab.experiments.sweep import Grid, run_sweep
 
 GRID = Grid(env="cartpole", algorithms=("dagger", "ig"), aor=(False,), forces=(2.0, 10.0), seeds=(None, 3), iterations=3)
 COLS = ["name", "dynamic_regret", "static_regret", "alpha_final", "metric_final"]
@@ -34,7 +32,8 @@ def test_joblib_matches_sequential(sequential, tmp_path):
 
 
 def test_dask_local_cluster_matches_sequential(sequential, tmp_path):
-    distributed = pytest.importorskip("distributed")
+    import distributed
+
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp://", host="127.0.0.1",
                                   dashboard_address=None) as cluster:
         assert cluster.scheduler_address.startswith("tcp://127.0.0.1:")

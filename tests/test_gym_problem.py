@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-gym = pytest.importorskip("gymnasium")
+import gymnasium as gym
 
-from regretlab.errors import InputError  # noqa: E402
-from regretlab.losses.ridge import RidgeLoss  # noqa: E402
-from regretlab.problems.base import Problem  # noqa: E402
-from regretlab.problems.gym import GymProblem  # noqa: E402
-from regretlab.problems.linear import LinearSystem  # noqa: E402
-from regretlab.sets import Box  # noqa: E402
+from regretlab.errors import InputError
+from regretlab.losses.ridge import RidgeLoss
+from regretlab.problems.base import Problem
+from regretlab.problems.gym import GymProblem
+from regretlab.problems.linear import LinearSystem
+from regretlab.sets import Box
 
 A = np.array([[1.0, 0.1], [0.0, 1.0]])
 B = np.array([[0.0], [0.1]])
