@@ -151,8 +151,9 @@ def solve_ball(H, b, center, radius, x0=None, max_iter=100):
         lam, Q = np.linalg.eigh(H)
         w2 = (Q.T @ g) ** 2
         newton = lambda mu: _secular_terms_eigen(lam, w2, mu)
-        # ‖y(μ)‖ ≥ |w_i|/(λ_i + μ) for each eigen-component i, and ≥ ‖g‖/(λ_max + μ): the root is above
-        mu = max(0.0, float(np.max(np.sqrt(w2) / radius - lam)), float(np.linalg.norm(g)) / radius - float(lam[-1]))
+        # with λ ascending, ‖y(μ)‖² ≥ Σ_{i≤k} w_i²/(λ_k + μ)² for every k: the root lies above each
+        # √(Σ_{i≤k} w_i²)/r − λ_k (k = d is the bound ‖g‖/r − λ_max)
+        mu = max(0.0, float(np.max(np.sqrt(np.cumsum(w2)) / radius - lam)))
     else:
         eye = np.eye(b.size)
         newton = lambda mu: _secular_terms_cholesky(H + mu * eye, g)
