@@ -123,11 +123,6 @@ def _solve_box_bvls(H, b, lower, upper):
     return np.clip(_reduced_solve(H, b, x, free), lower, upper)
 
 
-#: below this dimension the ball solver diagonalizes H once (cheap Newton steps on d numbers);
-#: above it, each Newton step factors H + μI instead of paying for an O(d³) eigensolver up front
-EIGH_MAX_DIM = 32
-
-
 #: the secular equation is solved once ‖y(μ)‖ is within this relative distance of r
 SECULAR_RTOL = 1e-12
 
@@ -137,59 +132,33 @@ def solve_ball(H, b, center, radius, x0=None, max_iter=100):
 
     With y = x − c and g = b − Hc, minimize ½yᵀHy − gᵀy s.t. ‖y‖ ≤ r. If H⁻¹g is inside, done;
     otherwise y(μ) = (H + μI)⁻¹g with μ > 0 solving φ(μ) = 1/‖y(μ)‖ − 1/r = 0. φ is concave and
-    increasing, so Newton's method started below the root (μ = 0 or a lower bound) converges
-    monotonically and quadratically. The Newton step needs ‖y‖ and yᵀ(H + μI)⁻¹y: from one
-    eigendecomposition of H when d ≤ ``EIGH_MAX_DIM``, else from a Cholesky factor of H + μI per step.
-    Returns ``(x, mu, iterations)``.
+    increasing, so Newton's method started below the root converges monotonically and quadratically;
+    each step factors H + μI = LLᵀ and uses ‖y‖ and yᵀ(H + μI)⁻¹y = ‖L⁻¹y‖². Returns ``(x, mu, iterations)``.
     """
     g = b - H @ center
     y = solve_free(H, g) if x0 is None else x0 - center
     norm_y = float(np.linalg.norm(y))
     if norm_y <= radius:
         return center + y, 0.0, 0
-    if b.size <= EIGH_MAX_DIM:
-        lam, Q = np.linalg.eigh(H)
-        w2 = (Q.T @ g) ** 2
-        newton = lambda mu: _secular_terms_eigen(lam, w2, mu)
-        # with λ ascending, ‖y(μ)‖² ≥ Σ_{i≤k} w_i²/(λ_k + μ)² for every k: the root lies above each
-        # √(Σ_{i≤k} w_i²)/r − λ_k (k = d is the bound ‖g‖/r − λ_max)
-        mu = max(0.0, float(np.max(np.sqrt(np.cumsum(w2)) / radius - lam)))
-    else:
-        eye = np.eye(b.size)
-        newton = lambda mu: _secular_terms_cholesky(H + mu * eye, g)
-        # ‖y(μ)‖ ≥ ‖g‖/(λ_max + μ) and λ_max ≤ ‖H‖_∞: the root is above
-        mu = max(0.0, float(np.linalg.norm(g)) / radius - float(np.abs(H).sum(axis=1).max()))
+    eye = np.eye(b.size)
+    # ‖y(μ)‖ ≥ ‖g‖/(λ_max + μ), and λ_max ≤ min(‖H‖_∞, ‖H‖_F): the root lies above
+    lam_max = min(float(np.abs(H).sum(axis=1).max()), float(np.linalg.norm(H)))
+    mu = max(0.0, float(np.linalg.norm(g)) / radius - lam_max)
     for iteration in range(1, max_iter + 1):
-        norm_y, curvature = newton(mu)
+        L = cholesky(H + mu * eye)
+        y, _ = lapack.dpotrs(L, g, lower=1)
+        norm_y = float(np.linalg.norm(y))
         if norm_y - radius <= SECULAR_RTOL * radius:  # on the sphere to rounding (from below: ‖y‖ ≥ r)
             break
-        step = norm_y**2 / curvature * (norm_y - radius) / radius
+        w, _ = lapack.dtrtrs(L, y, lower=1)
+        step = (norm_y / float(np.linalg.norm(w))) ** 2 * (norm_y - radius) / radius
         if step <= 4 * np.finfo(float).eps * max(mu, 1.0):
             break
         mu += step
     else:
         raise SolverFailure(f"secular-equation Newton did not converge in {max_iter} iterations")
-    if b.size <= EIGH_MAX_DIM:
-        y = Q @ ((Q.T @ g) / (lam + mu))
-    else:
-        y = solve_free(H + mu * np.eye(b.size), g)
     # the Newton iterate sits on the boundary to rounding; place it there exactly
-    return center + y * (radius / float(np.linalg.norm(y))), mu, iteration
-
-
-def _secular_terms_eigen(lam, w2, mu):
-    """‖y(μ)‖ and yᵀ(H + μI)⁻¹y = Σ w_i²/(λ_i + μ)³ from H's eigenvalues λ and w = Qᵀg."""
-    inv = 1.0 / (lam + mu)
-    terms = w2 * inv * inv
-    return float(np.sqrt(terms.sum())), float((terms * inv).sum())
-
-
-def _secular_terms_cholesky(shifted_H, g):
-    """‖y(μ)‖ and yᵀ(H + μI)⁻¹y = ‖L⁻¹y‖² with H + μI = LLᵀ."""
-    L = cholesky(shifted_H)
-    y, _ = lapack.dpotrs(L, g, lower=1)
-    w, _ = lapack.dtrtrs(L, y, lower=1)
-    return float(np.linalg.norm(y)), float(w @ w)
+    return center + y * (radius / norm_y), mu, iteration
 
 
 def minimize_quadratic(H, b, theta_set: ThetaSet):

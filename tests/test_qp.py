@@ -116,7 +116,7 @@ def test_ball_solution_on_boundary_satisfies_kkt():
     assert np.linalg.norm(g + mu * x) <= 1e-9 * np.linalg.norm(g)
 
 
-@pytest.mark.parametrize("d", [5, 40])  # both secular-equation paths: eigendecomposition and Cholesky
+@pytest.mark.parametrize("d", [5, 40])
 def test_ball_paths_agree_with_reference(d):
     H, b, _ = random_qp(d, d, condition=1e2)
     ball = Ball(np.ones(d) * 0.1, 0.05)
