@@ -1,8 +1,19 @@
-"""Shared fixtures: the DESIGN §2 example system (bundled as double_integrator.toml), in a temporary file."""
+"""Shared fixtures: the DESIGN §2 example system (bundled as double_integrator.toml), in a temporary file.
+
+Hypothesis runs derandomized by default, so the suite is the same on every run (CI included); set
+``HYPOTHESIS_PROFILE=explore`` to draw fresh examples on each run while developing.
+"""
 
 from __future__ import annotations
 
+import os
+
 import pytest
+from hypothesis import settings
+
+settings.register_profile("deterministic", derandomize=True, deadline=None, print_blob=True)
+settings.register_profile("explore", deadline=None, print_blob=True)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "deterministic"))
 
 from regretlab.demo import bundled_system_path
 
