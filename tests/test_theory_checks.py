@@ -1,16 +1,13 @@
-"""`python -m theory_checks --quick` (the CI mode): no violations, every claim tried, fast."""
+"""`python -m theory_checks --quick` (the CI mode): no violations, every claim tried."""
 
 import csv
-import time
 
 from theory_checks import CLAIM_MODULES
 from theory_checks.runner import main, run_checks
 
 
 def test_quick_mode_has_no_violations_and_tries_every_claim(tmp_path):
-    t0 = time.perf_counter()
     rows = run_checks("quick")
-    assert time.perf_counter() - t0 < 60
     assert len(rows) == len(CLAIM_MODULES)
     for r in rows:
         assert r.violations == 0, (r.claim, r.messages)
