@@ -162,7 +162,8 @@ def solve_ball(H, b, center, radius, x0=None, max_iter=100):
 
 
 def minimize_quadratic(H, b, theta_set: ThetaSet):
-    """argmin_{x∈Θ} ½xᵀHx − bᵀx, exactly. Returns ``(x, method, iterations)``."""
+    """argmin_{x∈Θ} ½xᵀHx − bᵀx, exactly. Returns ``(x, method, iterations)``; method ``"cholesky"``
+    means the unconstrained minimizer H⁻¹b lies in Θ (no constraint is active)."""
     L = cholesky(H)
     x0 = solve_free(H, b, L)
     if isinstance(theta_set, Free):
@@ -173,8 +174,11 @@ def minimize_quadratic(H, b, theta_set: ThetaSet):
         x, iters = solve_box(H, b, theta_set.lower, theta_set.upper, x0=x0, L=L)
         return x, "active-set", iters
     if isinstance(theta_set, Ball):
+        offset = x0 - theta_set.center
+        if offset @ offset <= theta_set.radius**2:
+            return x0, "cholesky", 0
         x, _mu, iters = solve_ball(H, b, theta_set.center, theta_set.radius, x0=x0)
-        return x, ("cholesky" if iters == 0 else "secular-newton"), iters
+        return x, "secular-newton", iters
     raise TypeError(f"no exact quadratic solver for Θ of type {type(theta_set).__name__}")
 
 

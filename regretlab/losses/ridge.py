@@ -115,12 +115,14 @@ class RidgeLoss(Loss):
             raise InputError(f"Θ has dimension {theta_set.dim} but the loss has {self.dim}")
         x, method, iterations = minimize_quadratic(self.H, self.b, theta_set)
         H, b = self.H, self.b
+        # at the unconstrained minimizer Hx = b, so f(x) = κ − ½bᵀx
+        value = float(self.stats.const - 0.5 * (b @ x)) if method == "cholesky" else self.value(x)
 
         def certify() -> Certificate:
             residual = projected_gradient_residual(x, H @ x - b, theta_set, self._lipschitz_bound)
             return Certificate(residual, method, iterations)
 
-        return Solution(x, self.value(x), certify)
+        return Solution(x, value, certify)
 
     def excess(self, theta, solution: Solution) -> float:
         """f(θ) − f(θ*) = ½ΔᵀHΔ + ∇f(θ*)ᵀΔ with Δ = θ − θ*: no cancellation against κ."""
