@@ -65,6 +65,10 @@ def beta_hat(grad_prev_at_theta, grad_at_theta, theta_prev, theta) -> float:
 
 
 def merit(problem, theta, alpha: float | None = None) -> float:
-    """v(θ) = f_θ(θ) − min_{θ'∈Θ} f_θ(θ') ≥ 0, zero exactly at fixed points θ* (Theorem 1)."""
-    loss = problem.loss_at(np.asarray(theta, dtype=float), alpha)
-    return loss.excess(np.asarray(theta, dtype=float), loss.argmin(problem.theta_set))
+    """v(θ) = f_θ(θ) − min_{θ'∈Θ} f_θ(θ') ≥ 0, zero exactly at fixed points θ* (Theorem 1).
+
+    Clipped at 0: rounding can make the exact excess a few ulps negative at a fixed point.
+    """
+    x = np.asarray(theta, dtype=float)
+    loss = problem.loss_at(x, alpha)
+    return float(max(loss.excess(x, loss.argmin(problem.theta_set)), 0.0))

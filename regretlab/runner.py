@@ -41,7 +41,7 @@ def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, 
                                  "lambda_hats", "beta_hats", "kkt_residuals", "methods")}
     extras: dict[str, list] = {}
     total = None
-    prev = None  # (theta, loss, solution) of iteration n − 1
+    prev = None  # (θ, loss, solution, KKT residual) of iteration n − 1
 
     bar = None
     if progress:
@@ -54,7 +54,7 @@ def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, 
         return RunResult(algorithm=algorithm.params(), aor=aor.params() if aor else None,
                          problem=_describe(problem), methods=log["methods"], static_regret=static,
                          completed=completed, extras={k: np.asarray(v, dtype=float) for k, v in extras.items()},
-                         **{k: np.asarray(v, dtype=float) if k != "methods" else v for k, v in log.items() if k != "methods"})
+                         **{k: np.asarray(v, dtype=float) for k, v in log.items() if k != "methods"})
 
     n = 0
     try:

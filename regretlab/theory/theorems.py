@@ -23,6 +23,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..problems.linear import LinearSystem
+from ..regret import merit
 from .fixedpoint import best_response, find_fixed_points
 
 LOG4 = math.log(4.0)
@@ -166,12 +167,6 @@ def _run(system, algorithm, iterations, theta1=None):
     return run(system, algorithm, iterations, theta1=theta1)
 
 
-def merit_function(system: LinearSystem, theta) -> float:
-    """v(θ) = f_θ(θ) − min_{θ'∈Θ} f_θ(θ') ≥ 0 (Theorem 1's proof; zero exactly at fixed points)."""
-    loss = system.loss_at(np.asarray(theta, dtype=float))
-    return float(max(loss.excess(theta, loss.argmin(system.theta_set)), 0.0))
-
-
 # -- Section 6.1 ------------------------------------------------------------------------------------------
 def proposition_1(system: LinearSystem, theta, theta_hat, c: TheoryConstants) -> TheoremCheck:
     """Proposition 1: ‖θ* − θ̂*‖ ≤ λ‖θ − θ̂‖ for the best responses θ* = F(θ), θ̂* = F(θ̂)."""
@@ -211,7 +206,7 @@ def theorem_1(system: LinearSystem, result, theta_star, c: TheoryConstants) -> T
     applicable = contraction_condition(c)
     worst = None
     for th in result.thetas:
-        v = merit_function(system, th)
+        v = merit(system, th)
         bound = math.sqrt(2 * v / c.alpha) / (1 - c.lam) if applicable else math.inf
         chk = TheoremCheck("Theorem 1", float(np.linalg.norm(th - x)), bound, applicable)
         if worst is None or chk.ratio > worst.ratio:
@@ -229,7 +224,7 @@ def theorem_1_converse(system: LinearSystem, result, theta_star, c: TheoryConsta
     worst = None
     vs = []
     for th in result.thetas:
-        v = merit_function(system, th)
+        v = merit(system, th)
         vs.append(v)
         chk = TheoremCheck("Theorem 1 (converse)", v, c.G * (1 + c.lam) * float(np.linalg.norm(th - x)), True)
         if worst is None or chk.ratio > worst.ratio:
