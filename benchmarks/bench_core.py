@@ -78,7 +78,7 @@ def bench_qp():
 def bench_cli_run(iterations=2000, repeats=3):
     """Wall and CPU time of the whole ``regretlab run`` process (imports, 2000 exact iterations, JSON)."""
     exe = Path(sys.executable).with_name("regretlab")
-    path = bundled_system_path("double_integrator.toml")  # the DESIGN §2 example: 2 states, N = 60
+    path = bundled_system_path("double_integrator.toml")  # the example of docs/system-format.md: 2 states, N = 60
     walls, cpus = [], []
     for _ in range(repeats):
         before = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -6,7 +6,7 @@ certified ends, λ = β/α and ψ = α/γ, the true contraction modulus of F, ev
 conditions of Corollary 1 and of the Imitation Gradient and Multiple Imitation Gradient theorems, and
 their step sizes (format: docs/system-format.md; JSON: docs/cli-json.md).
 
-This script (1) writes the double-integrator file of DESIGN §2, runs ``regretlab check --json`` on it as a
+This script (1) writes the double-integrator file of docs/system-format.md, runs ``regretlab check --json`` on it as a
 subprocess and reads the answer; (2) builds a python-control ``StateSpace`` with an LQR supervisor
 (``control.dlqr``), turns it into a :class:`~regretlab.problems.linear.LinearSystem` and checks it
 through the Python API, :func:`regretlab.theory.check_system` — the same dictionary; (3) draws the

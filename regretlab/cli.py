@@ -83,7 +83,7 @@ def _algorithm(args, system):
 
 
 def cmd_run(args) -> int:
-    """``regretlab run``: one algorithm on one system; prints a table or the DESIGN §3 JSON."""
+    """``regretlab run``: one algorithm on one system; prints a table or the docs/cli-json.md JSON."""
     from .config import load_system
     from .runner import run
     from .summary import fmt, iteration_table

@@ -1,4 +1,4 @@
-"""Reading the linear-dynamical-system TOML format (DESIGN §2) into a :class:`LinearSystem`."""
+"""Reading the linear-dynamical-system TOML format (docs/system-format.md) into a :class:`LinearSystem`."""
 
 from __future__ import annotations
 
@@ -62,7 +62,7 @@ def system_from_dict(doc: dict, where: str = "system") -> LinearSystem:
 
 
 def load_system(path) -> LinearSystem:
-    """Parse a system TOML file (DESIGN §2). Raises :class:`ConfigError` with the file name on any problem."""
+    """Parse a system TOML file (docs/system-format.md). Raises :class:`ConfigError` with the file name on any problem."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")

@@ -47,7 +47,7 @@ def step_is_informative(theta_prev, theta, step_tol: float = DEFAULT_STEP_TOL, s
     """Whether ‖θ_n − θ_{n−1}‖ is large enough for a ratio estimate (λ̂, β̂) to be signal, not noise.
 
     A tiny step (tiny η, a converged run, a clipped coordinate) makes the ratio of two differences
-    meaningless (DESIGN §6): the step must exceed ``step_tol``·max(1, ‖θ_n‖) and 100× the solver error.
+    meaningless (docs/cli-json.md, λ̂ and β̂): the step must exceed ``step_tol``·max(1, ‖θ_n‖) and 100× the solver error.
     """
     step = float(np.linalg.norm(np.asarray(theta) - np.asarray(theta_prev)))
     scale = max(1.0, float(np.linalg.norm(theta)))

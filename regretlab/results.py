@@ -38,7 +38,7 @@ class IterationRecord:
     method: str
 
     def to_contract(self) -> dict:
-        """The iteration object of ``regretlab run --json`` (DESIGN §3)."""
+        """The iteration object of ``regretlab run --json`` (docs/cli-json.md)."""
         return {"n": self.n, "theta": self.theta.tolist(), "theta_star": self.theta_star.tolist(),
                 "loss": self.loss, "loss_star": self.loss_star, "regret": self.regret, "alpha": self.alpha,
                 "lambda_hat": self.lambda_hat, "beta_hat": self.beta_hat}
@@ -117,7 +117,7 @@ class RunResult:
         ]
 
     def to_contract(self) -> dict:
-        """Exactly the JSON object of ``regretlab run --json`` (DESIGN §3)."""
+        """Exactly the JSON object of ``regretlab run --json`` (docs/cli-json.md)."""
         return {
             "algorithm": self.algorithm["name"],
             "iterations": [r.to_contract() for r in self.records],

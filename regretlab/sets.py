@@ -41,7 +41,7 @@ class ThetaSet:
         raise NotImplementedError
 
     def to_dict(self) -> dict:  # pragma: no cover - interface
-        """The TOML/JSON form of ``theta_set`` (DESIGN §2)."""
+        """The TOML/JSON form of ``theta_set`` (docs/system-format.md)."""
         raise NotImplementedError
 
     def _check_dim(self, theta) -> np.ndarray:

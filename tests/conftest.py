@@ -1,4 +1,4 @@
-"""Shared fixtures: the DESIGN §2 example system (bundled as double_integrator.toml), in a temporary file.
+"""Shared fixtures: the example system of docs/system-format.md (bundled as double_integrator.toml), in a temporary file.
 
 Hypothesis runs derandomized by default, so the suite is the same on every run (CI included); set
 ``HYPOTHESIS_PROFILE=explore`` to draw fresh examples on each run while developing.

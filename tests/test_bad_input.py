@@ -1,4 +1,4 @@
-"""Bad input gets a clear error (DESIGN: wrong shapes, non-finite values, empty Θ, θ_1 ∉ Θ, α ≤ 0 with a
+"""Bad input gets a clear error (wrong shapes, non-finite values, empty Θ, θ_1 ∉ Θ, α ≤ 0 with a
 singular Gram matrix, unknown/missing TOML keys, malformed TOML, overflowing rollouts)."""
 
 from __future__ import annotations

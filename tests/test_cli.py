@@ -1,4 +1,4 @@
-"""The command line: the ``run --json`` contract of DESIGN §3, tables, files, errors, exit codes."""
+"""The command line: the ``run --json`` contract of docs/cli-json.md, tables, files, errors, exit codes."""
 
 from __future__ import annotations
 

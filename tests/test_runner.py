@@ -77,7 +77,7 @@ def scalar_system(a=1.2, alpha=0.01, lo=-2.0, hi=0.0):
 
 @pytest.mark.parametrize("algorithm", [DAgger(), ImitationGradient(1e-6), MultipleImitationGradient(1e-5, 20)])
 def test_aor_does_not_blow_up_alpha(algorithm):
-    """DESIGN §6: a naive Tune multiplied α by 1e73 on a scalar system; noise samples are skipped."""
+    """A naive Tune multiplied α by 1e73 on a scalar system; noise samples are skipped."""
     r = run(scalar_system(), algorithm, 200, aor=AOR(t=0.5))
     assert np.all(np.isfinite(r.alphas))
     assert r.alphas.max() < 1e6

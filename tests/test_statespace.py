@@ -1,4 +1,4 @@
-"""python-control interoperability: a discrete StateSpace with a dlqr supervisor (DESIGN §2)."""
+"""python-control interoperability: a discrete StateSpace with a dlqr supervisor (docs/system-format.md)."""
 
 from __future__ import annotations
 

@@ -82,7 +82,7 @@ def test_norm_and_eigenvalue_bounds_hold_for_members():
 
 
 def test_design_example_certified_tightly():
-    """Tight certified bounds on the DESIGN example (its wall time is measured in make bench)."""
+    """Tight certified bounds on the example of docs/system-format.md (its wall time is measured in make bench)."""
     s = design_example()
     cert = certified_constants(s, rel_tol=0.05)
     for k, b in cert.items():

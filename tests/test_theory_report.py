@@ -1,4 +1,4 @@
-"""`regretlab check`: the DESIGN §3 JSON keeps its keys and semantics; the CLI and its errors."""
+"""`regretlab check`: the docs/cli-json.md JSON keeps its keys and semantics; the CLI and its errors."""
 
 import json
 

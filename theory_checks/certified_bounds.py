@@ -1,5 +1,5 @@
 """Certified bounds enclose the truth: α's certified lower bound ≤ every sampled λ_min(∇²f_θ'), and
-γ's, β's, G's certified upper bounds ≥ every sampled value (Section 8.1 constants, DESIGN §3)."""
+γ's, β's, G's certified upper bounds ≥ every sampled value (Section 8.1 constants, docs/cli-json.md)."""
 
 import numpy as np
 

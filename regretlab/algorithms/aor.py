@@ -8,7 +8,7 @@ Wraps any regularized on-policy algorithm: after each Update(θ_n, α̂_n),
   provided a new valid λ̂ arrived since the last tune (λ̂ of a too-small step is skipped as noise, and
   re-using stale samples would keep moving α — and with it the fixed point — after the run settled).
 
-Options reproduce the authors' code (ORIGINAL_EXPERIMENTS.md): ``prior_ones`` averages the window
+Options reproduce the authors' code (EXPERIMENTS.md): ``prior_ones`` averages the window
 with that many pseudo-samples equal to 1 (their λ̄ = (mean + 1)/2 is ``prior_ones=10``), ``gate``
 tunes only while the recent mean of f_n(θ*_n)/f_n(θ_n) is below a threshold, ``eta_follows_alpha``
 lets the step size follow α after the first tune. ``max_growth`` caps the factor by which one tune may
@@ -62,7 +62,7 @@ class AOR:
 
     @classmethod
     def original(cls, setting: str = "cartpole", algorithm: str = "dagger") -> "AOR":
-        """The configurations of the authors' code (ORIGINAL_EXPERIMENTS.md, "AOR as coded")."""
+        """The configurations of the authors' code (EXPERIMENTS.md, `--original`)."""
         cartpole = setting == "cartpole"
         prior = 0 if (cartpole and algorithm == "dagger") else 10
         if cartpole:

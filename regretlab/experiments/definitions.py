@@ -15,7 +15,7 @@
 Paper defaults (Section 10): cart-pole α̂_1 = 0.1, MuJoCo α̂_1 = 1.0; IG η = 1e−4; MIG η = 0.01 with
 K = 20 steps of η each; AOR with t = 0.01 (cart-pole) / 0.1 (MuJoCo), λ̄ the mean of the last 10 λ̂,
 α̂ tuned every 10 iterations, and η following α̂ as η = min(η_1, c/α̂) (c = 1 for cart-pole IG, 0.1
-otherwise). ``original=True`` switches to the authors' code (ORIGINAL_EXPERIMENTS.md): MIG steps of
+otherwise). ``original=True`` switches to the authors' code (EXPERIMENTS.md): MIG steps of
 η/K, λ̄ shrunk toward 1 by ten pseudo-samples (all but cart-pole DAgger), the MuJoCo gate on
 f_n(θ*_n)/f_n(θ_n), IG tuned every 20 iterations on cart-pole, t = 0.01 for MuJoCo IG, and the
 code's step-size caps. Every one of these is also a separate option of :class:`Options`.

@@ -141,7 +141,7 @@ class LinearSystem:
 
     # -- description ----------------------------------------------------------------------------------
     def to_dict(self) -> dict:
-        """The TOML tables of DESIGN §2 as a dict (for saving a run's configuration)."""
+        """The TOML tables of docs/system-format.md as a dict (for saving a run's configuration)."""
         return {
             "system": {"A": self.A.tolist(), "B": self.B.tolist(), "s1": self.s1.tolist(), "steps": self.steps},
             "supervisor": {"K": self.K.tolist(), "k": self.k.tolist()},

@@ -1,4 +1,4 @@
-"""The ``regretlab check SYSTEM.toml`` subcommand (DESIGN §3), registered by :mod:`regretlab.cli`."""
+"""The ``regretlab check SYSTEM.toml`` subcommand (docs/cli-json.md), registered by :mod:`regretlab.cli`."""
 
 from __future__ import annotations
 
@@ -33,8 +33,8 @@ def register(subparsers) -> argparse.ArgumentParser:
         description="Verify the conditions of the paper's theorems for a linear system: certified bounds "
                     "of the constants of Assumptions 1-4, the fixed points θ* of F, the step sizes.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("system", metavar="SYSTEM.toml", help="system file (format: DESIGN §2 / docs/system-format.md)")
-    p.add_argument("--json", action="store_true", help="print the DESIGN §3 JSON object instead of the report")
+    p.add_argument("system", metavar="SYSTEM.toml", help="system file (format: docs/system-format.md)")
+    p.add_argument("--json", action="store_true", help="print the JSON object of docs/cli-json.md instead of the report")
     p.add_argument("--symbolic", action="store_true",
                    help="also print the exact sympy expressions of f, ∇f, ∇²f, ∂_θ'∇f (N ≤ 10 and d ≤ 2, "
                         "or scalar systems; with the exact map F for scalar systems)")

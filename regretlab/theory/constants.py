@@ -1,6 +1,6 @@
 """Numeric constants of Assumptions 1–4 over Θ for a :class:`LinearSystem` (Section 8.1) — witnesses.
 
-Each constant is an extremum over Θ (DESIGN §3):
+Each constant is an extremum over Θ (docs/cli-json.md):
 
 * α = inf_{θ'∈Θ} λ_min(∇²f_{θ'})                       (Assumption 1, strong convexity),
 * γ = sup_{θ'∈Θ} λ_max(∇²f_{θ'})                       (Assumption 2, smoothness),

@@ -274,11 +274,11 @@ class FixedPoint:
 
     @property
     def attracting(self) -> bool:
-        """DESIGN §3: attracting iff the modulus ‖J_F(θ*)‖₂ < 1 (sufficient for local convergence)."""
+        """Attracting iff the modulus ‖J_F(θ*)‖₂ < 1 (sufficient for local convergence; docs/cli-json.md)."""
         return bool(self.modulus < 1.0)
 
     def to_dict(self) -> dict:
-        """The ``fixed_points`` entry of the ``regretlab check`` JSON (DESIGN §3)."""
+        """The ``fixed_points`` entry of the ``regretlab check`` JSON (docs/cli-json.md)."""
         return {"theta": self.theta.tolist(), "modulus": self.modulus, "residual": self.residual,
                 "attracting": self.attracting}
 

@@ -1,10 +1,10 @@
-"""`regretlab check`: the constants, conditions, step sizes and fixed points of a system (DESIGN §3).
+"""`regretlab check`: the constants, conditions, step sizes and fixed points of a system (docs/cli-json.md).
 
 :func:`analyze` computes everything into a :class:`TheoryReport`; :func:`check_system` returns exactly
-the JSON object of DESIGN §3 (``regretlab check --json``); :func:`format_report` is the readable
+the JSON object of docs/cli-json.md (``regretlab check --json``); :func:`format_report` is the readable
 report (how each constant was obtained, which results apply and why, the spectral-radius range).
 
-Interval semantics (DESIGN §3): each constant's true value over Θ lies in [lower, upper]. α's upper
+Interval semantics (docs/cli-json.md): each constant's true value over Θ lies in [lower, upper]. α's upper
 and γ's, β's, G's lower ends are attained values (witnesses); the other ends are certified bounds
 from interval branch and bound when ``certified`` is true. A ``null`` end is unknown (e.g. infinite
 on Θ = R^d). ``conditions`` are true only when certified, false when refuted by witnesses, null
@@ -40,7 +40,7 @@ class Interval:
 
 @dataclass
 class TheoryReport:
-    """Everything `regretlab check` computes; ``to_json()`` is the DESIGN §3 object."""
+    """Everything `regretlab check` computes; ``to_json()`` is the docs/cli-json.md object."""
 
     system: LinearSystem
     numeric: NumericConstants
@@ -66,7 +66,7 @@ class TheoryReport:
                                  _finite(self.system.theta_set.diameter) or math.inf)
 
     def to_json(self) -> dict:
-        """Exactly the JSON object of ``regretlab check --json`` (DESIGN §3)."""
+        """Exactly the JSON object of ``regretlab check --json`` (docs/cli-json.md)."""
         c = self.constants
         D = self.system.theta_set.diameter
         return {
@@ -233,7 +233,7 @@ def _step_sizes(report: TheoryReport) -> dict:
 
 
 def check_system(system: LinearSystem, symbolic: bool = False, **kwargs) -> dict:
-    """The JSON object of ``regretlab check --json`` (DESIGN §3), keys exactly as specified."""
+    """The JSON object of ``regretlab check --json`` (docs/cli-json.md), keys exactly as specified."""
     return analyze(system, symbolic=False, **kwargs).to_json()
 
 

@@ -40,7 +40,7 @@ def closed_loops(system: LinearSystem, P: np.ndarray) -> np.ndarray:
 
 
 def spectral_radii(system: LinearSystem, thetas) -> np.ndarray:
-    """ρ(A + Bθ'ᵀ) for each θ' (DESIGN §6: explains large γ and β)."""
+    """ρ(A + Bθ'ᵀ) for each θ' (a closed loop near or beyond 1 explains large γ and β)."""
     return np.max(np.abs(np.linalg.eigvals(closed_loops(system, check_batch(system, thetas)))), axis=-1)
 
 
