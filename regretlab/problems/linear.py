@@ -1,6 +1,6 @@
 """Linear dynamical systems with a linear learner and an affine supervisor (Section 8.1).
 
-    s_{t+1} = A s_t + B u_t,   learner u_t = θᵀ s_t (θ ∈ R^{m×p}),   supervisor u*_t = K s_t + k.
+    s_{t+1} = A s_t + B u_t (+ w_t),   learner u_t = θᵀ s_t (θ ∈ R^{m×p}),   supervisor u*_t = K s_t + k.
 
 Rolling out θ' gives s_t = (A + Bθ'ᵀ)^{t−1} s_1 for t = 1..N, and the ridge loss of Section 8.1,
 
@@ -8,6 +8,11 @@ Rolling out θ' gives s_t = (A + Bθ'ᵀ)^{t−1} s_1 for t = 1..N, and the ridg
 
 with c = 1/N (``reduction="mean"``, the paper's J_τ) or c = 1 (``"sum"``, Section 8.1's display).
 θ is flattened row-major: entry ``i*p + j`` is θ[i, j].
+
+With Gaussian noise (``W``: w_t ~ N(0, W); ``s1_cov``: s_1 ~ N(s1, s1_cov); :mod:`.noise`) the bifunction
+is the expectation f_{θ'}(θ) = E_{p(τ;θ')} J_τ(θ) (Eq. imitation-obj): :meth:`LinearSystem.loss_at` returns it
+exactly from the moment recursion, and :meth:`LinearSystem.sample_loss` the average f̂_{θ'} over M sampled
+rollouts, the estimate a learner that collects M trajectories per iteration sees (Section 10).
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ from .._validate import as_finite_array
 from ..errors import InputError, RolloutOverflowError
 from ..losses.ridge import RidgeLoss, RidgeStats
 from ..sets import Free, ThetaSet
+from .noise import GaussianNoise, expected_statistics, moment_sequence, moment_sums, sample_states
 
 #: states beyond this magnitude make the squared-state sums overflow: the rollout is refused
 STATE_LIMIT = 1e150
@@ -29,7 +35,7 @@ class LinearSystem:
     """The bifunction f_{θ'}(θ) of a linear dynamical system (Section 8.1); implements :class:`Problem`."""
 
     def __init__(self, A, B, K, s1, steps: int, k=None, alpha: float = 0.1, reduction: str = "mean",
-                 theta_set: ThetaSet | None = None, theta1=None):
+                 theta_set: ThetaSet | None = None, theta1=None, W=None, s1_cov=None, sampling=None):
         A = as_finite_array(A, "A", ndim=2)
         m = A.shape[0]
         if A.shape != (m, m):
@@ -70,6 +76,8 @@ class LinearSystem:
         self.reduction = reduction
         self.theta_set = theta_set
         self.theta1 = theta1
+        self.noise = GaussianNoise.from_values(m, W, s1_cov)
+        self.sampling = None if sampling is None else _sampling(sampling, self)
 
     # -- construction from python-control --------------------------------------------------------
     @classmethod
@@ -83,6 +91,28 @@ class LinearSystem:
         if dt is None or dt is False or dt == 0:
             raise InputError("the StateSpace must be discrete time (dt > 0 or True): s_{t+1} = A s_t + B u_t")
         return cls(np.asarray(sys.A), np.asarray(sys.B), K, s1, steps, **kwargs)
+
+    @classmethod
+    def from_noisy_statespace(cls, sys, K, s1, steps: int, noise_input=None, noise_cov=None, **kwargs) -> "LinearSystem":
+        """From a discrete-time ``StateSpace`` with process noise w_t = G v_t, v_t ~ N(0, Q_N).
+
+        ``noise_input`` is G (m × q, default I) and ``noise_cov`` Q_N (q × q), the convention of
+        ``control.dlqe(sys, G, C, QN, RN)``; the state noise covariance is W = G Q_N Gᵀ. Other keywords
+        (``s1_cov``, ``alpha``, ``theta_set`` …) go to the constructor.
+        """
+        m = np.asarray(sys.A).shape[0]
+        Gn = np.eye(m) if noise_input is None else as_finite_array(noise_input, "noise_input", ndim=2)
+        if Gn.shape[0] != m:
+            raise InputError(f"noise_input (G) must have m = {m} rows, got shape {Gn.shape}")
+        q = Gn.shape[1]
+        if noise_cov is None:
+            raise InputError("noise_cov (Q_N, the covariance of v_t in w_t = G v_t) is required")
+        from .noise import covariance
+
+        QN = covariance(noise_cov, "noise_cov", q)
+        if "W" in kwargs:
+            raise InputError("give either W or (noise_input, noise_cov), not both")
+        return cls.from_statespace(sys, K, s1, steps, W=Gn @ QN @ Gn.T, **kwargs)
 
     # -- the rollout --------------------------------------------------------------------------------
     def theta_matrix(self, theta) -> np.ndarray:
@@ -98,6 +128,8 @@ class LinearSystem:
 
     def states(self, theta_gen) -> np.ndarray:
         """The N × m matrix of states s_1..s_N, s_t = (A + Bθ'ᵀ)^{t−1} s_1, visited by θ' = ``theta_gen``.
+
+        With noise these are the mean states μ_t = E s_t (see :meth:`moments`, :meth:`sample_states`).
 
         Computed by doubling: rows [k, 2k) are rows [0, k) times (M^k)ᵀ, so log₂N products instead of a
         Python loop of N steps. Raises :class:`RolloutOverflowError` if the states pass 1e150.
@@ -133,24 +165,121 @@ class LinearSystem:
         """c = 1/N (``mean``) or 1 (``sum``)."""
         return 1.0 / self.steps if self.reduction == "mean" else 1.0
 
+    @property
+    def noisy(self) -> bool:
+        """Whether the system has noise (W ≠ 0 or s1_cov ≠ 0): then f_{θ'} is an expectation over trajectories."""
+        return not self.noise.is_zero
+
     def loss_at(self, theta_gen, alpha: float | None = None) -> RidgeLoss:
-        """f_{θ'} of Section 8.1 for θ' = ``theta_gen``, with regularization ``alpha`` (default: self.alpha)."""
+        """f_{θ'} of Section 8.1 for θ' = ``theta_gen``, with regularization ``alpha`` (default: self.alpha).
+
+        With noise, the exact expectation E_{p(τ;θ')} J_τ (:meth:`expected_stats`); without, the one rollout.
+        """
+        alpha = self.alpha if alpha is None else alpha
+        if self.noisy:
+            return RidgeLoss(self.expected_stats(theta_gen), alpha)
         S = self.states(theta_gen)
-        stats = RidgeStats.from_data(S, self.labels(S), self.weight)
-        return RidgeLoss(stats, self.alpha if alpha is None else alpha)
+        return RidgeLoss(RidgeStats.from_data(S, self.labels(S), self.weight), alpha)
+
+    # -- noise: exact moments and sampled rollouts -------------------------------------------------
+    def moments(self, theta_gen) -> tuple[np.ndarray, np.ndarray]:
+        """(μ (N, m), P (N, m, m)): E s_t and E[s_t s_tᵀ] along the rollout of θ', by the moment recursion."""
+        mu, P = moment_sequence(self.closed_loop(theta_gen), self.s1, self.noise, self.steps)
+        self._check_moments(P.reshape(self.steps, -1), theta_gen)
+        return mu, P
+
+    def expected_stats(self, theta_gen) -> RidgeStats:
+        """The ridge statistics (G, C, κ) of f_{θ'} = E c Σ_t ‖θᵀs_t − u*_t‖², exactly (:mod:`.noise`)."""
+        sum_mu, sum_P = moment_sums(self.closed_loop(theta_gen), self.s1, self.noise, self.steps)
+        self._check_moments(sum_P, theta_gen)
+        G, C, const = expected_statistics(sum_mu, sum_P, self.K, self.k, self.steps, self.weight)
+        return RidgeStats(G, C, const, self.steps)
+
+    def _check_moments(self, P, theta_gen) -> None:
+        if not np.all(np.abs(P) < STATE_LIMIT ** 2 / self.steps):  # also catches inf and nan
+            self._overflow(theta_gen, "second moments E[s_t s_tᵀ]")
+
+    def sample_states(self, theta_gen, trajectories: int, rng) -> np.ndarray:
+        """States of M = ``trajectories`` sampled rollouts of θ', shape (N, M, m), from the generator ``rng``.
+
+        The noise draws do not depend on θ': the same generator state gives the same noise for any θ'.
+        """
+        S = sample_states(self.closed_loop(theta_gen), self.s1, self.noise, self.steps, int(trajectories), rng)
+        if not np.all(np.abs(S) < STATE_LIMIT):
+            self._overflow(theta_gen, "sampled states")
+        return S
+
+    def sample_loss(self, theta_gen, alpha: float | None = None, trajectories: int = 1, rng=None,
+                    groups: int = 1) -> RidgeLoss | list[RidgeLoss]:
+        """f̂_{θ'}: the loss averaged over M = ``trajectories`` sampled rollouts of θ' (Section 10).
+
+        f̂_{θ'}(θ) = (1/M) Σ_i c Σ_t ‖θᵀ s_t^i − u*_t^i‖² + (α/2)‖θ‖², an unbiased estimate of f_{θ'}(θ).
+        ``rng`` is a numpy ``Generator`` (or a seed). With ``groups`` = g > 1 the M trajectories are split
+        into g consecutive groups of (nearly) equal size and the g group averages are returned instead.
+        """
+        alpha = self.alpha if alpha is None else alpha
+        rng = np.random.default_rng(rng)
+        trajectories = int(trajectories)
+        if int(groups) != groups or not 1 <= groups <= trajectories:
+            raise InputError(f"groups must be an integer in [1, trajectories = {trajectories}], got {groups!r}")
+        S = self.sample_states(theta_gen, trajectories, rng)
+        bounds = (np.arange(int(groups) + 1) * trajectories) // int(groups)
+        losses = []
+        for lo, hi in zip(bounds[:-1], bounds[1:]):
+            X = S[:, lo:hi].reshape(-1, self.m)
+            U = self.labels(X)
+            c = self.weight / (hi - lo)
+            losses.append(RidgeLoss(RidgeStats(c * (X.T @ X), c * (X.T @ U), float(c * np.sum(U * U)), len(X)),
+                                    alpha))
+        return losses[0] if groups == 1 else losses
+
+    def _overflow(self, theta_gen, what: str):
+        radius = float(np.max(np.abs(np.linalg.eigvals(self.closed_loop(theta_gen)))))
+        raise RolloutOverflowError(
+            f"rollout of θ' = {np.asarray(theta_gen).tolist()} overflows: the closed loop A + Bθ'ᵀ has spectral "
+            f"radius {radius:.4g}, and the {what} exceed the representable range within {self.steps} steps; "
+            "shrink Θ to stabilizing gains or reduce steps",
+            theta=np.asarray(theta_gen, dtype=float).copy(),
+        )
 
     # -- description ----------------------------------------------------------------------------------
     def to_dict(self) -> dict:
-        """The TOML tables of docs/system-format.md as a dict (for saving a run's configuration)."""
-        return {
+        """The TOML tables of docs/system-format.md as a dict (for saving a run's configuration).
+
+        ``noise`` and ``sampling`` appear only when the system has them.
+        """
+        out = {
             "system": {"A": self.A.tolist(), "B": self.B.tolist(), "s1": self.s1.tolist(), "steps": self.steps},
             "supervisor": {"K": self.K.tolist(), "k": self.k.tolist()},
             "learner": {"alpha": self.alpha, "reduction": self.reduction, "theta1": self.theta1.tolist(),
                         "theta_set": self.theta_set.to_dict()},
         }
+        if self.noisy:
+            out["noise"] = {"W": self.noise.W.tolist(), "s1_cov": self.noise.s1_cov.tolist()}
+        if self.sampling is not None:
+            out["sampling"] = self.sampling.to_dict()
+        return out
 
     def __repr__(self):
-        return f"LinearSystem(m={self.m}, p={self.p}, steps={self.steps}, alpha={self.alpha}, theta_set={self.theta_set})"
+        extra = (", noisy" if self.noisy else "") + (f", sampling={self.sampling}" if self.sampling else "")
+        return (f"LinearSystem(m={self.m}, p={self.p}, steps={self.steps}, alpha={self.alpha}, "
+                f"theta_set={self.theta_set}{extra})")
+
+
+def _sampling(value, system: "LinearSystem"):
+    """A :class:`~regretlab.sampling.Sampling` from one or a dict; warns if the system has no noise."""
+    from ..sampling import Sampling
+
+    sampling = value if isinstance(value, Sampling) else Sampling(**value) if isinstance(value, dict) else None
+    if sampling is None:
+        raise InputError(f"sampling must be a Sampling or a dict {{trajectories, seed}}, got {value!r}")
+    sampling.check_memory(system.steps, system.m)
+    if not system.noisy:
+        import warnings
+
+        warnings.warn("sampling is set on a system without noise (W = s1_cov = 0): every sampled trajectory is "
+                      "the same deterministic rollout", stacklevel=3)
+    return sampling
 
 
 def lqr_supervisor(sys_or_A, B=None, Q=None, R=None) -> np.ndarray:

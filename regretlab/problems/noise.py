@@ -1,0 +1,167 @@
+"""Gaussian noise of a linear system and the exact moments of its trajectories (docs/system-format.md, ``[noise]``).
+
+    s_{t+1} = M s_t + w_t,   w_t ~ N(0, W) independent,   s_1 ~ N(s̄_1, Σ_1),   M = A + Bθ'ᵀ.
+
+The paper's bifunction is an expectation, f_{θ'}(θ) = E_{p(τ;θ')} J_τ(θ) (Eq. imitation-obj). For the ridge
+loss of Section 8.1 it needs only the first two moments of the states, which follow exactly from
+
+    μ_1 = s̄_1,  P_1 = Σ_1 + s̄_1 s̄_1ᵀ,   μ_{t+1} = M μ_t,   P_{t+1} = M P_t Mᵀ + W      (P_t = E[s_t s_tᵀ]),
+
+so the expected loss is again a ridge loss with G = c Σ_t P_t, C = c Σ_t (P_t Kᵀ + μ_t kᵀ) and
+κ = c Σ_t E‖K s_t + k‖² (:func:`expected_statistics`). With W = Σ_1 = 0 this is the deterministic rollout.
+
+:func:`sample_states` draws M trajectories at once (one batched recursion over all of them) from a numpy
+``Generator``; the draws do not depend on θ', so two rollouts from generators in the same state share
+their noise (common random numbers).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .._validate import as_finite_array
+from ..errors import InputError
+
+#: relative asymmetry ‖X − Xᵀ‖_max / max(1, ‖X‖_max) tolerated in a covariance (then symmetrized)
+SYMMETRY_TOL = 1e-10
+#: a covariance's smallest eigenvalue may be this far below 0, relative to its largest, before it is refused
+PSD_TOL = 1e-12
+#: default memory limit (bytes) of one batch of sampled trajectories; larger requests are refused
+MAX_SAMPLE_BYTES = 2 * 1024 ** 3
+
+
+def covariance(value, name: str, m: int) -> np.ndarray:
+    """``value`` as an m × m symmetric positive semidefinite matrix, or :class:`InputError` naming ``name``.
+
+    The error for an indefinite matrix states its smallest eigenvalue.
+    """
+    X = as_finite_array(value, name)
+    if X.shape != (m, m):
+        raise InputError(f"{name} must be an m × m = {m} × {m} covariance matrix, got shape {X.shape}")
+    scale = max(1.0, float(np.max(np.abs(X))))
+    asym = float(np.max(np.abs(X - X.T)))
+    if asym > SYMMETRY_TOL * scale:
+        raise InputError(f"{name} must be symmetric (a covariance), but |{name}[i,j] − {name}[j,i]| reaches {asym:.3g}")
+    X = 0.5 * (X + X.T)
+    smallest = float(np.linalg.eigvalsh(X)[0])
+    if smallest < -PSD_TOL * scale:
+        raise InputError(f"{name} must be positive semidefinite (a covariance), but its smallest eigenvalue is "
+                         f"{smallest:.6g}")
+    X.setflags(write=False)
+    return X
+
+
+def psd_factor(X: np.ndarray) -> np.ndarray:
+    """L with L Lᵀ = X for a symmetric PSD X (eigenvalue square roots; singular X allowed)."""
+    lam, Q = np.linalg.eigh(X)
+    return Q * np.sqrt(np.clip(lam, 0.0, None))
+
+
+@dataclass(frozen=True, eq=False)
+class GaussianNoise:
+    """Process noise covariance W (w_t ~ N(0, W)) and initial-state covariance Σ_1 = ``s1_cov``."""
+
+    W: np.ndarray
+    s1_cov: np.ndarray
+
+    @classmethod
+    def from_values(cls, m: int, W=None, s1_cov=None) -> "GaussianNoise":
+        """Validated noise of an m-state system; ``None`` entries are zero."""
+        zero = np.zeros((m, m))
+        return cls(covariance(zero if W is None else W, "W", m), covariance(zero if s1_cov is None else s1_cov,
+                                                                              "s1_cov", m))
+
+    @property
+    def is_zero(self) -> bool:
+        """Whether both covariances vanish (the deterministic system)."""
+        return not (np.any(self.W) or np.any(self.s1_cov))
+
+    @cached_property
+    def W_factor(self) -> np.ndarray:
+        """L_W with L_W L_Wᵀ = W."""
+        return psd_factor(self.W)
+
+    @cached_property
+    def s1_factor(self) -> np.ndarray:
+        """L_1 with L_1 L_1ᵀ = Σ_1."""
+        return psd_factor(self.s1_cov)
+
+
+def moment_sequence(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """(μ (N, m), P (N, m, m)): μ_t = E s_t and P_t = E[s_t s_tᵀ] for t = 1..N, by the moment recursion."""
+    m = len(s1)
+    mu = np.empty((steps, m))
+    P = np.empty((steps, m, m))
+    mu[0] = s1
+    P[0] = noise.s1_cov + np.outer(s1, s1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for t in range(steps - 1):
+            mu[t + 1] = M @ mu[t]
+            P[t + 1] = M @ P[t] @ M.T + noise.W
+    return mu, P
+
+
+def moment_sums(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """(Σ_t μ_t, Σ_t P_t) over t = 1..N, by the moment recursion (no per-step storage)."""
+    mu = np.array(s1, dtype=float)
+    P = noise.s1_cov + np.outer(mu, mu)
+    sum_mu, sum_P = mu.copy(), P.copy()
+    W, MT = noise.W, M.T
+    with np.errstate(over="ignore", invalid="ignore"):  # an unstable loop overflows: the caller refuses it
+        for _ in range(steps - 1):
+            mu = M @ mu
+            P = M @ P @ MT + W
+            sum_mu += mu
+            sum_P += P
+    return sum_mu, sum_P
+
+
+def expected_statistics(sum_mu: np.ndarray, sum_P: np.ndarray, K: np.ndarray, k: np.ndarray, steps: int,
+                        weight: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """(G, C, κ) of E c Σ_t ‖θᵀ s_t − (K s_t + k)‖² from the moment sums.
+
+    G = c Σ P_t, C = c Σ (P_t Kᵀ + μ_t kᵀ) = G Kᵀ + c (Σ μ_t) kᵀ and
+    κ = c Σ E‖K s_t + k‖² = tr(K G Kᵀ) + 2c kᵀK Σ μ_t + cN‖k‖².
+    """
+    G = weight * sum_P
+    C = G @ K.T + weight * np.outer(sum_mu, k)
+    const = float(np.sum((K @ G) * K) + 2.0 * weight * (k @ (K @ sum_mu)) + weight * steps * (k @ k))
+    return G, C, const
+
+
+def sample_bytes(trajectories: int, steps: int, m: int) -> int:
+    """Bytes of one batch of sampled trajectories: the states and the noise draws (float64)."""
+    return 8 * int(trajectories) * int(steps) * int(m) * 2
+
+
+def check_sample_size(trajectories: int, steps: int, m: int, limit: int = MAX_SAMPLE_BYTES) -> None:
+    """Refuse (:class:`InputError`) a batch of M × N × m sampled states that would not fit in ``limit`` bytes."""
+    need = sample_bytes(trajectories, steps, m)
+    if need > limit:
+        raise InputError(f"sampling M × N × m = {trajectories} × {steps} × {m} states needs about "
+                         f"{need / 1024 ** 3:.3g} GiB (states and noise draws), more than the limit of "
+                         f"{limit / 1024 ** 3:.3g} GiB; use fewer trajectories")
+
+
+def sample_states(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: int, trajectories: int,
+                  rng: np.random.Generator) -> np.ndarray:
+    """States of ``trajectories`` independent rollouts, shape (N, M_traj, m): all advance in one recursion.
+
+    The draws are made first and in a fixed order — z_1 (M_traj, m) for s_1, then z_2..z_N (N − 1, M_traj, m)
+    for w_1..w_{N−1}, all standard normal — so they do not depend on the closed loop M: the same
+    generator state gives the same noise for any θ' (common random numbers).
+    """
+    m = len(s1)
+    check_sample_size(trajectories, steps, m)
+    S = rng.standard_normal((steps, trajectories, m))  # the draws z_t, overwritten by the states s_t
+    E = S[1:] @ noise.W_factor.T if steps > 1 else None  # w_t = L_W z_{t+1}
+    S[0] = S[0] @ noise.s1_factor.T + s1
+    MT = M.T
+    with np.errstate(over="ignore", invalid="ignore"):
+        for t in range(steps - 1):
+            np.matmul(S[t], MT, out=S[t + 1])
+            S[t + 1] += E[t]
+    return S

@@ -1,0 +1,76 @@
+"""Sampled losses: M trajectories per iteration and the seed stream of a run (docs/system-format.md, ``[sampling]``).
+
+The paper's Section 10 notes that in stochastic problems "it may be necessary to obtain a sample estimate
+of f_n first by collecting several trajectories per iteration". :class:`Sampling` says how many (M =
+``trajectories``) and fixes the randomness: iteration n draws its trajectories from the n-th child of
+``numpy.random.SeedSequence(seed)`` (:meth:`Sampling.generator`), so a run is a function of its seed,
+bit-identical when repeated, and any iteration's draws can be reproduced without replaying the others.
+Runs of a sweep get independent streams from :meth:`Sampling.spawn`.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+
+
+def _check_int(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise InputError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        raise InputError(f"{name} must be ≥ {minimum}, got {value}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class Sampling:
+    """M = ``trajectories`` sampled rollouts per iteration, drawn from the stream of ``seed``.
+
+    ``seed`` is a non-negative integer, or a ``numpy.random.SeedSequence`` (e.g. one of :meth:`spawn`'s).
+    """
+
+    trajectories: int
+    seed: int | np.random.SeedSequence = 0
+
+    def __post_init__(self):
+        object.__setattr__(self, "trajectories", _check_int(self.trajectories, "trajectories (M)", 1))
+        if not isinstance(self.seed, np.random.SeedSequence):
+            object.__setattr__(self, "seed", _check_int(self.seed, "seed", 0))
+
+    @property
+    def sequence(self) -> np.random.SeedSequence:
+        """The run's root ``SeedSequence``."""
+        return self.seed if isinstance(self.seed, np.random.SeedSequence) else np.random.SeedSequence(self.seed)
+
+    def generator(self, n: int) -> np.random.Generator:
+        """The generator of iteration n ≥ 1: the (n−1)-th child of the root sequence (as ``spawn`` would give)."""
+        root = self.sequence
+        child = np.random.SeedSequence(root.entropy, spawn_key=tuple(root.spawn_key) + (int(n) - 1,),
+                                       pool_size=root.pool_size)
+        return np.random.default_rng(child)
+
+    def spawn(self, count: int) -> list["Sampling"]:
+        """``count`` samplings with independent streams (children of this one's root), for parallel runs."""
+        return [Sampling(self.trajectories, child) for child in self.sequence.spawn(int(count))]
+
+    def check_memory(self, steps: int, m: int) -> None:
+        """Refuse (:class:`InputError`) when one batch of M × N × m sampled states would not fit in memory."""
+        from .problems.noise import check_sample_size
+
+        check_sample_size(self.trajectories, steps, m)
+
+    def to_dict(self) -> dict:
+        """The ``[sampling]`` table (a spawned seed is recorded as its entropy and spawn key)."""
+        if isinstance(self.seed, np.random.SeedSequence):
+            return {"trajectories": self.trajectories, "seed": int(self.seed.entropy),
+                    "spawn_key": list(self.seed.spawn_key)}
+        return {"trajectories": self.trajectories, "seed": self.seed}
+
+    def __repr__(self):
+        seed = self.seed if not isinstance(self.seed, np.random.SeedSequence) else \
+            f"{self.seed.entropy}/{list(self.seed.spawn_key)}"
+        return f"Sampling(trajectories={self.trajectories}, seed={seed})"
