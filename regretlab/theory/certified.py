@@ -70,6 +70,9 @@ class BoxEnclosure:
 
 def enclose_statistics(system: LinearSystem, box: MR, order: int = 2) -> BoxEnclosure:
     """Interval enclosures of G, C and their θ'-derivatives over boxes ``box`` (MR of shape (n, d))."""
+    from .rollout import refuse_noise
+
+    refuse_noise(system)
     n = box.shape[0]
     m, p, d, N = system.m, system.p, system.dim, system.steps
     B, K = system.B, system.K

@@ -21,6 +21,13 @@ from ..errors import InputError
 from ..problems.linear import STATE_LIMIT, LinearSystem
 
 
+def refuse_noise(system: LinearSystem) -> None:
+    """The derivative recursions here are those of the deterministic rollout: refuse a noisy system."""
+    if getattr(system, "noisy", False):
+        raise InputError("the constants α, γ, β, G of a system with [noise] are not implemented yet "
+                         "(the derivative recursions cover the deterministic rollout only)")
+
+
 def check_batch(system: LinearSystem, thetas) -> np.ndarray:
     """θ' as an (n, d) float array (a single flat θ' becomes a batch of one)."""
     P = np.asarray(thetas, dtype=float)
@@ -104,6 +111,7 @@ class RolloutDerivatives:
 
 def rollout_derivatives(system: LinearSystem, thetas) -> RolloutDerivatives:
     """Forward-mode derivatives of the rollout and of G, C for each θ' (rows of ``thetas``)."""
+    refuse_noise(system)
     P = check_batch(system, thetas)
     n, m, p, d, N = len(P), system.m, system.p, system.dim, system.steps
     M = closed_loops(system, P)
