@@ -1,9 +1,12 @@
 """Atomic file writing: a result is written to a temporary file beside its target and renamed into
-place, so an interrupted run never leaves a half-written file (nothing lost, nothing corrupt)."""
+place, so an interrupted run never leaves a half-written file (nothing lost, nothing corrupt). Files
+get the permissions of an ordinary new file (0666 minus the umask), and JSON is strict (no NaN/Infinity).
+"""
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -36,7 +39,10 @@ def atomic_write_with(path, writer) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
+    try:
+        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp makes 0600; a result file is an ordinary file
+    finally:
+        os.close(fd)
     try:
         writer(tmp)
         os.replace(tmp, path)
@@ -45,3 +51,33 @@ def atomic_write_with(path, writer) -> Path:
             os.unlink(tmp)
         raise
     return path
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def json_sanitize(obj, path: str = "$"):
+    """``(copy, replaced)``: ``obj`` with every non-finite float replaced by ``None`` (strict JSON), and the
+    JSON paths (``$.iterations[3].loss``) of the values so replaced. numpy scalars and arrays become lists."""
+    replaced: list[str] = []
+
+    def clean(x, where):
+        if isinstance(x, dict):
+            return {k: clean(v, f"{where}.{k}") for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [clean(v, f"{where}[{i}]") for i, v in enumerate(x)]
+        if isinstance(x, bool) or x is None or isinstance(x, (str, int)):
+            return x
+        if hasattr(x, "tolist"):  # numpy scalar or array
+            return clean(x.tolist(), where)
+        if isinstance(x, float):
+            if math.isfinite(x):
+                return x
+            replaced.append(where)
+            return None
+        return x
+
+    return clean(obj, path), replaced
