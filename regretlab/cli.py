@@ -6,11 +6,14 @@ Heavy libraries are imported inside the handlers, so ``regretlab --help`` and sm
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
-from .errors import ConfigError, InputError, RegretlabError, RunAborted
+from . import __version__
+from .clitools import (EXIT_STATUS_HELP, finite_float, guard, nonnegative_int, positive_float, positive_int,
+                       print_json)
+from .io import json_sanitize
+from .errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, RunAborted
 
 EPILOG_RUN = """\
 examples:
@@ -22,38 +25,44 @@ The system file format (A, B, s1, steps; supervisor K, k; learner alpha, theta1,
 documented in docs/system-format.md. With --json the output is one JSON object:
 {"algorithm", "iterations": [{"n", "theta", "theta_star", "loss", "loss_star", "regret", "alpha",
 "lambda_hat", "beta_hat"}, ...], "dynamic_regret", "static_regret", "path_variation",
-"squared_path_variation"}.
-"""
+"squared_path_variation", "completed", "error"}; a run that stopped early has "completed": false, the
+reason in "error" and every completed iteration (docs/cli-json.md).
+
+""" + EXIT_STATUS_HELP
 
 
 def _pair(text: str) -> tuple[float, float]:
-    try:
-        a, b = text.split(":")
-        return float(a), float(b)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"expected two numbers as A:B, got {text!r}") from exc
+    parts = text.split(":")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"expected two numbers as A:B, got {text!r}")
+    return finite_float(parts[0]), finite_float(parts[1])
 
 
 def add_aor_arguments(parser: argparse.ArgumentParser) -> None:
     """The AOR options (Algorithm 4) shared by ``run`` and ``demo``."""
     group = parser.add_argument_group("Adaptive On-Policy Regularization (Algorithm 4)")
     group.add_argument("--aor", action="store_true", help="wrap the algorithm in AOR (tune α from λ̂)")
-    group.add_argument("--aor-t", type=float, default=0.1, metavar="T",
+    group.add_argument("--aor-t", type=finite_float, default=None, metavar="T",
                        help="Tune weight t in α ← tλ̄α + (1−t)α (default 0.1)")
-    group.add_argument("--aor-window", type=int, default=10, metavar="W",
+    group.add_argument("--aor-window", type=positive_int, default=None, metavar="W",
                        help="Estimate: mean of the last W valid λ̂ samples (default 10)")
-    group.add_argument("--aor-every", type=int, default=1, metavar="k",
+    group.add_argument("--aor-every", type=positive_int, default=None, metavar="k",
                        help="tune every k iterations (default 1, as Algorithm 4)")
-    group.add_argument("--aor-prior-ones", type=int, default=0, metavar="P",
+    group.add_argument("--aor-prior-ones", type=nonnegative_int, default=None, metavar="P",
                        help="average the window with P pseudo-samples 1.0 (the authors' code: 10)")
     group.add_argument("--aor-gate", type=_pair, default=None, metavar="W:THR",
                        help="tune only while the mean of f_n(θ*_n)/f_n(θ_n) over W iterations is < THR")
     group.add_argument("--aor-eta-follows", type=_pair, default=None, metavar="ETA_MAX:SCALE",
                        help="after the first tune use η = min(ETA_MAX, SCALE/α)")
-    group.add_argument("--aor-max-growth", type=float, default=None, metavar="F",
+    group.add_argument("--aor-max-growth", type=finite_float, default=None, metavar="F",
                        help="cap the factor one tune may change α by (the paper never clips; off by default)")
-    group.add_argument("--aor-alpha1", type=float, default=None, metavar="A",
+    group.add_argument("--aor-alpha1", type=positive_float, default=None, metavar="A",
                        help="initial α̂_1 (default: the system's alpha)")
+
+
+#: the --aor-* options and their defaults (given explicitly without --aor, they are refused)
+AOR_DEFAULTS = {"aor_t": 0.1, "aor_window": 10, "aor_every": 1, "aor_prior_ones": 0, "aor_gate": None,
+                "aor_eta_follows": None, "aor_max_growth": None, "aor_alpha1": None}
 
 
 def aor_from_args(args):
@@ -62,73 +71,121 @@ def aor_from_args(args):
         return None
     from .algorithms import AOR
 
-    return AOR(t=args.aor_t, window=args.aor_window, every=args.aor_every, prior_ones=args.aor_prior_ones,
-               gate=args.aor_gate, eta_follows_alpha=args.aor_eta_follows, max_growth=args.aor_max_growth,
-               alpha1=args.aor_alpha1)
+    value = {name: default if getattr(args, name) is None else getattr(args, name)
+             for name, default in AOR_DEFAULTS.items()}
+    return AOR(t=value["aor_t"], window=value["aor_window"], every=value["aor_every"],
+               prior_ones=value["aor_prior_ones"], gate=value["aor_gate"], eta_follows_alpha=value["aor_eta_follows"],
+               max_growth=value["aor_max_growth"], alpha1=value["aor_alpha1"])
+
+
+def check_options_apply(args) -> None:
+    """Refuse options that would be silently ignored (``--eta`` with DAgger, ``--K`` with IG, ``--aor-*`` alone)."""
+    from .errors import InputError
+
+    given = lambda name: getattr(args, name, None) not in (None, False)  # noqa: E731
+    if args.algorithm == "dagger" and given("eta"):
+        raise InputError("--eta does not apply to dagger (DAgger solves Σ f_m exactly and takes no step size)")
+    if args.algorithm != "mig":
+        for name, flag in (("K", "--K"), ("divide_eta_by_K", "--divide-eta-by-K")):
+            if given(name):
+                raise InputError(f"{flag} applies to mig only (MIG's inner steps), not to {args.algorithm}")
+    if not args.aor:
+        stray = [f"--{name.replace('_', '-')}" for name in AOR_DEFAULTS if given(name)]
+        if stray:
+            raise InputError(f"{', '.join(stray)} {'has' if len(stray) == 1 else 'have'} no effect without --aor")
 
 
 def _algorithm(args, system):
     from .algorithms import DAgger, ImitationGradient, MultipleImitationGradient
+    from .errors import InputError, RegretlabError
 
     if args.algorithm == "dagger":
         return DAgger(), None
     eta, note = args.eta, None
     if eta is None:
-        gamma = system.loss_at(system.theta1).smoothness
-        eta = 1.0 / gamma
-        note = f"η = 1/γ(f_1) = {eta:.6g} (no --eta given; `regretlab check` gives the theorems' η)"
+        try:
+            gamma = system.loss_at(system.theta1).smoothness
+        except (RegretlabError, FloatingPointError, ArithmeticError) as exc:
+            # the run fails at iteration 1 with this error, and reports it with what it has
+            eta, note = 1.0, f"η = 1 (no --eta given, and γ(f_1) cannot be computed: {exc})"
+        else:
+            if not (0 < gamma < float("inf")):
+                raise InputError(f"no --eta given and γ(f_1) = {gamma:g} gives no step size 1/γ; give --eta")
+            eta = 1.0 / gamma
+            note = f"η = 1/γ(f_1) = {eta:.6g} (no --eta given; `regretlab check` gives the theorems' η)"
     if args.algorithm == "ig":
         return ImitationGradient(eta), note
-    return MultipleImitationGradient(eta, args.K, divide_eta_by_K=args.divide_eta_by_K), note
+    K = 20 if args.K is None else args.K
+    return MultipleImitationGradient(eta, K, divide_eta_by_K=args.divide_eta_by_K), note
+
+
+def run_document(result, error: str | None) -> dict:
+    """The ``run --json`` object (docs/cli-json.md): the run contract plus ``completed`` and ``error``."""
+    doc = result.to_contract()
+    doc["completed"] = bool(result.completed) and error is None
+    doc["error"] = error
+    return doc
+
+
+def _print_table(result, system, label, args, note) -> None:
+    from .summary import fmt, iteration_table
+
+    print(f"{label} on {args.system}: N = {result.iterations} policies, d = {system.dim}")
+    if note:
+        print(note)
+    if result.iterations == 0:
+        print("no iteration completed")
+        return
+    print(iteration_table(result))
+    print()
+    print(f"dynamic regret R_D      {fmt(result.dynamic_regret)}   (R_D/N = {fmt(result.average_dynamic_regret)})")
+    print(f"static regret R_S       {fmt(result.static_regret)}")
+    print(f"path variation V        {fmt(result.path_variation)}")
+    print(f"squared path var. S     {fmt(result.squared_path_variation)}")
+    print(f"max KKT residual        {fmt(float(result.kkt_residuals.max()), 3)}")
 
 
 def cmd_run(args) -> int:
     """``regretlab run``: one algorithm on one system; prints a table or the docs/cli-json.md JSON."""
     from .config import load_system
     from .runner import run
-    from .summary import fmt, iteration_table
 
+    check_options_apply(args)
     system = load_system(args.system)
     algorithm, note = _algorithm(args, system)
     aor = aor_from_args(args)
-    aborted = None
+    error = None
     try:
         result = run(system, algorithm, args.iterations, aor=aor, progress=args.progress)
     except RunAborted as exc:
-        aborted, result = exc, exc.result
+        error, result = str(exc), exc.result
     if args.out:
         from .io import atomic_write_json
 
         out = Path(args.out)
         result.save(out, table=args.table)
         atomic_write_json(out / "system.json", system.to_dict())
-    if args.plot:
+    if args.plot and result.iterations:
         from .plotting import plot_runs
 
         label = algorithm.name + ("+aor" if aor else "")
         plot_runs({label: result}, args.plot, title=f"{label} on {args.system}")
     if args.json:
-        print(json.dumps(result.to_contract()))
+        doc, replaced = json_sanitize(run_document(result, error))
+        if replaced and error is None:
+            error = doc["error"] = f"not representable (reported as null): {', '.join(replaced[:5])}"
+            doc["completed"] = False
+        print_json(doc)
     else:
-        label = algorithm.name + (" + AOR" if aor else "")
-        print(f"{label} on {args.system}: N = {result.iterations} policies, d = {system.dim}")
-        if note:
-            print(note)
-        print(iteration_table(result))
-        print()
-        print(f"dynamic regret R_D      {fmt(result.dynamic_regret)}   (R_D/N = {fmt(result.average_dynamic_regret)})")
-        print(f"static regret R_S       {fmt(result.static_regret)}")
-        print(f"path variation V        {fmt(result.path_variation)}")
-        print(f"squared path var. S     {fmt(result.squared_path_variation)}")
-        print(f"max KKT residual        {fmt(float(result.kkt_residuals.max()), 3)}")
+        _print_table(result, system, algorithm.name + (" + AOR" if aor else ""), args, note)
         if args.out:
             print(f"saved to {args.out}/")
-    if aborted is not None:
-        print(f"error: {aborted}", file=sys.stderr)
+    if error is not None:
+        print(f"error: {error}", file=sys.stderr)
         if args.out:
             print(f"the {result.iterations} completed iterations are saved in {args.out}/", file=sys.stderr)
-        return 1
-    return 0
+        return EXIT_FAILURE
+    return EXIT_OK
 
 
 def cmd_demo(args) -> int:
@@ -144,8 +201,10 @@ def build_parser() -> argparse.ArgumentParser:
         prog="regretlab",
         description="Dynamic regret, convergence conditions and Adaptive On-Policy Regularization for "
                     "on-policy imitation learning (Lee, Laskey, Tanwani, Aswani, Goldberg).",
-        epilog="Start with `regretlab demo`, then `regretlab run --help`.",
+        epilog="Start with `regretlab demo`, then `regretlab run --help`.\n\n" + EXIT_STATUS_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    parser.add_argument("--version", action="version", version=f"regretlab {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("run", help="run DAgger / IG / MIG (optionally with AOR) on a linear system",
@@ -155,9 +214,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("system", metavar="SYSTEM.toml", help="the system file")
     p.add_argument("--algorithm", "-a", choices=["dagger", "ig", "mig"], default="dagger",
                    help="dagger (Alg. 1), ig = Imitation Gradient (Alg. 2), mig = Multiple Imitation Gradient (Alg. 3)")
-    p.add_argument("--iterations", "-n", type=int, default=100, help="N, the number of policies rolled out (default 100)")
-    p.add_argument("--eta", type=float, default=None, help="step size η of IG/MIG (default 1/γ of the first loss)")
-    p.add_argument("--K", type=int, default=20, help="MIG's inner gradient steps per iteration (default 20)")
+    p.add_argument("--iterations", "-n", type=positive_int, default=100,
+                   help="N, the number of policies rolled out (default 100)")
+    p.add_argument("--eta", type=positive_float, default=None,
+                   help="step size η of IG/MIG (default 1/γ of the first loss)")
+    p.add_argument("--K", type=positive_int, default=None, help="MIG's inner gradient steps per iteration (default 20)")
     p.add_argument("--divide-eta-by-K", action="store_true",
                    help="MIG steps of η/K, as the authors' code (the paper uses η)")
     add_aor_arguments(p)
@@ -172,7 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="The main job on the bundled linear system: each algorithm without and with "
                                    "AOR, a table of the results and a figure of the instantaneous regret.")
     p.add_argument("--out", default="demo-output", help="directory for the figure and results (default demo-output)")
-    p.add_argument("--iterations", "-n", type=int, default=500, help="iterations per run (default 500)")
+    p.add_argument("--iterations", "-n", type=positive_int, default=500, help="iterations per run (default 500)")
     p.add_argument("--no-progress", action="store_true", help="hide progress bars")
     p.set_defaults(func=cmd_demo)
 
@@ -185,17 +246,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Entry point: parse ``argv``, run the command; exit status 0 ok, 1 failed run, 2 bad input."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Entry point: parse ``argv`` and run the command; returns the exit status (``regretlab --help``).
+
+    0 done, 1 the work failed part-way, 2 bad input, 130 interrupted, 141 closed output pipe; never a
+    traceback (:func:`regretlab.clitools.guard`). argparse's own usage errors exit 2 as usual.
+    """
     try:
-        return args.func(args)
-    except (ConfigError, InputError) as exc:
-        print(f"regretlab {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except RegretlabError as exc:
-        print(f"regretlab {args.command}: error: {exc}", file=sys.stderr)
-        return 1
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
+    return guard(f"regretlab {args.command}", lambda: args.func(args))
 
 
 if __name__ == "__main__":  # pragma: no cover

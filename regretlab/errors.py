@@ -1,6 +1,22 @@
-"""Exceptions raised by regretlab: every bad input or numerical failure gets a named, explained error."""
+"""Exceptions raised by regretlab: every bad input or numerical failure gets a named, explained error.
+
+Each command line maps them to one exit status (README, "Exit status"): :data:`EXIT_BAD_INPUT` for an
+:class:`InputError` (refused before any work), :data:`EXIT_FAILURE` for any other failure during the work,
+:data:`EXIT_INTERRUPTED` for Ctrl-C. :func:`exit_status` is that mapping.
+"""
 
 from __future__ import annotations
+
+#: exit status of a command that did its work
+EXIT_OK = 0
+#: the work failed part-way (a run aborted, a solver failed, a file could not be saved)
+EXIT_FAILURE = 1
+#: bad input (a malformed file, option or path, a size too large), refused before the work started
+EXIT_BAD_INPUT = 2
+#: interrupted by Ctrl-C (128 + SIGINT, as a shell reports it); completed work is kept
+EXIT_INTERRUPTED = 130
+#: the reader of standard output went away (128 + SIGPIPE, as ``yes | head`` reports it)
+EXIT_BROKEN_PIPE = 141
 
 
 class RegretlabError(Exception):
@@ -17,6 +33,14 @@ class EmptySetError(InputError):
 
 class ConfigError(InputError):
     """A system TOML file is malformed, misses a key, or has an unknown one."""
+
+
+class ResourceError(InputError):
+    """A requested size would need more memory (or time) than is available; the message gives the estimate."""
+
+
+class OutputPathError(InputError):
+    """An output path (``--out``, ``--plot``) cannot be written; detected before the work starts."""
 
 
 class NotStronglyConvexError(RegretlabError, ValueError):
@@ -47,3 +71,18 @@ class RunAborted(RegretlabError):
         super().__init__(message)
         self.result = result
         self.__cause__ = cause
+
+
+class Interrupted(RegretlabError):
+    """Ctrl-C stopped a command; the message says what was kept (for example the checkpoint of a run)."""
+
+
+def exit_status(exc: BaseException) -> int:
+    """The exit status of a command line that stopped with ``exc`` (see the module docstring)."""
+    if isinstance(exc, (KeyboardInterrupt, Interrupted)):
+        return EXIT_INTERRUPTED
+    if isinstance(exc, BrokenPipeError):
+        return EXIT_BROKEN_PIPE
+    if isinstance(exc, InputError):
+        return EXIT_BAD_INPUT
+    return EXIT_FAILURE

@@ -51,10 +51,13 @@ def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, 
 
     def result(completed: bool) -> RunResult:
         static = static_regret(log["losses"], total, theta_set) if total is not None else 0.0
+        arrays = {k: np.asarray(v, dtype=float) for k, v in log.items() if k != "methods"}
+        for key in ("thetas", "theta_stars"):  # N × d, also when no iteration completed (N = 0)
+            arrays[key] = arrays[key].reshape(len(log[key]), problem.dim)
         return RunResult(algorithm=algorithm.params(), aor=aor.params() if aor else None,
                          problem=_describe(problem), methods=log["methods"], static_regret=static,
                          completed=completed, extras={k: np.asarray(v, dtype=float) for k, v in extras.items()},
-                         **{k: np.asarray(v, dtype=float) for k, v in log.items() if k != "methods"})
+                         **arrays)
 
     n = 0
     try:

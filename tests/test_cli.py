@@ -11,7 +11,8 @@ import pytest
 
 from regretlab.cli import main
 
-RUN_KEYS = {"algorithm", "iterations", "dynamic_regret", "static_regret", "path_variation", "squared_path_variation"}
+CONTRACT_KEYS = {"algorithm", "iterations", "dynamic_regret", "static_regret", "path_variation", "squared_path_variation"}
+RUN_KEYS = CONTRACT_KEYS | {"completed", "error"}
 ITERATION_KEYS = {"n", "theta", "theta_star", "loss", "loss_star", "regret", "alpha", "lambda_hat", "beta_hat"}
 
 
@@ -20,10 +21,12 @@ def run_json(capsys, *argv):
     return json.loads(capsys.readouterr().out)
 
 
-@pytest.mark.parametrize("algorithm", ["dagger", "ig", "mig"])
-def test_run_json_contract(capsys, example_toml, algorithm):
-    doc = run_json(capsys, "run", str(example_toml), "--algorithm", algorithm, "--iterations", "7", "--eta", "0.2", "--K", "3")
+@pytest.mark.parametrize("algorithm,options", [("dagger", []), ("ig", ["--eta", "0.2"]),
+                                               ("mig", ["--eta", "0.2", "--K", "3"])])
+def test_run_json_contract(capsys, example_toml, algorithm, options):
+    doc = run_json(capsys, "run", str(example_toml), "--algorithm", algorithm, "--iterations", "7", *options)
     assert set(doc) == RUN_KEYS
+    assert doc["completed"] is True and doc["error"] is None
     assert doc["algorithm"] == algorithm
     assert [it["n"] for it in doc["iterations"]] == list(range(1, 8))
     for it in doc["iterations"]:
@@ -45,7 +48,7 @@ def test_run_matches_api_and_is_bit_identical(capsys, example_toml, example_syst
     first, second = run_json(capsys, *argv), run_json(capsys, *argv)
     assert first == second
     api = run(example_system, ImitationGradient(0.3), 25, aor=AOR(t=0.2)).to_contract()
-    assert json.loads(json.dumps(api)) == first
+    assert json.loads(json.dumps(api)) == {k: v for k, v in first.items() if k in CONTRACT_KEYS}
 
 
 def test_run_table_plot_and_out(capsys, tmp_path, example_toml):
@@ -120,3 +123,133 @@ def test_every_command_has_help():
         proc = subprocess.run([sys.executable, "-m", "regretlab.cli", *command, "--help"], capture_output=True, text=True)
         assert proc.returncode == 0, proc.stderr
         assert "usage:" in proc.stdout and len(proc.stdout) > 300
+
+
+# -- the exit-status contract (README "Exit status"): never a traceback ------------------------------------
+def strict_loads(text):
+    """json.loads that refuses NaN and Infinity (which json.dumps writes by default)."""
+    def refuse(name):
+        raise AssertionError(f"non-strict JSON constant {name}")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_guard_maps_every_exception_to_one_line_and_a_status(capsys):
+    from regretlab.clitools import guard
+    from regretlab.errors import ConfigError, Interrupted, SolverFailure
+
+    def raising(exc):
+        def command():
+            raise exc
+        return command
+
+    cases = [(ConfigError("bad key"), 2), (SolverFailure("no solver"), 1), (KeyboardInterrupt(), 130),
+             (Interrupted("saved 3 iterations"), 130), (MemoryError(), 1),
+             (PermissionError(13, "Permission denied", "/x"), 1), (ZeroDivisionError("division by zero"), 1)]
+    for exc, status in cases:
+        assert guard("regretlab test", raising(exc)) == status
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("regretlab test: ") and "Traceback" not in err
+    assert guard("regretlab test", lambda: 0) == 0
+    capsys.readouterr()
+    assert guard("regretlab test", raising(ZeroDivisionError("boom"))) == 1
+    assert "internal error" in capsys.readouterr().err
+
+
+def test_version(capsys):
+    import regretlab
+
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0 and capsys.readouterr().out.strip() == f"regretlab {regretlab.__version__}"
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["-a", "dagger", "--eta", "0.1"], "--eta does not apply to dagger"),
+    (["-a", "ig", "--eta", "0.1", "--K", "3"], "--K applies to mig only"),
+    (["-a", "ig", "--eta", "0.1", "--divide-eta-by-K"], "--divide-eta-by-K applies to mig only"),
+    (["--aor-t", "0.3", "--aor-window", "4"], "--aor-t, --aor-window have no effect without --aor"),
+])
+def test_options_that_do_not_apply_are_refused(capsys, example_toml, argv, message):
+    assert main(["run", str(example_toml), *argv]) == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [["run", "S", "-n", "0"], ["run", "S", "-n", "2.5"], ["run", "S", "--eta", "nan"],
+                                  ["run", "S", "--eta", "-1"], ["run", "S", "-a", "mig", "--K", "0"],
+                                  ["run", "S", "--aor", "--aor-gate", "3:inf"], ["check", "S", "--seed", "-1"],
+                                  ["check", "S", "--budget", "nan"], ["demo", "-n", "0"]])
+def test_bad_option_values_exit_2_before_any_work(capsys, argv):
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2 and "Traceback" not in capsys.readouterr().err
+
+
+def test_integers_in_scientific_notation(capsys, example_toml):
+    doc = strict_loads(capsys.readouterr().out) if main(["run", str(example_toml), "-n", "3e0", "--json"]) == 0 else None
+    assert doc is not None and len(doc["iterations"]) == 3
+
+
+FAIL_AT_FIRST = {  # each fails on the first rollout or solve; the issue's triggers
+    "A near 1e308": ("A = [[1.0, 0.1], [0.0, 1.0]]", "A = [[1e308, 0.1], [0.0, 1.0]]", "overflows"),
+    "K near 1e308": ("K = [[-3.0, -2.5]]", "K = [[-1e308, -2.5]]", "not finite"),
+    "s1 near 1e308": ("s1 = [1.0, 0.0]", "s1 = [1e308, 0.0]", "overflows"),
+    "k near 1e160": ("k = [0.1]", "k = [1e160]", "not finite"),
+    "unstable loop": ("A = [[1.0, 0.1], [0.0, 1.0]]", "A = [[30.0, 0.1], [0.0, 1.0]]", "spectral radius 30"),
+}
+
+
+@pytest.mark.parametrize("case", list(FAIL_AT_FIRST))
+def test_failure_at_the_first_iteration_is_reported(capsys, tmp_path, case):
+    """The real reason, exit 1, a strict-JSON object with no iteration, and --out saves the (empty) run."""
+    from conftest import EXAMPLE_TOML
+    from regretlab.results import RunResult
+
+    old, new, reason = FAIL_AT_FIRST[case]
+    path = tmp_path / "system.toml"
+    path.write_text(EXAMPLE_TOML.replace(old, new).replace("steps = 60", "steps = 300"))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--json", "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    doc = strict_loads(captured.out)
+    assert doc["iterations"] == [] and doc["completed"] is False and doc["dynamic_regret"] == 0.0
+    assert "iteration 1" in doc["error"] and reason in doc["error"] and "Traceback" not in captured.err
+    assert RunResult.load(out).iterations == 0
+    assert main(["run", str(path)]) == 1  # the table form too
+    captured = capsys.readouterr()
+    assert "no iteration completed" in captured.out and reason in captured.err
+
+
+def test_zero_alpha_with_a_singular_gram_matrix_is_reported(capsys, tmp_path):
+    from conftest import EXAMPLE_TOML
+
+    path = tmp_path / "system.toml"
+    path.write_text(EXAMPLE_TOML.replace("s1 = [1.0, 0.0]", "s1 = [0.0, 0.0]").replace("alpha = 0.1", "alpha = 0.0"))
+    assert main(["run", str(path), "--json"]) == 1
+    doc = strict_loads(capsys.readouterr().out)
+    assert doc["iterations"] == [] and "alpha > 0" in doc["error"]
+
+
+def test_closed_pipe_is_quiet(example_toml):
+    """``regretlab run ... --json | head``: no traceback, status 141 (the reader went away)."""
+    proc = subprocess.Popen([sys.executable, "-m", "regretlab.cli", "run", str(example_toml), "-n", "400", "--json"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.read(10)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141 and err == ""
+
+
+def test_output_files_respect_the_umask(tmp_path, example_system):
+    """Result files are ordinary files (0666 minus the umask), not mkstemp's 0600."""
+    import os
+
+    from regretlab.algorithms import DAgger
+    from regretlab.runner import run
+
+    old = os.umask(0o027)
+    try:
+        run(example_system, DAgger(), 2).save(tmp_path / "out", table="csv")
+    finally:
+        os.umask(old)
+    modes = {p.name: p.stat().st_mode & 0o777 for p in (tmp_path / "out").iterdir()}
+    assert modes == {"result.json": 0o640, "records.csv": 0o640}

@@ -80,7 +80,7 @@ def test_cli_json_page_matches_the_printed_keys(tmp_path):
     documented = [_skeleton(code) for kind, code in blocks(DOCS / "cli-json.md", ("json",))]
     assert [sorted(d) for d in documented] == [
         sorted(["algorithm", "iterations", "dynamic_regret", "static_regret", "path_variation",
-                "squared_path_variation"]),
+                "squared_path_variation", "completed", "error"]),
         sorted(["dimension", "constants", "lambda", "psi", "contraction_modulus", "fixed_points", "conditions",
                 "step_sizes"])]
     system = tmp_path / "system.toml"

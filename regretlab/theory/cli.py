@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
+
+from ..clitools import EXIT_STATUS_HELP, nonnegative_int, positive_float, print_json
 
 EPILOG = """\
 what it computes (over the whole of Θ):
@@ -23,7 +24,8 @@ With --json the output is one object with keys dimension, constants{alpha,gamma,
 upper,certified},D}, lambda, psi, contraction_modulus, fixed_points[{theta,modulus,residual,
 attracting}], conditions{contraction,imitation_gradient,multiple_imitation_gradient}, step_sizes
 {imitation_gradient_eta, multiple_imitation_gradient_eta_max, multiple_imitation_gradient_K}.
-"""
+
+""" + EXIT_STATUS_HELP
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -38,11 +40,11 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--symbolic", action="store_true",
                    help="also print the exact sympy expressions of f, ∇f, ∇²f, ∂_θ'∇f (N ≤ 10 and d ≤ 2, "
                         "or scalar systems; with the exact map F for scalar systems)")
-    p.add_argument("--budget", type=float, default=None, metavar="SECONDS",
+    p.add_argument("--budget", type=positive_float, default=None, metavar="SECONDS",
                    help="time budget of the certified β search (default 25; α 3, γ 8, G 10 s)")
-    p.add_argument("--rel-tol", type=float, default=0.05, metavar="R",
+    p.add_argument("--rel-tol", type=positive_float, default=0.05, metavar="R",
                    help="stop refining a certified bound once within R of the best witness (default 0.05)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
+    p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the sampling, an integer ≥ 0 (default 0)")
     p.set_defaults(func=cmd_check)
     return p
 
@@ -64,7 +66,7 @@ def cmd_check(args) -> int:
     report = analyze(system, symbolic=args.symbolic and not args.json, budget=budget, rel_tol=args.rel_tol,
                      seed=args.seed)
     if args.json:
-        print(json.dumps(report.to_json(), indent=2))
+        print_json(report.to_json(), indent=2)  # undefined numbers (∞, NaN) are null (docs/cli-json.md)
     else:
         print(format_report(report))
     return 0
