@@ -231,7 +231,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="DAgger, IG, MIG with and without AOR on the bundled example",
                        description="The main job on the bundled linear system: each algorithm without and with "
-                                   "AOR, a table of the results and a figure of the instantaneous regret.")
+                                   "AOR, a table of the results with each run's verdict (settled, chattered with its "
+                                   "period, diverged; n/a when too short to say) and a figure (PNG and PDF) of "
+                                   "‖θ_n − θ*‖, the instantaneous regret and α̂_n.")
     p.add_argument("--out", default="demo-output", help="directory for the figure and results (default demo-output)")
     p.add_argument("--iterations", "-n", type=positive_int, default=500, help="iterations per run (default 500)")
     p.add_argument("--no-progress", action="store_true", help="hide progress bars")

@@ -10,6 +10,8 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from .io import atomic_write_text
 
 DEMO_SYSTEM = "demo.toml"
@@ -17,6 +19,13 @@ DEMO_SYSTEM = "demo.toml"
 DEMO_ETA_IG = 0.2
 DEMO_ETA_MIG = 0.05
 DEMO_K = 10
+#: the demo's runs, ``{run label: row title of the figure}`` (each algorithm without and with AOR)
+ALGORITHM_TITLES = {"dagger": "DAgger", "ig": f"IG (η = {DEMO_ETA_IG})",
+                    "mig": f"MIG (η = {DEMO_ETA_MIG}, K = {DEMO_K})"}
+#: Newton's tolerance on ‖F(θ) − θ‖ for θ*: a few units of float rounding
+ROUNDING = 4 * float(np.finfo(float).eps)
+#: the figure, written as PNG and PDF
+FIGURE_NAME = "demo"
 
 
 def bundled_system_path(name: str) -> Path:
@@ -45,27 +54,98 @@ def demo_runs(iterations: int = 500, progress: bool = False) -> dict:
     return runs
 
 
+def fixed_point(system, alpha: float) -> np.ndarray:
+    """θ* = F(θ*) of ``system`` with ridge weight α (Corollary 1): Newton's method on F(θ) − θ from θ₁.
+
+    Uses :func:`regretlab.theory.fixedpoint.newton` to the residual ‖F(θ*) − θ*‖ ≤ 4ε (:data:`ROUNDING`),
+    independently of any run; on the demo system F has one fixed point for every α (``regretlab check``
+    scans Θ for all of them).
+    """
+    from .errors import SolverFailure
+    from .problems.linear import LinearSystem
+    from .theory.fixedpoint import newton
+
+    at_alpha = LinearSystem(system.A, system.B, system.K, system.s1, system.steps, k=system.k, alpha=alpha,
+                            reduction=system.reduction, theta_set=system.theta_set, theta1=system.theta1)
+    found = newton(at_alpha, tol=ROUNDING)
+    if not found.converged:
+        raise SolverFailure(f"Newton's method found no fixed point of F at α = {alpha} "
+                            f"(residual {found.residual:.3g})")
+    return found.theta
+
+
+def final_fixed_points(runs: dict) -> dict:
+    """``{label: θ*}``: the fixed point of the demo system at the α each run ends with (α̂_N with AOR)."""
+    from .config import load_system
+
+    system = load_system(demo_system_path())
+    by_alpha: dict[float, np.ndarray] = {}
+    stars = {}
+    for label, result in runs.items():
+        alpha = float(result.alphas[-1])
+        if alpha not in by_alpha:
+            by_alpha[alpha] = fixed_point(system, alpha)
+        stars[label] = by_alpha[alpha]
+    return stars
+
+
+def demo_figure(runs: dict, fixed_points: dict, verdicts: dict):
+    """The demo figure (a matplotlib Figure): one row per algorithm, without and with AOR.
+
+    ``runs`` as :func:`demo_runs` returns them, ``fixed_points`` as :func:`final_fixed_points`,
+    ``verdicts`` ``{label: Verdict}`` (:mod:`regretlab.convergence`); see :func:`regretlab.plotting.aor_figure`.
+    """
+    from .convergence import TAIL
+    from .plotting import aor_figure
+
+    pairs = {title: (label, label + "+aor") for label, title in ALGORITHM_TITLES.items()}
+    rows = {title: (runs[a], runs[b]) for title, (a, b) in pairs.items()}
+    stars = {title: (fixed_points[a], fixed_points[b]) for title, (a, b) in pairs.items()}
+    texts = {title: (verdicts[a].describe(brief=True), verdicts[b].describe(brief=True))
+             for title, (a, b) in pairs.items()}
+    alpha1 = float(runs["dagger"].alphas[0])
+    note = (f"θ*: the exact fixed point θ* = F(θ*) of the system at the α a run ends with: α = {alpha1:g} without AOR, "
+            "the final α̂_N with AOR (Newton's method on F(θ) − θ, regretlab.theory.fixedpoint).\n"
+            f"While α̂ moves, so does θ*(α̂). Verdicts read from the last {TAIL} iterates θ_n; "
+            "regretlab.convergence defines them.")
+    title = (f"regretlab demo: DAgger, IG and MIG on {DEMO_SYSTEM}, each without and with AOR "
+             f"(N = {runs['dagger'].iterations} iterations)")
+    return aor_figure(rows, stars, verdicts=texts, title=title, note=note)
+
+
+def write_figure(runs: dict, fixed_points: dict, verdicts: dict, out) -> list[Path]:
+    """Write :func:`demo_figure` as ``demo.png`` and ``demo.pdf`` in ``out``."""
+    from .plotting import save_figure
+
+    out = Path(out)
+    return save_figure(demo_figure(runs, fixed_points, verdicts), [out / f"{FIGURE_NAME}.png", out / f"{FIGURE_NAME}.pdf"])
+
+
 def run_demo(out="demo-output", iterations: int = 500, progress: bool = True) -> int:
     """Print the demo table, write the figure and every run's records into ``out``."""
-    from .plotting import plot_runs
+    from .convergence import APPROX, GROWTH, MIN_ITERATIONS, TAIL, TOL, verdict
     from .summary import totals_table
 
     out = Path(out)
     runs = demo_runs(iterations, progress)
+    verdicts = {label: verdict(result) for label, result in runs.items()}
     report = [
         f"regretlab demo: {demo_system_path().name}, N = {iterations} iterations per run",
         f"IG η = {DEMO_ETA_IG}, MIG η = {DEMO_ETA_MIG} with K = {DEMO_K}; AOR with the defaults "
         "(t = 0.1, window 10, tune every iteration)",
         "",
-        totals_table(runs),
+        totals_table(runs, verdicts),
         "",
-        "settles: the last 50 iterates θ_n span at most 1e-6·max(1, ‖θ_N‖) (spread = that span).",
+        f"verdict, from the last {TAIL} iterates θ_n with tolerance {TOL:g}·max(1, ‖θ_N‖): settled = they span at most",
+        f"the tolerance; chattered, period p = θ_n = θ_{{n−p}} within it (≈ p: within {APPROX:.0%} of the swing); "
+        f"diverged = steps grow ×{GROWTH:g};",
+        f"still moving = none of these; n/a = fewer than {MIN_ITERATIONS} iterations, too short to say.",
     ]
     text = "\n".join(report)
     print(text)
-    figure = plot_runs(runs, out / "regret.png", title="bundled demo system: without (solid) and with AOR (dashed)")
+    figures = write_figure(runs, final_fixed_points(runs), verdicts, out)
     for label, result in runs.items():
         result.save(out / label, table="csv")
     atomic_write_text(out / "summary.txt", text + "\n")
-    print(f"\nfigure: {figure}\nrecords: {out}/<run>/records.csv, summary: {out}/summary.txt")
+    print(f"\nfigure: {figures[0]} (and {figures[1].name})\nrecords: {out}/<run>/records.csv, summary: {out}/summary.txt")
     return 0

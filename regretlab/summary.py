@@ -4,23 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-#: a run "settles" when the last ``SETTLE_TAIL`` iterates span at most ``SETTLE_TOL``·max(1, ‖θ_N‖)
-SETTLE_TAIL = 50
-SETTLE_TOL = 1e-6
-
-
-def spread(result, tail: int = SETTLE_TAIL) -> float:
-    """max over coordinates of (max − min) of the last ``tail`` iterates θ_n: 0 for a settled run."""
-    return float(np.max(np.ptp(result.thetas[-tail:], axis=0)))
-
-
-def settles(result, tail: int = SETTLE_TAIL, tol: float = SETTLE_TOL) -> bool:
-    """Whether θ_n has stopped moving over the last ``tail`` iterations (relative tolerance ``tol``)."""
-    if result.iterations < tail:
-        tail = result.iterations
-    return spread(result, tail) <= tol * max(1.0, float(np.linalg.norm(result.final_theta)))
-
-
 def fmt(x, digits: int = 6) -> str:
     """A number for a table (``—`` for missing)."""
     if x is None or (isinstance(x, float) and np.isnan(x)):
@@ -54,11 +37,16 @@ def iteration_table(result, head: int = 5, tail: int = 5) -> str:
     return table(rows, ["n", "θ_n", "θ*_n", "f_n(θ_n)", "regret", "α_n", "λ̂_n", "β̂_n"])
 
 
-def totals_table(results: dict) -> str:
-    """One row per run: final θ, R_D, R_S, R_D/N, final α, whether it settles."""
+def totals_table(results: dict, verdicts: dict | None = None) -> str:
+    """One row per run: final θ, R_D, R_S, R_D/N, final α and the verdict (settled, chattered …).
+
+    ``verdicts`` maps each label to a :class:`regretlab.convergence.Verdict` (computed when omitted).
+    """
+    from .convergence import verdict
+
     rows = []
     for label, r in results.items():
+        v = verdicts[label] if verdicts is not None else verdict(r)
         rows.append([label, vec(r.final_theta), fmt(r.dynamic_regret), fmt(r.static_regret),
-                     fmt(r.average_dynamic_regret), fmt(float(r.alphas[-1]), 4), fmt(spread(r), 3),
-                     "yes" if settles(r) else "NO"])
-    return table(rows, ["run", "final θ", "R_D", "R_S", "R_D/N", "final α", "spread(last 50)", "settles"])
+                     fmt(r.average_dynamic_regret), fmt(float(r.alphas[-1]), 4), v.describe()])
+    return table(rows, ["run", "final θ", "R_D", "R_S", "R_D/N", "final α", "verdict"])

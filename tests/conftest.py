@@ -32,3 +32,11 @@ def example_system(example_toml):
     from regretlab.config import load_system
 
     return load_system(example_toml)
+
+
+@pytest.fixture(scope="session")
+def demo_runs_500():
+    """The six runs of ``regretlab demo`` (N = 500), computed once for every test that checks the demo."""
+    from regretlab.demo import demo_runs
+
+    return demo_runs(500)

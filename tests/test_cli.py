@@ -95,29 +95,6 @@ theta1 = [-2.5]
     assert not partial.completed and partial.iterations >= 1
 
 
-def test_demo_writes_figure_and_table(capsys, tmp_path):
-    assert main(["demo", "--out", str(tmp_path), "--iterations", "120", "--no-progress"]) == 0
-    text = capsys.readouterr().out
-    for label in ("dagger", "ig+aor", "mig+aor"):
-        assert label in text
-    assert (tmp_path / "regret.png").stat().st_size > 10_000
-    assert (tmp_path / "ig+aor" / "records.csv").exists()
-
-
-def test_demo_claims_hold():
-    """The demo's story, measured: plain IG and MIG chatter, AOR raises α and they settle; DAgger settles."""
-    from regretlab.demo import demo_runs
-    from regretlab.summary import settles
-
-    runs = demo_runs(500)
-    assert settles(runs["dagger"])
-    for name in ("ig", "mig"):
-        assert not settles(runs[name])
-        assert settles(runs[name + "+aor"])
-        assert runs[name + "+aor"].alphas[-1] > 3 * runs[name].alphas[-1]
-        assert runs[name + "+aor"].dynamic_regret < 0.2 * runs[name].dynamic_regret
-
-
 def test_every_command_has_help():
     for command in ([], ["run"], ["demo"], ["check"], ["experiment"], ["sweep"]):
         proc = subprocess.run([sys.executable, "-m", "regretlab.cli", *command, "--help"], capture_output=True, text=True)
