@@ -1,16 +1,21 @@
 """F(θ') = argmin_Θ f_θ', its implicit-function Jacobian, fixed-point solvers and the search for all θ*."""
 
+import itertools
+
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 
+from regretlab.config import load_system
+from regretlab.demo import bundled_system_path
 from regretlab.errors import InputError
 from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Ball, Box
 from regretlab.testing.strategies import linear_systems
 from regretlab.theory.certified import certified_constants
 from regretlab.theory.fixedpoint import (anderson, banach, best_response, best_response_jacobian,
-                                         contraction_modulus, describe_fixed_point, find_fixed_points, newton)
+                                         contraction_modulus, describe_fixed_point, find_fixed_points,
+                                         gradient_jacobian, newton, search_fixed_points)
 
 FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
 
@@ -19,6 +24,27 @@ def three_fixed_points():
     """A scalar system with λ ≥ 1 and three fixed points (one repelling) in Θ = [−3, 3]."""
     return LinearSystem([[0.35]], [[0.87]], [[-1.75]], [1.0], 14, k=[0.09], alpha=0.2257,
                         theta_set=Box([-3.0], [3.0]))
+
+
+def two_copies(scalar: LinearSystem) -> LinearSystem:
+    """Two decoupled copies of a scalar system: diagonal A, B, K and a box that pins θ's off-diagonal
+    entries at 0, so F acts on (θ[0, 0], θ[1, 1]) as the scalar F on each entry."""
+    a, b, K, k = scalar.A[0, 0], scalar.B[0, 0], scalar.K[0, 0], scalar.k[0]
+    lo, hi = scalar.theta_set.lower[0], scalar.theta_set.upper[0]
+    return LinearSystem(np.diag([a, a]), np.diag([b, b]), np.diag([K, K]), [scalar.s1[0]] * 2, scalar.steps,
+                        k=[k, k], alpha=scalar.alpha, theta_set=Box([lo, 0, 0, lo], [hi, 0, 0, hi]),
+                        theta1=[0.0, 0.0, 0.0, 0.0])
+
+
+class Wrapped:
+    """A problem that is not a LinearSystem (only the Problem protocol): J_F takes the generic route."""
+
+    def __init__(self, system):
+        self.system, self.dim, self.theta_set = system, system.dim, system.theta_set
+        self.alpha, self.theta1 = system.alpha, system.theta1
+
+    def loss_at(self, theta_gen, alpha=None):
+        return self.system.loss_at(theta_gen, alpha)
 
 
 def fd_jacobian(system, th, h=1e-6):
@@ -49,11 +75,9 @@ def test_implicit_jacobian_matches_finite_differences_interior_active_and_ball()
 @given(linear_systems(max_dim=2, max_steps=8, kinds=("stable", "regularized")))
 def test_F_is_a_contraction_wherever_certified_lambda_below_one(system):
     cert = certified_constants(system, rel_tol=0.1, budget=FAST)
-    if not (cert["alpha"].certified and cert["beta"].certified):
-        return
+    assume(cert["alpha"].certified and cert["beta"].certified)
     lam = cert["beta"].bound / cert["alpha"].bound
-    if lam >= 1:
-        return
+    assume(lam < 1)
     rng = np.random.default_rng(0)
     lo, hi = system.theta_set.lower, system.theta_set.upper
     for _ in range(5):
@@ -63,7 +87,9 @@ def test_F_is_a_contraction_wherever_certified_lambda_below_one(system):
     run = banach(system, q=lam, tol=1e-11)
     assert run.converged
     assert np.linalg.norm(run.theta - ref.theta) <= run.error_bound + 1e-12  # the a-posteriori bound is valid
-    assert len(find_fixed_points(system, n_starts=3)) == 1  # Corollary 1
+    points = find_fixed_points(system, n_starts=3)
+    assert len(points) == 1 and points[0].attracting  # Corollary 1 (and ρ ≤ ‖J_F‖ ≤ λ < 1)
+    np.testing.assert_allclose(points[0].theta, ref.theta, atol=1e-9)
 
 
 def test_newton_and_anderson_need_far_fewer_evaluations_than_banach():
@@ -81,19 +107,64 @@ def test_all_three_fixed_points_are_found_with_and_without_the_scan():
     s = three_fixed_points()
     pts = find_fixed_points(s)
     assert len(pts) == 3
-    moduli = sorted(p.modulus for p in pts)
-    assert moduli[0] < 1 < moduli[-1]  # attracting and repelling ones
-    defl = find_fixed_points(s, scan=False, n_starts=20)
+    defl = find_fixed_points(s, scan=False)
     np.testing.assert_allclose(sorted(p.theta[0] for p in defl), sorted(p.theta[0] for p in pts), atol=1e-8)
     for p in pts:
         assert p.residual < 1e-10
         assert p.merit < 1e-12  # f_θ*(θ*) = min_Θ f_θ*
-        assert p.attracting == (p.modulus < 1)
+        # in one dimension J_F = F'(θ*): modulus, spectral radius and the central difference agree
+        slope = abs(fd_jacobian(s, p.theta)[0, 0])
+        assert p.modulus == pytest.approx(slope, rel=1e-5) and p.spectral_radius == pytest.approx(slope, rel=1e-5)
+    assert [p.attracting for p in pts] == [True, True, False]  # sorted by ρ: two attract, the middle repels
+
+
+def test_nine_fixed_points_of_two_decoupled_copies_are_all_found():
+    """Each copy has the scalar system's three fixed points, so the pair has their 3 × 3 = 9 products."""
+    scalar = three_fixed_points()
+    roots = [p.theta[0] for p in find_fixed_points(scalar)]
+    search = search_fixed_points(two_copies(scalar))
+    assert search.starts == 2 + 8 + 4 * 4 and not search.budget_exhausted
+    key = lambda pair: tuple(np.round(pair, 6))  # noqa: E731 - sort pairs equal up to rounding alike
+    found = sorted(((p.theta[0], p.theta[3]) for p in search.points), key=key)
+    np.testing.assert_allclose(found, sorted(itertools.product(roots, roots), key=key), atol=1e-8)
+    slopes = {r: abs(fd_jacobian(scalar, [r])[0, 0]) for r in roots}
+    for p in search.points:
+        assert p.theta[1] == p.theta[2] == 0.0
+        # J_F is diagonal (F'(θ_a), F'(θ_b)): ρ = ‖J_F‖₂ = the larger slope; attracting iff both are < 1
+        rho = max(slopes[min(roots, key=lambda r: abs(r - p.theta[i]))] for i in (0, 3))
+        assert p.spectral_radius == pytest.approx(rho, rel=1e-5) and p.modulus == pytest.approx(rho, rel=1e-5)
+    assert sum(p.attracting for p in search.points) == 4
+    assert search.to_dict()["newton_runs"] >= 9
+
+
+def test_the_held_double_integrator_point_attracts_although_its_jacobian_norm_exceeds_one():
+    """ρ(J_F(θ*)) ≈ 0.65 < 1 < ‖J_F(θ*)‖₂ ≈ 1.6: the point attracts (Banach iteration converges to it
+    from nearby), although ‖J_F‖₂ ≥ 1 — the norm is only a sufficient criterion."""
+    s = load_system(bundled_system_path("double_integrator.toml"))
+    (p,) = find_fixed_points(s)
+    assert p.spectral_radius == pytest.approx(0.6461, abs=1e-3) and p.modulus == pytest.approx(1.599, abs=1e-3)
+    fd = fd_jacobian(s, p.theta)
+    assert p.spectral_radius == pytest.approx(max(abs(np.linalg.eigvals(fd))), rel=1e-5)
+    assert p.attracting
+    run = banach(s, p.theta + np.array([0.05, -0.05]), tol=1e-11, max_iter=500)
+    assert run.converged and np.linalg.norm(run.theta - p.theta) < 1e-9
+
+
+def test_generic_problems_take_the_finite_difference_route_to_the_same_jacobian(example_system):
+    s = example_system
+    th, x = np.array([-2.0, -1.5]), np.array([-1.0, -0.8])
+    np.testing.assert_allclose(gradient_jacobian(Wrapped(s), th, x), gradient_jacobian(s, th, x), rtol=1e-6)
+    np.testing.assert_allclose(best_response_jacobian(Wrapped(s), th), best_response_jacobian(s, th),
+                               rtol=1e-6, atol=1e-9)
+    (p,) = find_fixed_points(Wrapped(s))
+    (q,) = find_fixed_points(s)
+    np.testing.assert_allclose(p.theta, q.theta, atol=1e-9)
+    assert p.spectral_radius == pytest.approx(q.spectral_radius, rel=1e-6)
 
 
 def test_repelling_fixed_point_is_found_by_newton_not_banach():
     s = three_fixed_points()
-    rep = next(p for p in find_fixed_points(s) if p.modulus > 1)
+    rep = next(p for p in find_fixed_points(s) if not p.attracting)
     run = newton(s, rep.theta + 0.01)
     assert run.converged and abs(run.theta[0] - rep.theta[0]) < 1e-9
     far = banach(s, rep.theta + 0.01, max_iter=200)
