@@ -2,7 +2,7 @@
 
 ``regretlab check SYSTEM.toml`` computes, over the whole of Θ, the constants of Assumptions 1–4 — α (strong
 convexity), γ (smoothness), β (how fast ∇f_{θ'} moves with θ'), G (gradient bound) — as intervals with
-certified ends, λ = β/α and ψ = α/γ, the true contraction modulus of F, every fixed point θ* = F(θ*), the
+certified ends, λ = β/α and ψ = α/γ, the true contraction modulus of F, the fixed points θ* = F(θ*) found, the
 conditions of Corollary 1 and of the Imitation Gradient and Multiple Imitation Gradient theorems, and
 their step sizes (format: docs/system-format.md; JSON: docs/cli-json.md).
 
@@ -54,8 +54,8 @@ def read_report(name: str, report: dict) -> None:
     lam, mod = report["lambda"], report["contraction_modulus"]
     print(f"  λ = β/α ∈ [{lam['lower']:.4g}, {lam['upper']:.4g}];  contraction modulus of F ≥ {mod['lower']:.4g}")
     for p in report["fixed_points"]:
-        print(f"  fixed point θ* = {np.round(p['theta'], 5).tolist()}  ‖J_F(θ*)‖₂ = {p['modulus']:.4g}  "
-              f"{'attracting' if p['attracting'] else 'not attracting'}")
+        print(f"  fixed point θ* = {np.round(p['theta'], 5).tolist()}  ρ(J_F(θ*)) = {p['spectral_radius']:.4g}  "
+              f"‖J_F(θ*)‖₂ = {p['modulus']:.4g}  {'attracting' if p['attracting'] else 'repelling'}")
     for key, value in report["conditions"].items():
         word = {True: "holds (certified)", False: "fails (refuted)", None: "undecided"}[value]
         print(f"  condition {key:<28} {word}")
@@ -129,9 +129,10 @@ def main(argv=None) -> int:
         p = report["fixed_points"][0]
         if report["conditions"]["contraction"] is False and p["attracting"]:
             print(f"{name}: λ ≥ 1 refutes Corollary 1's sufficient condition, yet θ* is attracting "
-                  f"(‖J_F(θ*)‖₂ = {p['modulus']:.3g} < 1): the theorems are sufficient, not necessary.")
+                  f"(ρ(J_F(θ*)) = {p['spectral_radius']:.3g} < 1, ‖J_F(θ*)‖₂ = {p['modulus']:.3g}): the theorems "
+                  "are sufficient, not necessary.")
         elif not p["attracting"]:
-            print(f"{name}: ‖J_F(θ*)‖₂ = {p['modulus']:.3g} ≥ 1 — best-response iterations need not settle at θ*.")
+            print(f"{name}: ρ(J_F(θ*)) = {p['spectral_radius']:.3g} ≥ 1 — best-response iterations leave θ*.")
 
     # (3) figure: the field F(θ) − θ
     import matplotlib

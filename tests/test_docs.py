@@ -81,8 +81,8 @@ def test_cli_json_page_matches_the_printed_keys(tmp_path):
     assert [sorted(d) for d in documented] == [
         sorted(["algorithm", "iterations", "dynamic_regret", "static_regret", "path_variation",
                 "squared_path_variation", "completed", "error"]),
-        sorted(["dimension", "constants", "lambda", "psi", "contraction_modulus", "fixed_points", "conditions",
-                "step_sizes"])]
+        sorted(["dimension", "constants", "lambda", "psi", "contraction_modulus", "fixed_points",
+                "fixed_point_search", "conditions", "step_sizes"])]
     system = tmp_path / "system.toml"
     system.write_text(re.search(r"```toml\n(.*?)```", (DOCS / "system-format.md").read_text(), re.DOTALL).group(1))
     cli = [sys.executable, "-m", "regretlab.cli"]

@@ -7,7 +7,7 @@ import pytest
 
 from regretlab.cli import main
 from regretlab.problems.linear import LinearSystem
-from regretlab.sets import Free
+from regretlab.sets import Box, Free
 from regretlab.testing.strategies import random_system
 from regretlab.theory.report import analyze, check_system, format_report
 
@@ -17,7 +17,7 @@ CONST_KEYS = {"alpha", "gamma", "beta", "G", "D"}
 
 def assert_contract(doc, dim):
     assert set(doc) == {"dimension", "constants", "lambda", "psi", "contraction_modulus", "fixed_points",
-                        "conditions", "step_sizes"}
+                        "fixed_point_search", "conditions", "step_sizes"}
     assert doc["dimension"] == dim
     assert set(doc["constants"]) == CONST_KEYS
     for k in ("alpha", "gamma", "beta", "G"):
@@ -26,8 +26,11 @@ def assert_contract(doc, dim):
     for k in ("lambda", "psi", "contraction_modulus"):
         assert set(doc[k]) == {"lower", "upper"}
     for p in doc["fixed_points"]:
-        assert set(p) == {"theta", "modulus", "residual", "attracting"}
-        assert len(p["theta"]) == dim and p["attracting"] == (p["modulus"] < 1)
+        assert set(p) == {"theta", "modulus", "spectral_radius", "residual", "attracting"}
+        assert len(p["theta"]) == dim and p["spectral_radius"] <= p["modulus"] * (1 + 1e-12)
+    assert set(doc["fixed_point_search"]) == {"method", "starts", "newton_runs", "evaluations", "budget_exhausted",
+                                              "all_found"}
+    assert doc["fixed_point_search"]["starts"] - (8 + 4 * dim) in (1, 2)  # θ₁ (and the centre of Θ)
     assert set(doc["conditions"]) == {"contraction", "imitation_gradient", "multiple_imitation_gradient"}
     assert all(v in (True, False, None) for v in doc["conditions"].values())
     assert set(doc["step_sizes"]) == {"imitation_gradient_eta", "multiple_imitation_gradient_eta_max",
@@ -50,6 +53,11 @@ def test_check_json_on_the_design_example(example_toml, capsys):
     assert doc["contraction_modulus"]["lower"] < doc["lambda"]["lower"]
     assert doc["step_sizes"]["imitation_gradient_eta"] is None
     assert len(doc["fixed_points"]) >= 1 and doc["fixed_points"][0]["residual"] < 1e-9
+    # the held double integrator's point: ρ(J_F) ≈ 0.65 < 1 < ‖J_F‖₂ ≈ 1.6 — attracting
+    (p,) = doc["fixed_points"]
+    assert p["spectral_radius"] == pytest.approx(0.646, abs=2e-3) and p["modulus"] == pytest.approx(1.599, abs=2e-3)
+    assert p["attracting"] is True
+    assert doc["fixed_point_search"]["all_found"] is None  # λ ≥ 1: nothing proves there is no other
 
 
 def test_certified_conditions_give_step_sizes():
@@ -62,8 +70,10 @@ def test_certified_conditions_give_step_sizes():
     assert doc["step_sizes"]["multiple_imitation_gradient_K"] >= 1
     assert doc["contraction_modulus"]["upper"] == doc["lambda"]["upper"] < 1
     assert len(doc["fixed_points"]) == 1 and doc["fixed_points"][0]["attracting"]
+    assert doc["fixed_point_search"]["all_found"] is True  # Corollary 1: certified λ < 1, one point
     text = format_report(r)
     assert "HOLDS" in text and "Imitation Gradient η" in text and "spectral radius" in text
+    assert "the only one (Corollary 1" in text and "multistart deflated Newton from 18 starts" in text
 
 
 def test_free_theta_set_is_refuted_not_certified():
@@ -82,6 +92,14 @@ def test_text_report_and_symbolic_flag(tmp_path, capsys):
     assert main(["check", str(path), "--symbolic", "--budget", "1"]) == 0
     out = capsys.readouterr().out
     assert "Conditions:" in out and "Fixed points" in out and "F(θ')" in out
+    assert "not a proof that there are no others" in out or "the only one" in out
+
+
+def test_symbolic_formulas_are_an_added_key_of_the_json(tmp_path, capsys):
+    s = LinearSystem([[0.9]], [[0.5]], [[-0.4]], [1.0], 4, alpha=0.5, theta_set=Box([-1.0], [0.5]))
+    plain, formulas = check_system(s, budget=FAST), check_system(s, symbolic=True, budget=FAST)
+    assert "symbolic" not in plain and set(formulas) == set(plain) | {"symbolic"}
+    assert "F(θ')" in formulas["symbolic"] and "thetap0" in formulas["symbolic"]
 
 
 def test_check_errors(tmp_path, capsys):

@@ -11,7 +11,7 @@ what it computes (over the whole of Θ):
   α = inf λ_min(∇²f_θ')  γ = sup λ_max(∇²f_θ')  G = sup ‖∇f_θ'(θ)‖  β = sup ‖∂_θ'∇f_θ'(θ)‖₂
   (Assumptions 1-4), each as an interval [lower, upper]: attained values (witnesses) on one side,
   rigorous interval branch-and-bound bounds on the other; λ = β/α, ψ = α/γ, D = diam Θ; the true
-  contraction modulus sup ‖J_F‖₂ of F(θ') = argmin_Θ f_θ'; every fixed point θ* = F(θ*); whether
+  contraction modulus sup ‖J_F‖₂ of F(θ') = argmin_Θ f_θ'; the fixed points θ* = F(θ*) found; whether
   λ < 1 (Prop. 1, Cor. 1), 2λ < ψ (Imitation Gradient) and λ log 4 < ψ^(3/2) (Multiple Imitation
   Gradient) hold (true = certified, false = refuted, null = undecided); the theorems' η and K.
 
@@ -21,9 +21,12 @@ examples:
   regretlab check scalar.toml --symbolic
 
 With --json the output is one object with keys dimension, constants{alpha,gamma,beta,G:{lower,
-upper,certified},D}, lambda, psi, contraction_modulus, fixed_points[{theta,modulus,residual,
-attracting}], conditions{contraction,imitation_gradient,multiple_imitation_gradient}, step_sizes
-{imitation_gradient_eta, multiple_imitation_gradient_eta_max, multiple_imitation_gradient_K}.
+upper,certified},D}, lambda, psi, contraction_modulus, fixed_points[{theta,modulus,spectral_radius,
+residual,attracting}], fixed_point_search{method,starts,newton_runs,evaluations,budget_exhausted,
+all_found}, conditions{contraction,imitation_gradient,multiple_imitation_gradient}, step_sizes
+{imitation_gradient_eta, multiple_imitation_gradient_eta_max, multiple_imitation_gradient_K}
+(and symbolic, the formulas as text, with --symbolic). A fixed point attracts iff the spectral
+radius of J_F there is < 1; the fixed points are those a multistart deflated Newton search found.
 
 """ + EXIT_STATUS_HELP
 
@@ -39,7 +42,8 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the JSON object of docs/cli-json.md instead of the report")
     p.add_argument("--symbolic", action="store_true",
                    help="also print the exact sympy expressions of f, ∇f, ∇²f, ∂_θ'∇f (N ≤ 10 and d ≤ 2, "
-                        "or scalar systems; with the exact map F for scalar systems)")
+                        "or scalar systems; with the exact map F for scalar systems); with --json they are "
+                        "the added key \"symbolic\"")
     p.add_argument("--budget", type=positive_float, default=None, metavar="SECONDS",
                    help="time budget of the certified β search (default 25; α 3, γ 8, G 10 s)")
     p.add_argument("--rel-tol", type=positive_float, default=0.05, metavar="R",
@@ -63,7 +67,7 @@ def cmd_check(args) -> int:
             raise InputError(f"--budget must be > 0 seconds, got {args.budget}")
         budget = {"beta": args.budget}
     system = load_system(args.system)
-    report = analyze(system, symbolic=args.symbolic and not args.json, budget=budget, rel_tol=args.rel_tol,
+    report = analyze(system, symbolic=args.symbolic, budget=budget, rel_tol=args.rel_tol,
                      seed=args.seed)
     if args.json:
         print_json(report.to_json(), indent=2)  # undefined numbers (∞, NaN) are null (docs/cli-json.md)

@@ -24,7 +24,7 @@ from ..sets import Free
 from . import theorems as T
 from .certified import CertifiedBound, certified_constants
 from .constants import NumericConstants, numeric_constants
-from .fixedpoint import FixedPoint, Modulus, contraction_modulus, find_fixed_points
+from .fixedpoint import FixedPoint, FixedPointSearch, Modulus, contraction_modulus, search_fixed_points
 
 #: a witness must exceed a threshold by this relative margin to refute a condition
 REFUTE_MARGIN = 1e-9
@@ -49,12 +49,25 @@ class TheoryReport:
     lam: Interval
     psi: Interval
     modulus: Modulus
-    fixed_points: list[FixedPoint]
+    search: FixedPointSearch
     conditions: dict[str, bool | None]
     reasons: dict[str, str]
     step_sizes: dict[str, float | int | None]
     seconds: dict[str, float] = field(default_factory=dict)
     symbolic: str | None = None
+
+    @property
+    def fixed_points(self) -> list[FixedPoint]:
+        """The fixed points θ* = F(θ*) the search found."""
+        return self.search.points
+
+    @property
+    def all_fixed_points_found(self) -> bool | None:
+        """True when Corollary 1 proves the single point found is the only one (λ < 1 certified), else
+        None: a search that finds points does not prove there are no others."""
+        if self.conditions.get("contraction") is True and len(self.fixed_points) == 1:
+            return True
+        return None
 
     @property
     def safe_constants(self) -> T.TheoryConstants | None:
@@ -66,7 +79,8 @@ class TheoryReport:
                                  _finite(self.system.theta_set.diameter) or math.inf)
 
     def to_json(self) -> dict:
-        """Exactly the JSON object of ``regretlab check --json`` (docs/cli-json.md)."""
+        """Exactly the JSON object of ``regretlab check --json`` (docs/cli-json.md); the key ``symbolic``
+        (the formulas as text) only when the report was made with ``symbolic=True``."""
         c = self.constants
         D = self.system.theta_set.diameter
         return {
@@ -81,8 +95,10 @@ class TheoryReport:
             "contraction_modulus": {"lower": _num(self._modulus_lower()), "upper": _num(self._modulus_upper())},
             "fixed_points": [{k: (_num(v) if isinstance(v, float) else v) for k, v in p.to_dict().items()}
                              for p in self.fixed_points],
+            "fixed_point_search": {**self.search.to_dict(), "all_found": self.all_fixed_points_found},
             "conditions": dict(self.conditions),
             "step_sizes": {k: (_num(v) if isinstance(v, float) else v) for k, v in self.step_sizes.items()},
+            **({"symbolic": self.symbolic} if self.symbolic is not None else {}),
         }
 
     def _modulus_lower(self) -> float | None:
@@ -164,11 +180,11 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples) -> TheoryReport
 
     t = time.perf_counter()
     modulus = contraction_modulus(system, seed=seed) if not free else Modulus(float("nan"), system.theta1, 0)
-    fps = find_fixed_points(system, seed=seed)
+    search = search_fixed_points(system, seed=seed)
     secs["fixed_points"] = time.perf_counter() - t
 
     conditions, reasons = _conditions(system, constants, lam)
-    report = TheoryReport(system, num, cert, constants, lam, psi, modulus, fps, conditions, reasons, {}, secs)
+    report = TheoryReport(system, num, cert, constants, lam, psi, modulus, search, conditions, reasons, {}, secs)
     report.step_sizes = _step_sizes(report)
     if symbolic:
         from .symbolic import describe_symbolic
@@ -233,8 +249,13 @@ def _step_sizes(report: TheoryReport) -> dict:
 
 
 def check_system(system: LinearSystem, symbolic: bool = False, **kwargs) -> dict:
-    """The JSON object of ``regretlab check --json`` (docs/cli-json.md), keys exactly as specified."""
-    return analyze(system, symbolic=False, **kwargs).to_json()
+    """The JSON object of ``regretlab check --json`` (docs/cli-json.md), keys exactly as specified.
+
+    With ``symbolic=True`` the exact sympy formulas of ``regretlab check --symbolic`` are added as the
+    string ``doc["symbolic"]`` (small systems; a sentence saying why not otherwise). Other keyword
+    arguments go to :func:`analyze`.
+    """
+    return analyze(system, symbolic=symbolic, **kwargs).to_json()
 
 
 # -- text ------------------------------------------------------------------------------------------
@@ -244,6 +265,15 @@ def _fmt(x) -> str:
     if isinstance(x, bool):
         return str(x)
     return f"{x:.6g}"
+
+
+def _stability(p: FixedPoint) -> str:
+    """Attracting iff ρ(J_F) < 1; ‖J_F‖₂ < 1 in addition means every step of θ ← F(θ) gets closer."""
+    if not p.attracting:
+        return "repelling (ρ ≥ 1)" if p.spectral_radius > 1 else "neutral (ρ = 1)"
+    if p.modulus < 1:
+        return "attracting (ρ ≤ ‖J_F‖₂ < 1)"
+    return "attracting (ρ < 1 ≤ ‖J_F‖₂: iterates can move away before they converge)"
 
 
 def format_report(report: TheoryReport) -> str:
@@ -288,11 +318,13 @@ def format_report(report: TheoryReport) -> str:
         eta = T.MIG_ETA_FRACTION * st["multiple_imitation_gradient_eta_max"]
         lines.append(f"  MIG regret bound R_D ≤ {_fmt(T.multiple_imitation_gradient_bound(c, eta, st['multiple_imitation_gradient_K']))}")
     lines.append("")
-    lines.append(f"Fixed points θ* = F(θ*) found: {len(report.fixed_points)}")
+    lines.append(f"Fixed points θ* = F(θ*) found: {len(report.fixed_points)}"
+                 + (" — the only one (Corollary 1: λ < 1 certified)" if report.all_fixed_points_found else
+                    " — points found, not a proof that there are no others"))
+    lines.append(f"  search: {report.search.describe()}")
     for p in report.fixed_points:
         lines.append(f"  θ* = {np.array2string(p.theta, precision=6)}  residual {p.residual:.2e}  "
-                     f"‖J_F‖₂ = {p.modulus:.4g}  ρ(J_F) = {p.spectral_radius:.4g}  "
-                     f"{'attracting' if p.attracting else 'not attracting (‖J_F‖₂ ≥ 1)'}  "
+                     f"ρ(J_F) = {p.spectral_radius:.4g}  ‖J_F‖₂ = {p.modulus:.4g}  {_stability(p)}  "
                      f"v(θ*) = f(θ*) − min f = {p.merit:.2e}  [{p.method}]")
     lines.append("")
     lines.append("Timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in report.seconds.items()))
