@@ -73,13 +73,13 @@ def pinned_coordinates(theta_set) -> np.ndarray:
 def gradient_jacobian(problem, theta_gen, theta, rel_step: float = 1e-6) -> np.ndarray:
     """∂_{θ'}∇f_{θ'}(θ) (d × d, entry [k, j] = ∂(∇f_{θ'}(θ))_k/∂θ'_j), the matrix of Assumption 4.
 
-    For a :class:`LinearSystem`, exact (forward-mode derivatives of the rollout); for any other
-    problem, central differences of ``problem.loss_at(θ' ± h e_j).grad(θ)`` with h = ``rel_step``·(1 +
+    For a noiseless :class:`LinearSystem`, exact (forward-mode derivatives of the rollout); for any
+    other problem (a noisy system's expected loss included), central differences of ``problem.loss_at(θ' ± h e_j).grad(θ)`` with h = ``rel_step``·(1 +
     |θ'_j|) (2d rollouts, relative error ≈ 1e-8 for smooth problems).
     """
     g = np.asarray(theta_gen, dtype=float)
     x = np.asarray(theta, dtype=float)
-    if isinstance(problem, LinearSystem):
+    if isinstance(problem, LinearSystem) and not problem.noisy:
         R = rollout_derivatives(problem, g)
         if not R.finite[0]:
             raise RolloutOverflowError(f"rollout of θ' = {g.tolist()} overflows", theta=g)
