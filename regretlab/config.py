@@ -1,8 +1,17 @@
-"""Reading the linear-dynamical-system TOML format (docs/system-format.md) into a :class:`LinearSystem`."""
+"""Reading the linear-dynamical-system TOML format (docs/system-format.md) into a :class:`LinearSystem`.
+
+Validation comes in two layers. :func:`check_values` checks what TOML can get wrong in any table, for every
+key alike — booleans, non-finite and out-of-range numbers, ragged or empty arrays, dates — and names the
+table and key; the constructors then check what the values mean (shapes, signs, Θ). Every message starts
+with the file name.
+"""
 
 from __future__ import annotations
 
+import math
+import sys
 import tomllib
+from datetime import date, datetime, time
 from pathlib import Path
 
 from ._validate import as_finite_array
@@ -21,6 +30,8 @@ SCHEMA = {
 }
 #: tables a system file may omit
 OPTIONAL_TABLES = {"noise", "sampling"}
+#: a system file larger than this is refused without being read whole (e.g. a device such as /dev/zero)
+MAX_FILE_BYTES = 16 * 1024 ** 2
 
 
 def _check_table(doc: dict, name: str, where: str) -> dict:
@@ -43,8 +54,70 @@ def _check_table(doc: dict, name: str, where: str) -> dict:
     return table
 
 
+def _describe_shape(shape: tuple) -> str:
+    if not shape:
+        return "a number"
+    if len(shape) == 1:
+        return f"{shape[0]} {'entry' if shape[0] == 1 else 'entries'}"
+    return " × ".join(map(str, shape)) + " entries"
+
+
+def _array_shape(value: list, name: str) -> tuple:
+    """The shape of a nested TOML array of numbers, or :class:`ConfigError` (ragged, empty, not numbers)."""
+    if not value:
+        raise ConfigError(f"{name} = [] is empty: every array needs at least one entry (a system has m ≥ 1 "
+                          "states and p ≥ 1 inputs)")
+    shapes = []
+    for i, item in enumerate(value):
+        if isinstance(item, list):
+            shapes.append(_array_shape(item, f"{name}[{i}]"))
+        else:
+            check_values(item, f"{name}[{i}]")
+            if isinstance(item, str):
+                raise ConfigError(f"{name}[{i}] = {item!r} is a string; an array holds numbers")
+            if isinstance(item, dict):
+                raise ConfigError(f"{name}[{i}] is a table; an array holds numbers")
+            shapes.append(())
+    label = name.split("] ", 1)[-1]  # "[system] A" -> "A"
+    for i, shape in enumerate(shapes):
+        if shape != shapes[0]:
+            raise ConfigError(f"{name} is ragged: {label}[{i}] has {_describe_shape(shape)} but {label}[0] has "
+                              f"{_describe_shape(shapes[0])} (the rows of a matrix must have equal lengths)")
+    return (len(value),) + shapes[0]
+
+
+def check_values(value, name: str) -> None:
+    """Check one TOML value of a system file, whatever its key: :class:`ConfigError` naming ``name`` for a
+    boolean, a number that is not finite or too large for a float, a date or time, and an array that is
+    empty, ragged or holds anything but numbers. Tables are checked key by key."""
+    if isinstance(value, bool):
+        raise ConfigError(f"{name} = {str(value).lower()} is a boolean, which no key of a system file takes "
+                          "(docs/system-format.md)")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{name} = {value} is not finite (non-finite values are not allowed)")
+    if isinstance(value, int) and abs(value) > sys.float_info.max:
+        raise ConfigError(f"{name} = {value:.3e} is too large for a floating-point number")
+    if isinstance(value, (datetime, date, time)):
+        raise ConfigError(f"{name} = {value} is a date or time, which no key of a system file takes")
+    if isinstance(value, list):
+        _array_shape(value, name)
+    if isinstance(value, dict):
+        for key, item in value.items():
+            check_values(item, f"{name}.{key}")
+
+
+def _in_file(exc: Exception, where: str) -> ConfigError:
+    """``exc`` as a :class:`ConfigError` whose message starts with the file name."""
+    text = str(exc)
+    return ConfigError(text if text.startswith(f"{where}:") else f"{where}: {text}")
+
+
 def system_from_dict(doc: dict, where: str = "system") -> LinearSystem:
     """Build a :class:`LinearSystem` from the parsed TOML document, validating every key."""
+    stray = [key for key, value in doc.items() if not isinstance(value, dict)]
+    if stray:
+        raise ConfigError(f"{where}: key(s) {stray} outside any table; every key belongs in a table such as "
+                          f"[system] (docs/system-format.md)")
     unknown = set(doc) - set(SCHEMA)
     if unknown:
         raise ConfigError(f"{where}: unknown table(s) {sorted(unknown)}; valid tables: {list(SCHEMA)}")
@@ -54,6 +127,9 @@ def system_from_dict(doc: dict, where: str = "system") -> LinearSystem:
     noise = _check_table(doc, "noise", where)
     sampling = _check_table(doc, "sampling", where)
     try:
+        for table, values in doc.items():
+            for key, value in values.items():
+                check_values(value, f"[{table}] {key}")
         A = as_finite_array(system["A"], "A", ndim=2)
         B = as_finite_array(system["B"], "B")
         dim = A.shape[0] * (B.shape[1] if B.ndim == 2 else 1)
@@ -66,11 +142,9 @@ def system_from_dict(doc: dict, where: str = "system") -> LinearSystem:
             theta_set=theta_set, theta1=learner.get("theta1"), W=W, s1_cov=s1_cov,
             sampling=_sampling_table(sampling) if sampling else None,
         )
-    except ConfigError:
-        raise
     except InputError as exc:
-        raise ConfigError(f"{where}: {exc}") from exc
-    except (TypeError, ValueError, IndexError) as exc:
+        raise _in_file(exc, where) from exc
+    except (TypeError, ValueError, IndexError, OverflowError) as exc:
         raise ConfigError(f"{where}: malformed value: {exc}") from exc
 
 
@@ -84,13 +158,27 @@ def _sampling_table(table: dict):
         raise InputError(f"[sampling] {exc}") from exc
 
 
-def load_system(path) -> LinearSystem:
-    """Parse a system TOML file (docs/system-format.md). Raises :class:`ConfigError` with the file name on any problem."""
+def read_system_text(path) -> str:
+    """The text of a system file: UTF-8 (a leading byte-order mark is dropped), at most :data:`MAX_FILE_BYTES`."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as handle:
+            data = handle.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise ConfigError(f"cannot read system file {path}: {exc.strerror or exc}") from exc
+    if len(data) > MAX_FILE_BYTES:
+        raise ConfigError(f"{path}: larger than {MAX_FILE_BYTES // 1024 ** 2} MiB; a system file is a short TOML text")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise ConfigError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} on line {line}); a TOML file must "
+                          "be UTF-8: save it as UTF-8 in your editor") from None
+
+
+def load_system(path) -> LinearSystem:
+    """Parse a system TOML file (docs/system-format.md). Raises :class:`ConfigError` with the file name on any problem."""
+    text = read_system_text(path)
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -30,8 +30,8 @@ def atomic_write_text(path, text: str) -> Path:
 
 
 def atomic_write_json(path, obj) -> Path:
-    """Write ``obj`` as indented JSON atomically (NaN is refused: use ``None``)."""
-    return atomic_write_text(path, json.dumps(obj, indent=2, allow_nan=False) + "\n")
+    """Write ``obj`` as indented strict JSON atomically: a non-finite number (∞, NaN) is written as ``null``."""
+    return atomic_write_text(path, json.dumps(json_sanitize(obj)[0], indent=2, allow_nan=False) + "\n")
 
 
 def atomic_write_with(path, writer) -> Path:

@@ -46,6 +46,26 @@ def write(tmp_path, text):
     ("[learner]", "[learner]\n[extra]", "unknown table"),
     ("A = [[1.0, 0.1], [0.0, 1.0]]", "A = [[1.0, 0.1], [0.0, 1.0]", "not valid TOML"),
     ("A = [[1.0, 0.1], [0.0, 1.0]]", 'A = "identity"', "numeric"),
+    # what TOML itself can get wrong, whatever the key (regretlab.config.check_values)
+    ("steps = 60", "steps = true", r"\[system\] steps = true is a boolean"),
+    ("steps = 60", "steps = inf", r"\[system\] steps = inf is not finite"),
+    ("steps = 60", "steps = nan", "not finite"),
+    ("steps = 60", "steps = 60.5", "positive integer"),
+    ("steps = 60", 'steps = "60"', "positive integer"),
+    ("steps = 60", "steps = 1979-05-27", "date or time"),
+    ("steps = 60", "steps = 1e9", r"needs about 59.6 GiB of memory.*reduce steps"),
+    ("steps = 60", "steps = 9223372036854775807", r"needs about .* TiB of memory"),
+    ("alpha = 0.1", "alpha = 1e400", "not finite"),
+    ("alpha = 0.1", "alpha = false", "boolean"),
+    ("A = [[1.0, 0.1], [0.0, 1.0]]", "A = [[1.0, 0.1], [0.0]]", r"A is ragged: A\[1\] has 1 entry but A\[0\] has 2"),
+    ("A = [[1.0, 0.1], [0.0, 1.0]]", "A = [[1.0, 0.1], [0.0, true]]", r"A\[1\]\[1\] = true is a boolean"),
+    ("A = [[1.0, 0.1], [0.0, 1.0]]", 'A = [[1.0, 0.1], [0.0, "1"]]', "is a string"),
+    ("A = [[1.0, 0.1], [0.0, 1.0]]", "A = [[1.0, 0.1], [0.0, 1e999]]", "not finite"),
+    ("A = [[1.0, 0.1], [0.0, 1.0]]", "A = [[1.0, 0.1], [0.0, 1" + "0" * 400 + "]]", "too large"),
+    ("K = [[-3.0, -2.5]]", "K = [[-3.0, -2.5], []]", "is empty"),
+    ('upper = [-0.5, -0.5] }', 'upper = [-0.5, nan] }', r"theta_set.upper\[1\] = nan is not finite"),
+    ("s1 = [1.0, 0.0]", "s1 = [1e200, 0.0]", "rescale the system"),
+    ("[system]", "steps = 3\n[system]", "outside any table"),
 ])
 def test_malformed_system_files(tmp_path, old, new, message):
     assert old in EXAMPLE_TOML
@@ -93,3 +113,70 @@ def test_statespace_must_be_discrete():
 
     with pytest.raises(InputError, match="discrete"):
         LinearSystem.from_statespace(control.ss([[0.0]], [[1.0]], [[1.0]], [[0.0]]), [[-1.0]], [1.0], 10)
+
+
+@pytest.mark.parametrize("text,message", [
+    ("[system]\nA = []\nB = []\ns1 = []\nsteps = 3\n[supervisor]\nK = []\n[learner]\nalpha = 0.1\n",
+     r"\[system\] A = \[\] is empty: .*m ≥ 1 states"),
+    ("[system]\nA = [[1.0]]\nB = [[]]\ns1 = [1.0]\nsteps = 3\n[supervisor]\nK = [[]]\n[learner]\nalpha = 0.1\n",
+     r"B\[0\] = \[\] is empty"),
+])
+def test_empty_systems(tmp_path, text, message):
+    with pytest.raises(ConfigError, match=message):
+        load_system(write(tmp_path, text))
+
+
+def test_empty_systems_in_the_api():
+    with pytest.raises(InputError, match="at least one state"):
+        LinearSystem(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.zeros(0), 3)
+    with pytest.raises(InputError, match="at least one input"):
+        LinearSystem([[1.0]], np.zeros((1, 0)), np.zeros((0, 1)), [1.0], 3)
+
+
+def test_every_error_names_the_file(tmp_path):
+    for old, new in [('theta_set = { kind = "box", lower = [-5.0, -5.0], upper = [-0.5, -0.5] }',
+                      'theta_set = { kind = "box", lower = [-5.0], upper = [-0.5] }'),
+                     ('theta_set = { kind = "box", lower = [-5.0, -5.0], upper = [-0.5, -0.5] }', "theta_set = 3"),
+                     ("K = [[-3.0, -2.5]]", "K = [[-3.0, -2.5, 1.0]]")]:
+        path = write(tmp_path, EXAMPLE_TOML.replace(old, new))
+        with pytest.raises(ConfigError) as info:
+            load_system(path)
+        assert str(info.value).startswith(f"{path}: ")
+
+
+def test_encodings(tmp_path):
+    bom = tmp_path / "bom.toml"
+    bom.write_bytes(b"\xef\xbb\xbf" + EXAMPLE_TOML.encode())
+    assert load_system(bom).to_dict() == load_system(write(tmp_path, EXAMPLE_TOML)).to_dict()
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes(EXAMPLE_TOML.replace("# The example", "# Th\xe9 example").encode("latin-1"))
+    with pytest.raises(ConfigError, match=r"not UTF-8 text \(byte 0xe9 on line 1\)"):
+        load_system(latin)
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_system(tmp_path)  # a directory
+
+
+def test_oversized_file_is_not_read(tmp_path, monkeypatch):
+    import regretlab.config as config
+
+    monkeypatch.setattr(config, "MAX_FILE_BYTES", 100)
+    with pytest.raises(ConfigError, match="larger than"):
+        load_system(write(tmp_path, EXAMPLE_TOML))
+
+
+@pytest.mark.parametrize("steps", [True, None, "60", 2.5, float("inf"), float("nan"), 0, -3])
+def test_steps_in_the_api(steps):
+    with pytest.raises(InputError, match="steps"):
+        LinearSystem([[0.5]], [[1.0]], [[-0.1]], [1.0], steps)
+
+
+def test_boolean_arrays_are_not_numbers():
+    with pytest.raises(InputError, match="booleans"):
+        LinearSystem([[True]], [[1.0]], [[-0.1]], [1.0], 5)
+
+
+def test_theta_set_must_be_a_set():
+    with pytest.raises(InputError, match="theta_set must be a ThetaSet"):
+        LinearSystem([[0.5]], [[1.0]], [[-0.1]], [1.0], 5, theta_set="box")
+    as_dict = LinearSystem([[0.5]], [[1.0]], [[-0.1]], [1.0], 5, theta_set={"kind": "box", "lower": [-1.0], "upper": [1.0]})
+    assert as_dict.theta_set.to_dict() == {"kind": "box", "lower": [-1.0], "upper": [1.0]}

@@ -168,9 +168,8 @@ def test_integers_in_scientific_notation(capsys, example_toml):
 
 FAIL_AT_FIRST = {  # each fails on the first rollout or solve; the triggers
     "A near 1e308": ("A = [[1.0, 0.1], [0.0, 1.0]]", "A = [[1e308, 0.1], [0.0, 1.0]]", "overflows"),
-    "K near 1e308": ("K = [[-3.0, -2.5]]", "K = [[-1e308, -2.5]]", "not finite"),
-    "s1 near 1e308": ("s1 = [1.0, 0.0]", "s1 = [1e308, 0.0]", "overflows"),
-    "k near 1e160": ("k = [0.1]", "k = [1e160]", "not finite"),
+    "K near 1e308": ("K = [[-3.0, -2.5]]", "K = [[-1e308, -2.5]]", "labels u*_t = K s_t + k"),
+    "k near 1e160": ("k = [0.1]", "k = [1e160]", "labels u*_t = K s_t + k"),
     "unstable loop": ("A = [[1.0, 0.1], [0.0, 1.0]]", "A = [[30.0, 0.1], [0.0, 1.0]]", "spectral radius 30"),
 }
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._validate import as_finite_array
+from .._validate import as_count, as_finite_array, check_memory
 from ..errors import InputError, RolloutOverflowError
 from ..losses.ridge import RidgeLoss, RidgeStats
 from ..sets import Free, ThetaSet
@@ -40,12 +40,16 @@ class LinearSystem:
         m = A.shape[0]
         if A.shape != (m, m):
             raise InputError(f"A must be square (m × m), got shape {A.shape}")
+        if m == 0:
+            raise InputError("A is 0 × 0: a system needs at least one state (m ≥ 1)")
         B = as_finite_array(B, "B")
         if B.ndim == 1 and B.shape == (m,):
             B = B[:, None]
         if B.ndim != 2 or B.shape[0] != m:
             raise InputError(f"B must be m × p with m = {m} rows (A is {m} × {m}), got shape {B.shape}")
         p = B.shape[1]
+        if p == 0:
+            raise InputError(f"B is {m} × 0: a system needs at least one input (p ≥ 1)")
         K = as_finite_array(K, "K")
         if K.ndim == 1 and p == 1 and K.shape == (m,):
             K = K[None, :]
@@ -53,15 +57,26 @@ class LinearSystem:
             raise InputError(f"supervisor K must be p × m = {p} × {m}, got shape {K.shape}")
         k = np.zeros(p) if k is None else as_finite_array(k, "k", ndim=1, shape=(p,))
         s1 = as_finite_array(s1, "s1", ndim=1, shape=(m,))
-        if int(steps) != steps or steps < 1:
-            raise InputError(f"steps (N) must be a positive integer, got {steps!r}")
+        if np.max(np.abs(s1)) >= STATE_LIMIT:
+            raise InputError(f"s1 has an entry of magnitude {np.max(np.abs(s1)):.3g}, beyond the largest state a "
+                             f"rollout can represent ({STATE_LIMIT:g}: squared states overflow); rescale the system")
+        steps = as_count(steps, "steps (N)")
+        check_memory(rollout_bytes(steps, m, p), f"one rollout of steps = {steps} states (m = {m}, p = {p})",
+                     "reduce steps")
         alpha = float(as_finite_array(alpha, "alpha", ndim=0))
         if alpha < 0:
             raise InputError(f"alpha must be ≥ 0, got {alpha}")
         if reduction not in REDUCTIONS:
             raise InputError(f"reduction must be one of {REDUCTIONS}, got {reduction!r}")
         d = m * p
+        if isinstance(theta_set, dict):  # the TOML form, {"kind": "box", "lower": ..., "upper": ...}
+            from ..sets import theta_set_from_dict
+
+            theta_set = theta_set_from_dict(theta_set, d)
         theta_set = Free(d) if theta_set is None else theta_set
+        if not isinstance(theta_set, ThetaSet):
+            raise InputError(f"theta_set must be a ThetaSet (regretlab.sets.Box, Ball or Free) or its TOML table as "
+                             f"a dict, got {theta_set!r}")
         if theta_set.dim != d:
             raise InputError(f"theta_set has dimension {theta_set.dim}, but θ has m·p = {d} entries")
         theta1 = np.zeros(d) if theta1 is None else as_finite_array(theta1, "theta1", ndim=1, shape=(d,))
@@ -177,9 +192,24 @@ class LinearSystem:
         """
         alpha = self.alpha if alpha is None else alpha
         if self.noisy:
-            return RidgeLoss(self.expected_stats(theta_gen), alpha)
+            return RidgeLoss(self._representable(self.expected_stats(theta_gen), theta_gen), alpha)
         S = self.states(theta_gen)
-        return RidgeLoss(RidgeStats.from_data(S, self.labels(S), self.weight), alpha)
+        U = self.labels(S)
+        if not np.all(np.abs(U) < STATE_LIMIT):  # also catches inf and nan
+            raise RolloutOverflowError(
+                f"the supervisor labels u*_t = K s_t + k along the rollout of θ' = {np.asarray(theta_gen).tolist()} "
+                f"reach {np.max(np.abs(U)):.3g}, beyond the representable range ({STATE_LIMIT:g}: their squares "
+                "overflow); rescale K and k", theta=np.asarray(theta_gen, dtype=float).copy())
+        return RidgeLoss(self._representable(RidgeStats.from_data(S, U, self.weight), theta_gen), alpha)
+
+    def _representable(self, stats: RidgeStats, theta_gen) -> RidgeStats:
+        """``stats`` if every entry of G, C and κ is finite, else :class:`RolloutOverflowError`."""
+        if not (np.all(np.isfinite(stats.gram)) and np.all(np.isfinite(stats.cross)) and np.isfinite(stats.const)):
+            raise RolloutOverflowError(
+                f"the loss f_θ' of θ' = {np.asarray(theta_gen).tolist()} is not representable: its statistics "
+                "(Σ s sᵀ, Σ s u*ᵀ, Σ ‖u*‖²) overflow; rescale the system (A, K, k, s1) or reduce steps",
+                theta=np.asarray(theta_gen, dtype=float).copy())
+        return stats
 
     # -- noise: exact moments and sampled rollouts -------------------------------------------------
     def moments(self, theta_gen) -> tuple[np.ndarray, np.ndarray]:
@@ -264,6 +294,11 @@ class LinearSystem:
         extra = (", noisy" if self.noisy else "") + (f", sampling={self.sampling}" if self.sampling else "")
         return (f"LinearSystem(m={self.m}, p={self.p}, steps={self.steps}, alpha={self.alpha}, "
                 f"theta_set={self.theta_set}{extra})")
+
+
+def rollout_bytes(steps: int, m: int, p: int) -> int:
+    """Bytes one rollout of N = ``steps`` states allocates (states, labels and their temporaries, float64)."""
+    return 8 * int(steps) * (3 * int(m) + 2 * int(p))
 
 
 def _sampling(value, system: "LinearSystem"):
