@@ -104,13 +104,13 @@ def demo_figure(runs: dict, fixed_points: dict, verdicts: dict):
     texts = {title: (verdicts[a].describe(brief=True), verdicts[b].describe(brief=True))
              for title, (a, b) in pairs.items()}
     alpha1 = float(runs["dagger"].alphas[0])
-    note = (f"θ*: the exact fixed point θ* = F(θ*) of the system at the α a run ends with: α = {alpha1:g} without AOR, "
-            "the final α̂_N with AOR (Newton's method on F(θ) − θ, regretlab.theory.fixedpoint).\n"
+    note = (f"θ*(α_N): the exact fixed point θ* = F(θ*) of the system at the α a run ends with: α = {alpha1:g} "
+            "without AOR, the final α̂_N with AOR (Newton's method on F(θ) − θ, regretlab.theory.fixedpoint).\n"
             f"While α̂ moves, so does θ*(α̂). Verdicts read from the last {TAIL} iterates θ_n; "
             "regretlab.convergence defines them.")
     title = (f"regretlab demo: DAgger, IG and MIG on {DEMO_SYSTEM}, each without and with AOR "
              f"(N = {runs['dagger'].iterations} iterations)")
-    return aor_figure(rows, stars, verdicts=texts, title=title, note=note)
+    return aor_figure(rows, stars, verdicts=texts, title=title, note=note, star=r"\theta^*(\alpha_N)")
 
 
 def write_figure(runs: dict, fixed_points: dict, verdicts: dict, out) -> list[Path]:

@@ -122,11 +122,11 @@ def _save(fig, path) -> Path:
 
 
 # -- the demo figure: each algorithm without and with AOR ------------------------------------------
-COLUMNS = ("distance to the fixed point θ*", "instantaneous regret", "regularization α̂_n")
+COLUMNS = ("distance to the fixed point ${star}$", "instantaneous regret", "regularization α̂_n")
 
 
 def aor_figure(rows: dict, fixed_points: dict, verdicts: dict | None = None, title: str = "",
-               note: str = ""):
+               note: str = "", star: str = r"\theta^*"):
     """A matplotlib Figure: one row per algorithm, without and with AOR overlaid on shared axes.
 
     Parameters
@@ -140,6 +140,9 @@ def aor_figure(rows: dict, fixed_points: dict, verdicts: dict | None = None, tit
         ``{row title: (verdict without AOR, verdict with AOR)}`` as short phrases, written in the first column.
     title, note : str
         A title above and a note below the figure (say there which θ* was used).
+    star : str
+        θ*'s name in the first column's title and axis label, in mathtext (say which one:
+        ``r"\theta^*(\alpha_N)"``).
 
     Returns
     -------
@@ -162,10 +165,10 @@ def aor_figure(rows: dict, fixed_points: dict, verdicts: dict | None = None, tit
 
     distances, rounding = [], 0.0
     for name in names:
-        for run, star in zip(rows[name], fixed_points[name]):
-            star = np.asarray(star, dtype=float)
-            distances.append(np.linalg.norm(run.thetas - star, axis=1))
-            rounding = max(rounding, 4 * np.finfo(float).eps * max(1.0, float(np.linalg.norm(star))))
+        for run, point in zip(rows[name], fixed_points[name]):
+            point = np.asarray(point, dtype=float)
+            distances.append(np.linalg.norm(run.thetas - point, axis=1))
+            rounding = max(rounding, 4 * np.finfo(float).eps * max(1.0, float(np.linalg.norm(point))))
     zero = _zero_level([run.regrets for run in runs])
     any_zero = any(bool(np.any(run.regrets == 0)) for run in runs)
     d_hi = max(float(np.max(d)) for d in distances)
@@ -184,7 +187,7 @@ def aor_figure(rows: dict, fixed_points: dict, verdicts: dict | None = None, tit
         ax_d.set_ylim(rounding / 10, d_hi * 10 ** 0.6)
         ax_d.axhspan(rounding / 10, rounding, color="0.86", lw=0)
         _log_ticks(ax_d, rounding, d_hi)
-        ax_d.set_ylabel(r"$\|\theta_n - \theta^*\|$")
+        ax_d.set_ylabel(rf"$\|\theta_n - {star}\|$")
         _regret_axis(ax_r, [run.regrets for run in runs], zero, any_zero)
         ax_r.set_ylabel(r"$r_n = f_n(\theta_n) - f_n(\theta^*_n)$")
         ax_a.set(ylabel=r"$\hat\alpha_n$", ylim=(0, a_hi * 1.12))
@@ -194,7 +197,7 @@ def aor_figure(rows: dict, fixed_points: dict, verdicts: dict | None = None, tit
             ax.set_xlabel("iteration n", labelpad=1)
             ax.tick_params(labelbottom=True, labelsize=8.5)
             ax.grid(True, color="0.92", lw=0.6)
-            ax.set_title(COLUMNS[j] if i == 0 else "", fontsize=10.5)
+            ax.set_title(COLUMNS[j].format(star=star) if i == 0 else "", fontsize=10.5)
         box = ax_d.get_position()
         fig.text(0.012, (box.y0 + box.y1) / 2, name, rotation=90, ha="left", va="center", fontsize=11.5,
                  fontweight="bold")

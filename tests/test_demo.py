@@ -51,6 +51,7 @@ def test_demo_figure_labels_every_axis_and_marks_exact_zeros(demo_runs_500, star
         assert len(axes) == 9
         for ax in axes:
             assert ax.get_xlabel() and ax.get_ylabel()
+        assert all(r"\theta^*(\alpha_N)" in ax.get_ylabel() for ax in axes[::3])  # which θ*: at the final α
         (legend,) = fig.legends
         labels = [t.get_text() for t in legend.get_texts()]
         assert any("without AOR" in t for t in labels) and any("with AOR" in t for t in labels)
