@@ -129,3 +129,18 @@ def test_save_and_load_round_trip(tmp_path, example_system):
     assert np.array_equal(frame["regret"].to_numpy(), r.regrets)
     assert list(pd.read_csv(tmp_path / "b" / "records.csv").columns) == list(frame.columns)
     assert not list(tmp_path.glob("**/*.tmp"))
+
+
+def test_aor_fresh_only_guard_and_the_papers_tune_expression():
+    """Tune is t·(λ̄·α) + (1 − t)·α as written; without fresh_only a stale window still tunes."""
+    t, lam, alpha = 0.01, 7.3, 0.1
+    state = AOR(t=t, window=10).start(alpha)
+    assert state.observe(1, lam, None) == t * (lam * alpha) + (1 - t) * alpha  # exactly, not to rounding
+    again = state.observe(2, None, None)  # no new λ̂ since the last tune: the guard keeps α
+    assert again == state.alpha == t * (lam * alpha) + (1 - t) * alpha
+    loose = AOR(t=t, fresh_only=False).start(alpha)
+    first = loose.observe(1, lam, None)
+    assert loose.observe(2, None, None) == t * (lam * first) + (1 - t) * first
+    mean = AOR(t=t, prior_ones=10).start(1.0)
+    mean.observe(1, 3.0, None)
+    assert mean.estimate() == float(np.mean([3.0] + [1.0] * 10))

@@ -4,15 +4,20 @@ Wraps any regularized on-policy algorithm: after each Update(θ_n, α̂_n),
 
 * Estimate: λ̄_n = mean of the last ``window`` valid samples λ̂_m = ‖θ*_m − θ*_{m−1}‖ / ‖θ_m − θ_{m−1}‖
   (a lower estimate of λ = β/α by Proposition 1);
-* Tune:     α̂_{n+1} = t·λ̄_n·α̂_n + (1 − t)·α̂_n, every ``every`` iterations (Algorithm 4: every one),
-  provided a new valid λ̂ arrived since the last tune (λ̂ of a too-small step is skipped as noise, and
-  re-using stale samples would keep moving α — and with it the fixed point — after the run settled).
+* Tune:     α̂_{n+1} = t·(λ̄_n·α̂_n) + (1 − t)·α̂_n, every ``every`` iterations (Algorithm 4: every one),
+  computed as written (Section 9), so that the authors' code is reproduced bit for bit.
 
-Options reproduce the authors' code (EXPERIMENTS.md): ``prior_ones`` averages the window
-with that many pseudo-samples equal to 1 (their λ̄ = (mean + 1)/2 is ``prior_ones=10``), ``gate``
-tunes only while the recent mean of f_n(θ*_n)/f_n(θ_n) is below a threshold, ``eta_follows_alpha``
-lets the step size follow α after the first tune. ``max_growth`` caps the factor by which one tune may
-change α — an explicit, reported safeguard; the paper never clips and neither does the default.
+Guard (``fresh_only``, on by default): tune only if a new valid λ̂ arrived since the last tune — the
+runner skips λ̂ of a too-small policy step as noise, and re-using stale samples would keep moving α
+(and with it the fixed point) after the run settled. The authors' code has no such guard:
+``fresh_only=False`` drops it.
+
+Options reproduce the authors' code (EXPERIMENTS.md; the presets live in
+:mod:`regretlab.experiments.definitions`): ``prior_ones`` averages the window with that many
+pseudo-samples equal to 1 (their λ̄ = (mean + 1)/2 is ``prior_ones=10``), ``gate`` tunes only while the
+recent mean of f_n(θ*_n)/f_n(θ_n) is below a threshold, ``eta_follows_alpha`` lets the step size follow α
+after the first tune. ``max_growth`` caps the factor by which one tune may change α — an explicit,
+reported safeguard; the paper never clips and neither does the default.
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ class AOR:
     eta_follows_alpha: tuple[float, float] | None = None
     max_growth: float | None = None
     alpha1: float | None = None
+    fresh_only: bool = True
 
     def __post_init__(self):
         if not (0.0 < self.t < 1.0):
@@ -60,23 +66,6 @@ class AOR:
         if self.alpha1 is not None and not (self.alpha1 > 0 and np.isfinite(self.alpha1)):
             raise InputError(f"alpha1 must be a finite positive number, got {self.alpha1}")
 
-    @classmethod
-    def original(cls, setting: str = "cartpole", algorithm: str = "dagger") -> "AOR":
-        """The configurations of the authors' code (EXPERIMENTS.md, `--original`)."""
-        cartpole = setting == "cartpole"
-        prior = 0 if (cartpole and algorithm == "dagger") else 10
-        if cartpole:
-            every = 20 if algorithm == "ig" else 10
-            t = 0.01
-            eta_rule = {"ig": (1e-4, 1.0), "mig": (1e-3, 0.1)}.get(algorithm)
-            gate = None
-        else:
-            every = 10
-            t = 0.01 if algorithm == "ig" else 0.1
-            eta_rule = {"ig": (1e-4, 0.1), "mig": (1e-2, 0.1)}.get(algorithm)
-            gate = (10, 0.98 if algorithm == "dagger" else 0.998)
-        return cls(t=t, window=10, every=every, prior_ones=prior, gate=gate, eta_follows_alpha=eta_rule)
-
     def start(self, alpha: float) -> "AORState":
         """A fresh tuner starting from α̂_1 (``alpha1`` if set, else ``alpha``)."""
         return AORState(self, self.alpha1 if self.alpha1 is not None else float(alpha))
@@ -99,18 +88,21 @@ class AORState:
         self.fresh = 0  # valid samples since the last tune
 
     def estimate(self) -> float | None:
-        """Estimate: λ̄ = (Σ window samples + prior_ones)/(#samples + prior_ones), ``None`` if no sample."""
+        """Estimate: λ̄ = mean of the window's samples and ``prior_ones`` ones, ``None`` if no sample."""
         if not self.samples:
             return None
-        return (sum(self.samples) + self.config.prior_ones) / (len(self.samples) + self.config.prior_ones)
+        return float(np.mean(list(self.samples) + [1.0] * self.config.prior_ones))
 
     def step_size(self, eta: float | None) -> float | None:
-        """The step size for the current α: ``eta`` before the first tune, min(η_max, s/α) after."""
+        """The step size for the current α: ``eta`` before the first tune, min(η_max, s/α) after.
+
+        s/α is evaluated as (1/α)/(1/s), the authors' ``1.0/alpha/10`` for s = 0.1 bit for bit.
+        """
         rule = self.config.eta_follows_alpha
         if eta is None or rule is None or not self.tuned:
             return eta
         eta_max, scale = rule
-        return min(eta_max, scale / self.alpha)
+        return min(eta_max, 1.0 / self.alpha / (1.0 / scale))
 
     def observe(self, n: int, lambda_hat: float | None, optimal_ratio: float | None) -> float:
         """Record iteration n's λ̂_n and f_n(θ*_n)/f_n(θ_n); Tune; return α̂_{n+1}."""
@@ -122,16 +114,16 @@ class AORState:
         if n % self.config.every != 0:
             return self.alpha
         lam_bar = self.estimate()
-        if lam_bar is None or self.fresh == 0:  # no new evidence since the last tune: keep α
+        if lam_bar is None or (self.fresh == 0 and self.config.fresh_only):  # no new evidence: keep α
             return self.alpha
         gate = self.config.gate
         if gate is not None and (not self.ratios or np.mean(self.ratios) >= gate[1]):
             return self.alpha
         t = self.config.t
-        factor = t * lam_bar + (1.0 - t)
+        new_alpha = t * (lam_bar * self.alpha) + (1.0 - t) * self.alpha
         if self.config.max_growth is not None:
-            factor = min(max(factor, 1.0 / self.config.max_growth), self.config.max_growth)
-        new_alpha = self.alpha * factor
+            g = self.config.max_growth
+            new_alpha = min(max(new_alpha, self.alpha / g), self.alpha * g)
         if not np.isfinite(new_alpha) or new_alpha <= 0:
             raise FloatingPointError(
                 f"AOR's α overflowed at iteration {n} (α = {self.alpha:g}, λ̄ = {lam_bar:g}); "
