@@ -4,13 +4,21 @@
   changes: ``force_mag`` a parameter (easy 2.0, hard 10.0), no termination (the pole may fall and
   spin, its angle is not wrapped), a fixed reset state, and per-step reward −|pole angle| so that the
   reported *angular deviation* Σ_t |θ_pole| is minus the return over T = 200 steps.
+* :func:`cartpole_batch` — L cart-poles stepped together in numpy, each lane with its own linear
+  policy and initial state. A lane's trajectory is bit-identical to :class:`PaperCartPole`'s from the
+  same state (every operation is elementwise), so batching runs across seeds changes no result.
 * :func:`make_locomotion` — ``Walker2d-v5`` / ``Hopper-v5`` with every action multiplied by
   ``force_mag`` (5 in the paper) before the simulator, reward = forward velocity only (no alive bonus,
-  no control cost), no termination and no reset noise, so a rollout is a deterministic function of θ.
+  no control cost), no termination. Without ``reset_noise`` the reset is deterministic (the paper's);
+  with it, the env's own reset noise U(−0.005, 0.005) on every qpos and qvel entry, drawn from the
+  reset seed. ``xml_file`` picks the model (the authors' gym used ``walker2d.xml``, right foot friction
+  0.9, left 1.9; ``Walker2d-v5`` loads ``walker2d_v5.xml``, 0.9 on both feet).
   The metric is the distance travelled x_T − x_0.
 
-Every factory returns a fresh environment; :class:`regretlab.problems.gym.GymProblem` resets it with a
-fixed seed before each rollout.
+Random initial states come from each environment's own reset distribution, seeded: cart-pole's
+U(−0.05, 0.05)⁴ (``random_reset=True``), MuJoCo's reset noise. Rollout engines (:class:`CartPoleEngine`,
+:class:`LocomotionEngine`) run a linear learner policy fast; :class:`regretlab.problems.gym.GymProblem`
+uses them through its ``engine`` option and falls back to gymnasium's step loop for any other env.
 """
 
 from __future__ import annotations
@@ -46,17 +54,19 @@ def _cartpole_class():
         """
 
         def __init__(self, force_mag: float = CARTPOLE_EASY_FORCE, initial_state=CARTPOLE_RESET,
-                     render_mode: str | None = None):
+                     random_reset: bool = False, render_mode: str | None = None):
             super().__init__(render_mode=render_mode)
             self.force_mag = float(force_mag)
             self.initial_state = np.array(initial_state, dtype=np.float64)
             if self.initial_state.shape != (4,):
                 raise ValueError(f"initial_state must have 4 entries, got {self.initial_state.shape}")
+            self.random_reset = bool(random_reset)
             self.observation_space = Box(-np.inf, np.inf, shape=(4,), dtype=np.float64)
 
         def reset(self, *, seed=None, options=None):
-            super().reset(seed=seed, options=options)
-            self.state = self.initial_state.copy()
+            super().reset(seed=seed, options=options)  # gymnasium's own U(−0.05, 0.05)⁴ draw
+            if not self.random_reset:
+                self.state = self.initial_state.copy()
             return np.array(self.state, dtype=np.float64), {}
 
         def step(self, action):
@@ -71,12 +81,51 @@ def _cartpole_class():
 
 
 def make_cartpole(force_mag: float = CARTPOLE_EASY_FORCE, initial_angle: float | None = None,
-                  initial_state=CARTPOLE_RESET):
-    """A :class:`PaperCartPole` (Section 10.1); ``initial_angle`` replaces the pole angle of the reset state."""
+                  initial_state=CARTPOLE_RESET, random_reset: bool = False):
+    """A :class:`PaperCartPole` (Section 10.1); ``initial_angle`` replaces the pole angle of the reset state;
+    ``random_reset`` draws every reset from gymnasium's U(−0.05, 0.05)⁴ with the reset's seed instead."""
     state = np.array(initial_state, dtype=np.float64)
     if initial_angle is not None:
         state[2] = float(initial_angle)
-    return _cartpole_class()(force_mag=force_mag, initial_state=state)
+    return _cartpole_class()(force_mag=force_mag, initial_state=state, random_reset=random_reset)
+
+
+def cartpole_initial_states(env, seeds) -> np.ndarray:
+    """The initial states (len(seeds) × 4) that ``env.reset(seed=s)`` gives, one row per seed."""
+    return np.array([env.reset(seed=s)[0] for s in seeds], dtype=np.float64).reshape(len(seeds), 4)
+
+
+def cartpole_batch(env, thetas: np.ndarray, initial_states: np.ndarray, horizon: int):
+    """Roll out L cart-poles together: lane l pushes right iff sᵀθ_l ≥ 0, from ``initial_states[l]``.
+
+    The physics is gymnasium's ``CartPoleEnv.step`` (Euler, the parameters of ``env``) written over
+    numpy arrays of the L lanes, operation for operation in gymnasium's order, so every lane is
+    bit-identical to stepping ``env`` itself (tests hold this) and independent of the other lanes (all
+    operations are elementwise; sᵀθ is summed in a fixed order). No termination, as in Section 10.1.
+    Returns the states s_1..s_{T+1} (L × (T + 1) × 4) and the actions (L × T).
+    """
+    thetas = np.asarray(thetas, dtype=np.float64)
+    x, x_dot, th, th_dot = (np.array(c, dtype=np.float64) for c in np.asarray(initial_states, dtype=np.float64).T)
+    lanes = x.shape[0]
+    g, mp, tm, length, pml, tau = env.gravity, env.masspole, env.total_mass, env.length, env.polemass_length, env.tau
+    states = np.empty((horizon + 1, 4, lanes))
+    actions = np.empty((horizon, lanes), dtype=np.int64)
+    for t in range(horizon):
+        row = states[t]
+        row[0], row[1], row[2], row[3] = x, x_dot, th, th_dot
+        push = x * thetas[:, 0] + x_dot * thetas[:, 1] + th * thetas[:, 2] + th_dot * thetas[:, 3] >= 0.0
+        actions[t] = push
+        force = np.where(push, env.force_mag, -env.force_mag)
+        cos, sin = np.cos(th), np.sin(th)
+        temp = (force + pml * np.square(th_dot) * sin) / tm
+        th_acc = (g * sin - cos * temp) / (length * (4.0 / 3.0 - mp * np.square(cos) / tm))
+        x_acc = temp - pml * th_acc * cos / tm
+        x = x + tau * x_dot
+        x_dot = x_dot + tau * x_acc
+        th = th + tau * th_dot
+        th_dot = th_dot + tau * th_acc
+    states[horizon] = (x, x_dot, th, th_dot)
+    return states.transpose(2, 0, 1), actions.T
 
 
 def cartpole_training_env(force_mag: float = CARTPOLE_EASY_FORCE, max_episode_steps: int = 500):
@@ -112,17 +161,38 @@ def _scale_action_class():
     return ScaleAction
 
 
-def make_locomotion(name: str = "walker", force_mag: float = LOCOMOTION_FORCE):
+#: the model file of the authors' Walker2d (gym's; ``--original``), and the paper preset's (Walker2d-v5's)
+WALKER_XML_ORIGINAL = "walker2d.xml"
+WALKER_XML_V5 = "walker2d_v5.xml"
+#: the v5 envs' reset noise scale (uniform on every qpos and qvel entry)
+LOCOMOTION_RESET_NOISE = 5e-3
+
+
+def make_locomotion(name: str = "walker", force_mag: float = LOCOMOTION_FORCE, reset_noise: bool = False,
+                    xml_file: str | None = None):
     """Walker2d-v5 or Hopper-v5 as in Sections 10.2–10.3: actions × ``force_mag``, reward = forward
-    velocity, no termination, no reset noise (deterministic)."""
+    velocity, no termination; no reset noise (deterministic) unless ``reset_noise`` (the env's own
+    U(−0.005, 0.005) on qpos and qvel); ``xml_file`` a model file name of gymnasium's assets or a path."""
     import gymnasium as gym
 
     env_id = LOCOMOTION_IDS.get(name, name)
+    extra = {} if xml_file is None else {"xml_file": _asset(xml_file)}
     env = gym.make(env_id, forward_reward_weight=1.0, ctrl_cost_weight=0.0, healthy_reward=0.0,
-                   terminate_when_unhealthy=False, reset_noise_scale=0.0, disable_env_checker=True)
+                   terminate_when_unhealthy=False, reset_noise_scale=LOCOMOTION_RESET_NOISE if reset_noise else 0.0,
+                   disable_env_checker=True, **extra)
     if force_mag != 1.0:
         env = _scale_action_class()(env, force_mag)
     return env
+
+
+def _asset(xml_file: str) -> str:
+    """A gymnasium MuJoCo asset by file name (``walker2d.xml``), or the path as given."""
+    from pathlib import Path
+
+    import gymnasium.envs.mujoco as mj
+
+    candidate = Path(mj.__file__).parent / "assets" / xml_file
+    return str(candidate) if candidate.exists() else str(xml_file)
 
 
 def locomotion_training_env(name: str = "walker"):
@@ -135,6 +205,76 @@ def locomotion_training_env(name: str = "walker"):
 def x_position(env) -> float:
     """The torso's x coordinate (qpos[0]) of a MuJoCo locomotion env."""
     return float(env.unwrapped.data.qpos[0])
+
+
+class CartPoleEngine:
+    """Fast rollouts of a linear sign policy on :class:`PaperCartPole` through :func:`cartpole_batch`.
+
+    ``rollouts(thetas, seeds, horizon)`` rolls out lane l's θ_l from the reset that seed l gives (the
+    factory's env draws it: the fixed state, or gymnasium's U(−0.05, 0.05)⁴) and returns one
+    ``(states, actions, rewards, metrics)`` tuple per lane. The whole batch is one numpy loop over T.
+    """
+
+    policy = "sign"
+
+    def __init__(self, factory: "EnvFactory"):
+        self.factory = factory
+        self.env = factory()
+
+    def rollouts(self, thetas, seeds, horizon: int) -> list[tuple]:
+        """One ``(states T × 4, actions, rewards −|θ_pole|, metrics)`` per lane (θ_l, seed_l)."""
+        thetas = np.asarray(thetas, dtype=np.float64).reshape(len(seeds), 4)
+        starts = cartpole_initial_states(self.env, seeds)
+        states, actions = cartpole_batch(self.env, thetas, starts, horizon)
+        out = []
+        for lane in range(len(seeds)):
+            rewards = -np.abs(states[lane, 1:, 2])  # step t's reward: −|θ_pole| of the state it reaches
+            # a contiguous copy: BLAS sums SᵀS in an order that depends on the memory layout
+            out.append((np.ascontiguousarray(states[lane, :-1]), actions[lane].copy(), rewards,
+                        {"angle_sum": float(-rewards.sum())}))
+        return out
+
+
+class LocomotionEngine:
+    """Fast rollouts of a linear policy on a MuJoCo env of :func:`make_locomotion`.
+
+    Each step is gymnasium's own ``do_simulation(force_mag · θᵀs, frame_skip)`` and ``_get_obs()`` on the
+    unwrapped env, without the wrapper stack (reward and info dictionaries the experiments do not
+    use): the states are bit-identical to ``env.step``'s (tests hold this), at about half the cost.
+    """
+
+    policy = "linear"
+
+    def __init__(self, factory: "EnvFactory"):
+        self.factory = factory
+        self.env = factory()
+        self.raw = self.env.unwrapped
+        self.scale = float(getattr(self.env, "scale", 1.0))
+
+    def rollouts(self, thetas, seeds, horizon: int) -> list[tuple]:
+        """One ``(states T × m, actions T × p, rewards, metrics)`` per lane (θ_l, seed_l)."""
+        raw, env = self.raw, self.env
+        m, p = raw.observation_space.shape[0], raw.action_space.shape[0]
+        out = []
+        for theta, seed in zip(thetas, seeds):
+            W = np.asarray(theta, dtype=np.float64).reshape(m, p)
+            s, _ = env.reset(seed=seed)
+            x0 = float(raw.data.qpos[0])
+            states = np.empty((horizon, m))
+            actions = np.empty((horizon, p))
+            rewards = np.empty(horizon)
+            x_prev = x0
+            for t in range(horizon):
+                states[t] = s
+                a = s @ W
+                actions[t] = a
+                raw.do_simulation(self.scale * a, raw.frame_skip)
+                s = raw._get_obs()
+                x = float(raw.data.qpos[0])
+                rewards[t] = (x - x_prev) / raw.dt
+                x_prev = x
+            out.append((states, actions, rewards, {"distance": x_prev - x0}))
+        return out
 
 
 class EnvFactory:
@@ -153,6 +293,10 @@ class EnvFactory:
         if self.kind == "cartpole":
             return make_cartpole(**self.kwargs)
         return make_locomotion(self.kind, **self.kwargs)
+
+    def engine(self):
+        """The fast rollout engine of this env (:class:`CartPoleEngine` or :class:`LocomotionEngine`)."""
+        return CartPoleEngine(self) if self.kind == "cartpole" else LocomotionEngine(self)
 
     def __repr__(self):
         args = ", ".join(f"{k}={v!r}" for k, v in self.kwargs.items())

@@ -14,9 +14,24 @@ otherwise (two discrete actions; cart-pole's labels are y = 2a − 1), or any ca
 The same map turns supervisor labels into actions, so :meth:`GymProblem.supervisor_rollout` measures
 the supervisor on the very env the learner is evaluated in.
 
-Rollouts are deterministic: the env is reset with the same seed every time (choose an env without
-reset noise for a deterministic problem). Each :meth:`loss_at` call records its rollout in
-``last_rollout`` and appends its metrics (return, steps, anything ``metrics`` computes) to ``history``.
+Randomness and seeds. The env's own reset distribution supplies initial states, seeded through
+numpy's :class:`~numpy.random.SeedSequence`: draw k (the k-th :meth:`loss_at` call, k = 0, 1, …) is the
+child ``SeedSequence(seed, spawn_key=(k,))``, which gives the M = ``rollouts`` reset seeds of that
+draw. So a run is a function of ``seed`` alone, bit-identical when repeated, and different seeds (the
+parallel runs of a sweep) draw independent streams.
+
+* ``resample=False`` (default): every rollout uses draw 0 — the same M initial states every iteration,
+  so f_{θ'} is a deterministic function of θ' (Section 10's setting; with a reset-noise-free env the
+  seed does not matter at all).
+* ``resample=True``: iteration n uses draw n − 1 — fresh initial states every iteration, and the loss
+  is the sample estimate f̂_n over M rollouts (Section 10: "collecting several trajectories per
+  iteration"), weighted 1/(total steps) so that M = 1 is the single-trajectory loss.
+
+Rollouts go through gymnasium's ``reset``/``step`` loop, or through a fast ``engine`` (an object with
+``policy`` and ``rollouts(thetas, seeds, horizon)``, e.g. :class:`regretlab.experiments.envs.CartPoleEngine`)
+that must give the same trajectories. Each :meth:`loss_at` call records its rollouts in
+``last_rollouts`` (``last_rollout`` is the first) and appends their metrics — averaged over the M
+rollouts — to ``history``.
 """
 
 from __future__ import annotations
@@ -82,18 +97,27 @@ class GymProblem:
     theta_set : Θ (default: all of R^{m·p}).
     theta1 : the first policy θ_1 (default zeros).
     policy : ``"linear"``, ``"sign"`` or a callable z -> action (see the module docstring).
-    seed : the seed every rollout resets the env with.
-    metrics : optional callable ``(env, rollout) -> dict`` of extra per-rollout metrics, e.g. distance.
+    seed : the root of the reset seeds (a non-negative integer; see the module docstring).
+    metrics : optional callable ``(env, rollout) -> dict`` of extra per-rollout metrics, e.g. distance
+        (gymnasium's step loop; an ``engine`` reports its own).
     stop_on_termination : end a rollout when the env reports ``terminated`` (default ``True``; the
         paper's envs never terminate). Truncation by a ``TimeLimit`` always ends it.
+    rollouts : M, the number of rollouts of θ' per loss (default 1).
+    resample : draw new initial states every :meth:`loss_at` call (default ``False``: the same ones).
+    engine : optional fast rollout engine for the linear learner (see the module docstring).
     """
 
     def __init__(self, env_factory: Callable[[], Any], supervisor: Callable[[np.ndarray], np.ndarray],
                  horizon: int, alpha: float = 0.1, theta_set: ThetaSet | None = None, theta1=None,
                  policy: str | Callable = "linear", seed: int = 0,
-                 metrics: Callable[[Any, Rollout], dict] | None = None, stop_on_termination: bool = True):
-        if int(horizon) != horizon or horizon < 1:
+                 metrics: Callable[[Any, Rollout], dict] | None = None, stop_on_termination: bool = True,
+                 rollouts: int = 1, resample: bool = False, engine=None):
+        if isinstance(horizon, bool) or int(horizon) != horizon or horizon < 1:
             raise InputError(f"horizon (T) must be a positive integer, got {horizon!r}")
+        if isinstance(rollouts, bool) or not isinstance(rollouts, (int, np.integer)) or rollouts < 1:
+            raise InputError(f"rollouts (M) must be a positive integer, got {rollouts!r}")
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise InputError(f"seed must be a non-negative integer, got {seed!r}")
         alpha = float(as_finite_array(alpha, "alpha", ndim=0))
         if alpha < 0:
             raise InputError(f"alpha must be ≥ 0, got {alpha}")
@@ -114,10 +138,16 @@ class GymProblem:
         self.supervisor = supervisor
         self.horizon = int(horizon)
         self.seed = int(seed)
+        self.rollouts = int(rollouts)
+        self.resample = bool(resample)
+        self.draws = 0
+        self.engine = engine
+        if engine is not None and getattr(engine, "policy", None) != self.policy_name:
+            raise InputError(f"the engine rolls out a {getattr(engine, 'policy', None)!r} policy, not {self.policy_name!r}")
         self.metrics_fn = metrics
         self.stop_on_termination = bool(stop_on_termination)
         self.m = int(shape[0])
-        obs0, _ = self.env.reset(seed=self.seed)
+        obs0, _ = self.env.reset(seed=self.reset_seeds(0)[0])
         probe = np.asarray(supervisor(np.asarray(obs0, dtype=np.float64)[None]), dtype=np.float64)
         if probe.ndim == 1:
             probe = probe[:, None]
@@ -134,7 +164,8 @@ class GymProblem:
         self.theta1 = (np.zeros(self.dim) if theta1 is None
                        else as_finite_array(theta1, "theta1", ndim=1, shape=(self.dim,)))
         self.theta1.setflags(write=False)
-        self.last_rollout: Rollout | None = None
+        self.last_rollouts: list[Rollout] = []
+        self.last_loss: RidgeLoss | None = None
         self.history: list[dict] = []
         self.rollout_seconds = 0.0
         self.label_seconds = 0.0
@@ -147,11 +178,17 @@ class GymProblem:
             raise InputError(f"θ must be a flat vector of length m·p = {self.dim}, got shape {x.shape}")
         return x.reshape(self.m, self.p)
 
-    def rollout(self, output: Callable[[np.ndarray], np.ndarray]) -> Rollout:
-        """Roll out the policy s -> action(output(s)) for T steps from the seeded reset."""
+    def reset_seeds(self, draw: int) -> list[int]:
+        """The M env reset seeds of draw k: child k of ``SeedSequence(seed)`` (see the module docstring)."""
+        child = np.random.SeedSequence(self.seed, spawn_key=(int(draw),))
+        return [int(v) for v in child.generate_state(self.rollouts, np.uint32)]
+
+    def rollout(self, output: Callable[[np.ndarray], np.ndarray], reset_seed: int | None = None) -> Rollout:
+        """Roll out the policy s -> action(output(s)) for T steps from the reset with ``reset_seed``
+        (default: the first of draw 0), through gymnasium's ``reset``/``step`` loop."""
         start = time.perf_counter()
         env = self.env
-        s, first_info = env.reset(seed=self.seed)
+        s, first_info = env.reset(seed=self.reset_seeds(0)[0] if reset_seed is None else reset_seed)
         states, actions, rewards, infos = [], [], [], []
         for _ in range(self.horizon):
             s = np.asarray(s, dtype=np.float64)
@@ -172,15 +209,35 @@ class GymProblem:
         ro.seconds = time.perf_counter() - start
         return ro
 
+    def policy_rollouts(self, theta, draw: int = 0) -> list[Rollout]:
+        """Roll out the learner θ (z = θᵀs) from the M resets of draw k, without labelling."""
+        W = self.theta_matrix(theta)
+        seeds = self.reset_seeds(draw)
+        if self.engine is None:
+            return [self.rollout(lambda s: s @ W, seed) for seed in seeds]
+        start = time.perf_counter()
+        out = [Rollout(np.asarray(states, dtype=np.float64), list(actions), np.asarray(rewards, dtype=float),
+                       metrics={"return": float(np.sum(rewards)), "steps": int(len(states)), **metrics})
+               for states, actions, rewards, metrics in self.engine.rollouts([W.ravel()] * len(seeds), seeds,
+                                                                             self.horizon)]
+        # an engine shared by several runs reports this run's share of the time (``last_seconds``)
+        elapsed = getattr(self.engine, "last_seconds", time.perf_counter() - start) / len(out)
+        for ro in out:
+            ro.seconds = elapsed
+            if not np.all(np.abs(ro.states) < STATE_LIMIT):
+                raise RolloutOverflowError("rollout reached a non-finite or huge state")
+        return out
+
     def policy_rollout(self, theta) -> Rollout:
-        """Roll out the learner θ (z = θᵀs) without labelling."""
+        """Roll out the learner θ (z = θᵀs) from the first reset of draw 0, without labelling."""
         W = self.theta_matrix(theta)
         return self.rollout(lambda s: s @ W)
 
-    def supervisor_rollout(self) -> Rollout:
-        """Roll out the supervisor itself (its labels through the same ``policy`` map)."""
+    def supervisor_rollout(self, reset_seed: int | None = None) -> Rollout:
+        """Roll out the supervisor itself (its labels through the same ``policy`` map) from the reset with
+        ``reset_seed`` (default: the first of draw 0, the learner's first initial state)."""
         sup = self.supervisor
-        return self.rollout(lambda s: np.asarray(sup(s[None]), dtype=np.float64).reshape(-1))
+        return self.rollout(lambda s: np.asarray(sup(s[None]), dtype=np.float64).reshape(-1), reset_seed)
 
     def labels(self, states: np.ndarray) -> np.ndarray:
         """Supervisor labels u*_t for each row s_t (an n × p array)."""
@@ -189,23 +246,35 @@ class GymProblem:
 
     # -- the Problem protocol ------------------------------------------------------------------------
     def loss_at(self, theta_gen, alpha: float | None = None) -> RidgeLoss:
-        """f_{θ'} for θ' = ``theta_gen``: roll out, label the visited states, return the exact ridge loss."""
-        ro = self.policy_rollout(theta_gen)
+        """f_{θ'} for θ' = ``theta_gen``: roll out M times, label the visited states, return the exact
+        ridge loss of all M·T samples (weight 1/(total steps)); advances the draw if ``resample``."""
+        draw = self.draws if self.resample else 0
+        rollouts = self.policy_rollouts(theta_gen, draw)
+        self.draws += 1
+        self.rollout_seconds += sum(ro.seconds for ro in rollouts)
+        states = rollouts[0].states if len(rollouts) == 1 else np.concatenate([ro.states for ro in rollouts])
         t0 = time.perf_counter()
-        U = self.labels(ro.states)
+        U = self.labels(states)
         self.label_seconds += time.perf_counter() - t0
-        self.rollout_seconds += ro.seconds
-        self.last_rollout = ro
-        self.history.append(dict(ro.metrics))
-        stats = RidgeStats.from_data(ro.states, U, 1.0 / ro.steps)
-        return RidgeLoss(stats, self.alpha if alpha is None else alpha)
+        self.last_rollouts = rollouts
+        self.history.append(self.last_rollout_metrics)
+        stats = RidgeStats.from_data(states, U, 1.0 / states.shape[0])
+        self.last_loss = RidgeLoss(stats, self.alpha if alpha is None else alpha)
+        return self.last_loss
+
+    @property
+    def last_rollout(self) -> Rollout | None:
+        """The first rollout of the latest :meth:`loss_at` call."""
+        return self.last_rollouts[0] if self.last_rollouts else None
 
     @property
     def last_rollout_metrics(self) -> dict:
-        """Numeric metrics of the latest :meth:`loss_at` rollout (the runner logs them per iteration)."""
-        if self.last_rollout is None:
+        """Numeric metrics of the latest :meth:`loss_at` call, averaged over its M rollouts (the runner
+        logs them per iteration)."""
+        if not self.last_rollouts:
             return {}
-        return {k: float(v) for k, v in self.last_rollout.metrics.items()}
+        keys = self.last_rollouts[0].metrics
+        return {k: float(np.mean([ro.metrics[k] for ro in self.last_rollouts])) for k in keys}
 
     @property
     def data_seconds(self) -> float:
@@ -213,9 +282,10 @@ class GymProblem:
         return self.rollout_seconds + self.label_seconds
 
     def to_dict(self) -> dict:
-        """A JSON-ready description (env factory, supervisor, T, α, policy, seed, shapes, θ_1, Θ)."""
+        """A JSON-ready description (env factory, supervisor, T, α, policy, seeding, shapes, θ_1, Θ)."""
         return {"env": repr(self.env_factory), "supervisor": repr(self.supervisor), "horizon": self.horizon,
-                "alpha": self.alpha, "policy": self.policy_name, "seed": self.seed, "m": self.m, "p": self.p,
+                "alpha": self.alpha, "policy": self.policy_name, "seed": self.seed, "rollouts": self.rollouts,
+                "resample": self.resample, "m": self.m, "p": self.p,
                 "theta1": self.theta1.tolist(), "theta_set": self.theta_set.to_dict()}
 
     def __repr__(self):
