@@ -41,6 +41,22 @@ def test_dask_local_cluster_matches_sequential(sequential, tmp_path):
     assert _table(out).equals(sequential)
 
 
-def test_mujoco_grid_refuses_seeds():
-    with pytest.raises(ValueError):
-        Grid(env="walker", seeds=(1,))
+def test_grid_refuses_bad_axes():
+    from regretlab.errors import InputError
+
+    Grid(env="walker", seeds=(1,))  # MuJoCo seeds draw its reset noise
+    for bad in ({"env": "walker", "angles": (0.01,)}, {"forces": (float("nan"),)}, {"forces": (-1.0,)},
+                {"seeds": (-1,)}, {"iterations": 0}, {"env": "pong"}):
+        with pytest.raises(InputError):
+            Grid(**bad)
+
+
+def test_over_seeds_gives_median_and_interval(tmp_path):
+    from regretlab.experiments.sweep import over_seeds
+
+    frame = run_sweep(Grid(env="cartpole", algorithms=("dagger",), aor=(False,), seeds=(0, 1, 2), iterations=2),
+                      tmp_path, Options(), progress=False)
+    agg = over_seeds(frame)
+    assert list(agg["seeds"]) == [3]
+    row = agg.iloc[0]
+    assert row["regret_last10_mean_low"] <= row["regret_last10_mean"] <= row["regret_last10_mean_high"]

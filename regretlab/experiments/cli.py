@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 
 EXPERIMENT_NAMES = ("cartpole", "cartpole-trials", "walker", "hopper", "alpha", "force-sweep")
@@ -20,14 +21,22 @@ experiments (Section 10 of the paper):
   hopper           Fig. 4: Hopper-v5, same settings as walker
   alpha            the regularization alpha_n chosen by AOR on hard cart-pole, Walker2d and Hopper
   force-sweep      mean lambda-hat against cart-pole force in {0.5, 2, 4, 8, 16, 32}
-  all              every experiment above, one after the other
+  all              every experiment above, one after the other (runs repeated between them are computed once)
 
-defaults are the paper's text: alpha_1 = 0.1 (cart-pole) / 1.0 (MuJoCo), IG eta = 1e-4, MIG eta = 0.01 with
-K = 20 steps of eta each, AOR t = 0.01 (cart-pole) / 0.1 (MuJoCo), lambda-bar = mean of the last 10 lambda-hats,
-alpha tuned every 10 iterations, eta = min(eta_1, c / alpha) once alpha moves.
---original turns on every quirk of the authors' code (MIG steps eta/K, lambda-bar shrunk toward 1, the MuJoCo
-gate on f(theta*)/f(theta), IG tuned every 20 iterations on cart-pole, t = 0.01 for MuJoCo IG, their eta caps);
-each quirk is also a separate option below.
+defaults are the paper's text, over --seeds 10 initial states drawn from each environment's reset
+distribution (cart-pole U(-0.05, 0.05)^4, MuJoCo its reset noise): alpha_1 = 0.1 (cart-pole) / 1.0 (MuJoCo),
+IG eta = 1e-4, MIG eta = 0.01 with K = 20 steps of eta each, AOR t = 0.01 (cart-pole) / 0.1 (MuJoCo),
+lambda-bar = mean of the last 10 lambda-hats, alpha tuned every 10 iterations, eta = min(eta_1, c / alpha)
+once alpha moves, lambda-hat against f_(n-1) re-solved at the current alpha, Walker2d-v5's walker2d_v5.xml.
+--original is the authors' code: one trial from the fixed reset state, MIG steps eta/K, lambda-bar shrunk
+toward 1, the MuJoCo gate on f(theta*)/f(theta), IG tuned every 20 iterations on cart-pole, t = 0.01 for
+MuJoCo IG, their eta caps, lambda-hat against theta*_(n-1) as stored, gym's walker2d.xml. Each of these is
+also a separate option below. Two guards of regretlab stay on in both presets (a lambda-hat of a tiny
+policy step is skipped; AOR does not tune without a new lambda-hat): --no-guards turns them off.
+
+every run records per iteration the regret at the current alpha_n and at the fixed alpha_1, the policy's
+own cost (sum |angle|, or the distance) and the authors' static regret (a mean); the figures show the
+median over seeds with a 95 % bootstrap band; the tables median [95 % interval].
 
 output (DIR defaults to runs/NAME[-original][-quick]):
   DIR/config.json  DIR/table.csv  DIR/summary.json  DIR/figure.png  DIR/figure.pdf
@@ -36,27 +45,85 @@ an interrupted experiment resumes: run the same command again and finished runs 
 
 examples:
   regretlab experiment cartpole --quick --out /tmp/cp
+  regretlab experiment all --seeds 10 --jobs 2
   regretlab experiment walker --original --jobs 2
   regretlab experiment force-sweep --scheduler tcp://127.0.0.1:8786
+
+exit status: 0 done, 2 bad input, 1 a failure during the work, 130 interrupted (finished runs are kept).
 """
 
 EPILOG_SWEEP = """\
 every combination of the lists given runs once (paper hyper-parameters for the setting, or --original);
-cart-pole's --angles set the initial pole angle and --seeds draw a random initial state U(-0.05, 0.05)^4.
-results: DIR/table.csv and DIR/table.parquet (one row per run) plus DIR/runs/RUN/... as for experiments.
+cart-pole's --angles set the initial pole angle; --seeds draw each run's initial state from the environment's
+reset distribution (cart-pole U(-0.05, 0.05)^4, MuJoCo its reset noise), one run per seed.
+results: DIR/table.csv and DIR/table.parquet (one row per run), with seeds DIR/over_seeds.csv (per
+configuration: median and 95 % bootstrap interval over the seeds), plus DIR/runs/RUN/... as for experiments.
 
 examples:
   regretlab sweep --env cartpole --force 2,10 --aor off,on --jobs 2 --out /tmp/sweep
   regretlab sweep --env cartpole --seeds 0,1,2,3 --algorithms dagger --scheduler tcp://127.0.0.1:8786 --out /tmp/s
+
+exit status: 0 done, 2 bad input, 1 a failure during the work, 130 interrupted (finished runs are kept).
 """
 
 
+def _number(text, kind, *, positive=True, allow_zero=False, what="value"):
+    try:
+        value = kind(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected {'an integer' if kind is int else 'a number'}, got {text!r}") from exc
+    if kind is float and not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{what} must be finite, got {text!r}")
+    if positive and not (value > 0 or (allow_zero and value == 0)):
+        raise argparse.ArgumentTypeError(f"{what} must be {'≥ 0' if allow_zero else '> 0'}, got {text!r}")
+    return value
+
+
+def _positive_int(text):
+    return _number(text, int, what="the value")
+
+
+def _count(text):
+    return _number(text, int, allow_zero=True, what="the value")
+
+
+def _positive_float(text):
+    return _number(text, float, what="the value")
+
+
+def _unit_float(text):
+    value = _number(text, float, what="t")
+    if not value < 1:
+        raise argparse.ArgumentTypeError(f"t must lie in (0, 1), got {text!r}")
+    return value
+
+
+def _jobs(text):
+    value = _number(text, int, positive=False, what="--jobs")
+    if value == 0 or value < -1:
+        raise argparse.ArgumentTypeError(f"--jobs is a number of workers ≥ 1, or -1 for all cores; got {text!r}")
+    return value
+
+
 def _floats(text):
-    return tuple(float(x) for x in text.split(",") if x.strip())
+    values = tuple(_number(x.strip(), float, what="every value") for x in text.split(",") if x.strip())
+    if not values:
+        raise argparse.ArgumentTypeError(f"expected comma-separated positive numbers, got {text!r}")
+    return values
+
+
+def _angles(text):
+    values = tuple(_number(x.strip(), float, positive=False, what="an angle") for x in text.split(",") if x.strip())
+    if not values:
+        raise argparse.ArgumentTypeError(f"expected comma-separated angles, got {text!r}")
+    return values
 
 
 def _ints(text):
-    return tuple(int(x) for x in text.split(",") if x.strip())
+    values = tuple(_number(x.strip(), int, allow_zero=True, what="a seed") for x in text.split(",") if x.strip())
+    if not values:
+        raise argparse.ArgumentTypeError(f"expected comma-separated seeds (integers ≥ 0), got {text!r}")
+    return values
 
 
 def _algorithms(text):
@@ -80,55 +147,82 @@ def _gate(text):
         return ()
     try:
         window, threshold = text.split(":")
-        return (int(window), float(threshold))
+        window, threshold = int(window), float(threshold)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(f"--gate is WINDOW:THRESHOLD (e.g. 10:0.98) or 'off', got {text!r}") from exc
+    if window < 1 or not math.isfinite(threshold):
+        raise argparse.ArgumentTypeError(f"--gate needs WINDOW ≥ 1 and a finite THRESHOLD, got {text!r}")
+    return (window, threshold)
 
 
-def _add_common(p):
+def _add_common(p, seeds=True):
     g = p.add_argument_group("settings (default: the paper's; see --original)")
-    g.add_argument("--original", action="store_true", help="the authors' code's settings, all quirks on")
-    g.add_argument("--quick", action="store_true", help="a few iterations (and T = 50 for MuJoCo): a smoke test")
-    g.add_argument("--iterations", "-n", type=int, help="iterations per run (default 100 cart-pole, 300 MuJoCo)")
-    g.add_argument("--horizon", type=int, help="steps T per rollout (default 200)")
-    g.add_argument("--alpha1", type=float, help="initial regularization alpha_1 (default 0.1 cart-pole, 1.0 MuJoCo)")
-    g.add_argument("--eta-ig", type=float, help="IG step size (default 1e-4)")
-    g.add_argument("--eta-mig", type=float, help="MIG step size (default 0.01)")
-    g.add_argument("--K", type=int, help="MIG inner steps (default 20)")
+    g.add_argument("--original", action="store_true", help="the authors' code's settings (see above)")
+    g.add_argument("--quick", action="store_true",
+                   help="a smoke test: 24 cart-pole / 21 MuJoCo iterations (AOR tunes twice), T = 25 for MuJoCo, 1-2 seeds")
+    if seeds:
+        g.add_argument("--seeds", type=_count, metavar="S",
+                       help="seeds per configuration (default 10; --original 0: the fixed reset state, one trial)")
+    g.add_argument("--iterations", "-n", type=_positive_int, help="iterations N per run (default 100 cart-pole, 300 MuJoCo)")
+    g.add_argument("--horizon", type=_positive_int, help="rollout steps T (default 200)")
+    g.add_argument("--alpha1", type=_positive_float, help="initial regularization alpha_1 (default 0.1 cart-pole, 1.0 MuJoCo)")
+    g.add_argument("--eta-ig", type=_positive_float, help="IG step size (default 1e-4)")
+    g.add_argument("--eta-mig", type=_positive_float, help="MIG step size (default 0.01)")
+    g.add_argument("--inner-steps", "--K", dest="inner_steps", type=_positive_int, metavar="K",
+                   help="MIG inner steps K per iteration (default 20)")
     g.add_argument("--divide-eta-by-K", dest="divide_eta_by_K", action="store_true", default=None,
                    help="MIG steps of eta/K (the original code's)")
+    g.add_argument("--walker-xml", metavar="FILE",
+                   help="Walker2d model: walker2d_v5.xml (paper preset) or walker2d.xml (--original), or a path")
     a = p.add_argument_group("AOR (Algorithm 4) options")
-    a.add_argument("--t", type=float, help="Tune weight t (default 0.01 cart-pole, 0.1 MuJoCo)")
-    a.add_argument("--every", type=int, help="tune alpha every k iterations (default 10)")
-    a.add_argument("--window", type=int, help="lambda-hats averaged by Estimate (default 10)")
-    a.add_argument("--prior-ones", type=int, help="pseudo-samples 1.0 averaged into lambda-bar (original: 10)")
+    a.add_argument("--t", type=_unit_float, help="Tune weight t in (0, 1) (default 0.01 cart-pole, 0.1 MuJoCo)")
+    a.add_argument("--every", type=_positive_int, help="tune alpha every k iterations (default 10)")
+    a.add_argument("--window", type=_positive_int, help="lambda-hats averaged by Estimate (default 10)")
+    a.add_argument("--prior-ones", type=_count, help="pseudo-samples 1.0 averaged into lambda-bar (original: 10)")
     a.add_argument("--gate", type=_gate, help="WINDOW:THRESHOLD: tune only while mean f(theta*)/f(theta) < THRESHOLD")
     a.add_argument("--fixed-eta", dest="eta_follows_alpha", action="store_const", const=False, default=None,
                    help="keep eta fixed when AOR changes alpha")
-    a.add_argument("--max-growth", type=float, help="cap on alpha's growth factor per tune (default: none)")
+    a.add_argument("--max-growth", type=_positive_float, help="cap on alpha's growth factor per tune (default: none)")
+    a.add_argument("--lambda-reference", choices=["resolve", "stored"],
+                   help="lambda-hat against theta*_(n-1) re-solved at the current alpha (paper preset) or as stored "
+                        "(--original)")
+    a.add_argument("--no-guards", dest="guards", action="store_const", const=False, default=None,
+                   help="turn off regretlab's two guards (skip a lambda-hat of a tiny step; no tune without a new one)")
     x = p.add_argument_group("execution")
     x.add_argument("--out", metavar="DIR", help="output directory")
-    x.add_argument("--jobs", "-j", type=int, default=1, help="parallel joblib workers (-1: all cores; default 1)")
+    x.add_argument("--jobs", "-j", type=_jobs, default=1, help="parallel joblib workers (-1: all cores; default 1)")
     x.add_argument("--scheduler", metavar="ADDRESS", help="run on the Dask cluster at ADDRESS (e.g. tcp://127.0.0.1:8786)")
     x.add_argument("--table", choices=["parquet", "csv"], default="parquet", help="per-run records format")
     x.add_argument("--no-progress", action="store_true", help="hide progress bars")
     x.add_argument("--json", action="store_true", help="print the summary as JSON")
 
 
+OPTION_KEYS = ("quick", "original", "seeds", "iterations", "horizon", "alpha1", "eta_ig", "eta_mig", "inner_steps",
+               "divide_eta_by_K", "t", "every", "window", "prior_ones", "gate", "eta_follows_alpha", "max_growth",
+               "lambda_reference", "guards", "walker_xml")
+
+
 def _options(args, algorithms=None):
     from .definitions import Options
 
-    kw = {k: getattr(args, k) for k in ("quick", "original", "iterations", "horizon", "alpha1", "eta_ig", "eta_mig",
-                                         "K", "divide_eta_by_K", "t", "every", "window", "prior_ones", "gate",
-                                         "eta_follows_alpha", "max_growth")}
+    kw = {k: getattr(args, k, None) for k in OPTION_KEYS}
+    kw["quick"], kw["original"] = bool(args.quick), bool(args.original)
+    if not isinstance(kw["seeds"], int):  # sweep's --seeds is its own axis (a list), not a count
+        kw["seeds"] = None
     if algorithms:
         kw["algorithms"] = tuple(algorithms)
     return Options(**kw)
 
 
+def _interrupted(command: str, out) -> int:
+    print(f"regretlab {command}: interrupted; finished runs are kept in {out}/ — run the same command again "
+          "to resume", file=sys.stderr)
+    return 130
+
+
 def cmd_experiment(args) -> int:
     """Run ``regretlab experiment NAME`` (or ``all``); print a table or JSON; return the exit code."""
-    from .definitions import EXPERIMENTS, run_experiment
+    from .definitions import EXPERIMENTS, default_out, run_experiment
 
     names = list(EXPERIMENTS) if args.name == "all" else [args.name]
     if args.out and len(names) > 1:
@@ -137,9 +231,15 @@ def cmd_experiment(args) -> int:
     else:
         outs = {n: args.out for n in names}
     opt = _options(args, args.algorithms)
+    done = []
     for name in names:
-        summary = run_experiment(name, outs[name], opt, jobs=args.jobs, scheduler=args.scheduler,
-                                 progress=not args.no_progress, table=args.table)
+        out = outs[name] or default_out(name, opt)
+        try:
+            summary = run_experiment(name, out, opt, jobs=args.jobs, scheduler=args.scheduler,
+                                     progress=not args.no_progress, table=args.table, reuse=tuple(done))
+        except KeyboardInterrupt:
+            return _interrupted("experiment", out)
+        done.append(out)
         if args.json:
             print(json.dumps({k: v for k, v in summary.items() if k != "rows"}, indent=2))
         else:
@@ -148,35 +248,53 @@ def cmd_experiment(args) -> int:
 
 
 def _print_table(summary):
+    import pandas as pd
+
+    from .sweep import over_seeds
+
     print(f"{summary['experiment']}: {summary['runs']} runs -> {summary['out']}/ "
           f"({', '.join(summary['figures'])}, table.csv); {summary['wall_seconds_this_invocation']:.1f} s")
-    head = f"{'run':<28} {'R_D/N':>11} {'last-10 regret':>14} {'mean lam':>9} {'alpha_N':>9} {'metric_N':>10} {'supervisor':>10}"
-    print(head)
-    for r in summary["rows"]:
-        def f(x, fmt="{:.4g}"):
-            return "—" if x is None else fmt.format(x)
-        print(f"{r['name']:<28} {f(r['average_dynamic_regret']):>11} {f(r['regret_last10_mean']):>14} "
-              f"{f(r['lambda_hat_mean']):>9} {f(r['alpha_final']):>9} {f(r['metric_final']):>10} "
-              f"{f(r['supervisor_metric']):>10}")
+    print("per configuration, median [95 % bootstrap interval] over its seeds:")
+    print(_seed_table(over_seeds(pd.DataFrame(summary["rows"]))).to_string(index=False))
 
 
 def cmd_sweep(args) -> int:
     """Run ``regretlab sweep`` over the grid given on the command line; print the table; return 0."""
     from .sweep import Grid, run_sweep
 
+    from .sweep import over_seeds
+
     grid = Grid(env=args.env, algorithms=args.algorithms or ("dagger", "ig", "mig"), aor=args.aor,
                 forces=args.force or ((10.0,) if args.env == "cartpole" else (5.0,)),
                 angles=args.angles or (None,), seeds=args.seeds or (None,), iterations=args.iterations)
     out = args.out or f"runs/sweep-{args.env}"
-    table = run_sweep(grid, out, _options(args), jobs=args.jobs, scheduler=args.scheduler,
-                      progress=not args.no_progress)
-    cols = ["name", "average_dynamic_regret", "regret_last10_mean", "lambda_hat_mean", "alpha_final", "metric_final"]
+    try:
+        table = run_sweep(grid, out, _options(args), jobs=args.jobs, scheduler=args.scheduler,
+                          progress=not args.no_progress)
+    except KeyboardInterrupt:
+        return _interrupted("sweep", out)
+    cols = ["name", "average_dynamic_regret", "regret_last10_mean", "regret_alpha1_last10_mean", "lambda_hat_mean",
+            "alpha_final", "metric_final"]
     if args.json:
         print(table.to_json(orient="records"))
     else:
         print(table[cols].to_string(index=False))
-        print(f"{len(table)} runs -> {out}/table.csv, {out}/table.parquet")
+        if args.seeds:
+            print("\nover seeds (median [95 % bootstrap interval]):")
+            print(_seed_table(over_seeds(table)).to_string(index=False))
+        print(f"{len(table)} runs -> {out}/table.csv, {out}/table.parquet" + (", over_seeds.csv" if args.seeds else ""))
     return 0
+
+
+def _seed_table(agg):
+    from .stats import format_interval
+
+    cols = [c for c in ("regret_last10_mean", "regret_alpha1_last10_mean", "lambda_hat_mean", "metric_tail_mean")
+            if c in agg]
+    out = agg[["config", "seeds"]].copy()
+    for c in cols:
+        out[c] = [format_interval(m, lo, hi) for m, lo, hi in zip(agg[c], agg[f"{c}_low"], agg[f"{c}_high"])]
+    return out
 
 
 def register(subparsers) -> None:
@@ -201,9 +319,10 @@ def register(subparsers) -> None:
     s.add_argument("--algorithms", type=_algorithms, help="comma-separated subset of dagger,ig,mig (default all)")
     s.add_argument("--aor", type=_switches, default=(False, True), help="off,on (default both)")
     s.add_argument("--force", type=_floats, help="comma-separated force magnitudes (default 10 cart-pole, 5 MuJoCo)")
-    s.add_argument("--angles", type=_floats, help="cart-pole initial pole angles, comma-separated (default: fixed reset)")
-    s.add_argument("--seeds", type=_ints, help="cart-pole seeds of random initial states, comma-separated")
-    _add_common(s)
+    s.add_argument("--angles", type=_angles, help="cart-pole initial pole angles, comma-separated (default: fixed reset)")
+    s.add_argument("--seeds", type=_ints, help="seeds of random initial states from the env's reset distribution, "
+                                               "comma-separated (default: the fixed reset)")
+    _add_common(s, seeds=False)
     s.set_defaults(func=cmd_sweep)
 
 

@@ -11,9 +11,18 @@ and returns a JSON-ready payload; :func:`save_run` writes the payload into the r
     RUN_DIR/summary.json     written last: its presence marks the run complete
 
 Every file is written atomically, so an interrupted experiment resumes by skipping each run whose
-``summary.json`` exists (:func:`execute`). Runs execute sequentially, on joblib workers (``jobs``) or
-on a Dask cluster (``scheduler``: an address such as ``tcp://127.0.0.1:8786`` or a ``Client``) — the
-same function either way, and the same files come out.
+``summary.json`` exists (:func:`execute`). Runs execute in *groups*: the cart-pole runs that share an
+environment (they differ in seed or algorithm) roll out together through one batched engine
+(:mod:`~regretlab.experiments.lockstep`), MuJoCo runs one by one with the fast
+:class:`~regretlab.experiments.envs.LocomotionEngine`. Groups run sequentially, on joblib workers
+(``jobs``) or on a Dask cluster (``scheduler``: an address such as ``tcp://127.0.0.1:8786`` or a
+``Client``, through joblib's Dask backend) — the same function either way, and the same files come out.
+
+Seeds. ``RunSpec.seed = None`` is the paper's deterministic setting (cart-pole's fixed reset state,
+MuJoCo without reset noise); ``seed = k`` draws the run's initial state from the environment's own
+reset distribution with the seeds of :meth:`regretlab.problems.gym.GymProblem.reset_seeds` (cart-pole
+U(−0.05, 0.05)⁴; MuJoCo its reset noise U(−0.005, 0.005) on every qpos and qvel entry), the same state
+in every iteration, so each run stays deterministic and the seeds sample initial conditions.
 """
 
 from __future__ import annotations
@@ -26,6 +35,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from ..errors import RegretlabError
 from ..io import atomic_write_json
 from .envs import CARTPOLE_RESET, HORIZON, EnvFactory
 
@@ -46,6 +56,10 @@ def locomotion_metrics(env, rollout) -> dict:
     return {"distance": float(x_end - rollout.first_info["x_position"])}
 
 
+#: the largest number of runs that share one batched cart-pole engine
+MAX_LANES = 64
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """Everything that determines one run (and so its directory's contents)."""
@@ -57,12 +71,16 @@ class RunSpec:
     iterations: int = 100
     alpha1: float = 0.1
     eta: float | None = None
-    K: int = 20
+    inner_steps: int = 20
     divide_eta_by_K: bool = False
     aor: dict | None = None
     horizon: int = HORIZON
     initial_angle: float | None = None
-    state_seed: int | None = None
+    seed: int | None = None
+    xml_file: str | None = None
+    static_alpha: str = "current"
+    lambda_reference: str = "resolve"
+    guards: bool = True
     tags: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -72,6 +90,8 @@ class RunSpec:
             raise ValueError(f"algorithm must be one of {ALGORITHM_NAMES}, got {self.algorithm!r}")
         if self.algorithm != "dagger" and self.eta is None:
             raise ValueError(f"{self.algorithm} needs a step size eta")
+        if self.seed is not None and (isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0):
+            raise ValueError(f"seed must be a non-negative integer or None, got {self.seed!r}")
 
     def to_dict(self) -> dict:
         """The spec as a JSON-ready dict (what ``config.json`` holds)."""
@@ -88,26 +108,37 @@ class RunSpec:
 
     # -- building the pieces ----------------------------------------------------------------------
     def env_factory(self) -> EnvFactory:
-        """The picklable env factory of the spec (force, initial angle or seeded initial state)."""
+        """The picklable env factory of the spec (force; the fixed reset, an initial angle, or — with a
+        seed — the env's own random reset)."""
         if self.env == "cartpole":
-            state = np.array(CARTPOLE_RESET, dtype=float)
-            if self.state_seed is not None:  # a random reset U(−0.05, 0.05)^4, as in training
-                state = np.random.default_rng(self.state_seed).uniform(-0.05, 0.05, size=4)
-            kwargs = {"force_mag": float(self.force_mag), "initial_state": tuple(float(v) for v in state)}
+            kwargs = {"force_mag": float(self.force_mag), "initial_state": tuple(CARTPOLE_RESET)}
             if self.initial_angle is not None:
                 kwargs["initial_angle"] = float(self.initial_angle)
+            if self.seed is not None:
+                kwargs["random_reset"] = True
             return EnvFactory("cartpole", **kwargs)
-        return EnvFactory(self.env, force_mag=float(self.force_mag))
+        kwargs = {"force_mag": float(self.force_mag)}
+        if self.seed is not None:
+            kwargs["reset_noise"] = True
+        if self.xml_file is not None:
+            kwargs["xml_file"] = self.xml_file
+        return EnvFactory(self.env, **kwargs)
 
     def algorithm_object(self):
-        """DAgger, IG or MIG with the spec's step size and K."""
+        """DAgger, IG or MIG with the spec's step size η and MIG's inner steps K (``inner_steps``)."""
         from ..algorithms import DAgger, ImitationGradient, MultipleImitationGradient
 
         if self.algorithm == "dagger":
             return DAgger()
         if self.algorithm == "ig":
             return ImitationGradient(self.eta)
-        return MultipleImitationGradient(self.eta, K=self.K, divide_eta_by_K=self.divide_eta_by_K)
+        return MultipleImitationGradient(self.eta, K=self.inner_steps, divide_eta_by_K=self.divide_eta_by_K)
+
+    def runner_options(self) -> dict:
+        """Keyword options of :func:`regretlab.runner.run` for this spec (the tiny-step guard on λ̂)."""
+        from ..regret import DEFAULT_STEP_TOL
+
+        return {"step_tol": DEFAULT_STEP_TOL if self.guards else 0.0}
 
     def aor_object(self):
         """The :class:`~regretlab.algorithms.AOR` of the spec, or ``None`` without AOR."""
@@ -116,6 +147,7 @@ class RunSpec:
         from ..algorithms import AOR
 
         kwargs = dict(self.aor)
+        kwargs["fresh_only"] = bool(self.guards)
         for key in ("gate", "eta_follows_alpha"):
             if kwargs.get(key) is not None:
                 kwargs[key] = tuple(kwargs[key])
@@ -134,22 +166,25 @@ def supervisor_for(env: str):
     return _SUPERVISORS[env]
 
 
-def build_problem(spec: RunSpec):
-    """The :class:`~regretlab.problems.gym.GymProblem` of a spec."""
+def build_problem(spec: RunSpec, engine=None):
+    """The :class:`~regretlab.problems.gym.GymProblem` of a spec, rolling out through ``engine``
+    (default: the env's own fast engine)."""
     from ..problems.gym import GymProblem
 
     cart = spec.env == "cartpole"
-    return GymProblem(spec.env_factory(), supervisor_for(spec.env), spec.horizon, alpha=spec.alpha1,
-                      policy="sign" if cart else "linear", seed=0,
-                      metrics=cartpole_metrics if cart else locomotion_metrics)
+    factory = spec.env_factory()
+    return GymProblem(factory, supervisor_for(spec.env), spec.horizon, alpha=spec.alpha1,
+                      policy="sign" if cart else "linear", seed=0 if spec.seed is None else int(spec.seed),
+                      metrics=cartpole_metrics if cart else locomotion_metrics,
+                      engine=factory.engine() if engine is None else engine)
 
 
 _SUPERVISOR_METRICS: dict[tuple, dict] = {}
 
 
 def supervisor_metric(spec: RunSpec, problem) -> dict:
-    """The supervisor's own metrics on the spec's env (one rollout, cached per env and T)."""
-    key = (repr(spec.env_factory()), spec.horizon)
+    """The supervisor's own metrics on the spec's env from the run's initial state (one rollout, cached)."""
+    key = (repr(spec.env_factory()), spec.horizon, spec.seed)
     if key not in _SUPERVISOR_METRICS:
         _SUPERVISOR_METRICS[key] = problem.supervisor_rollout().metrics
     return dict(_SUPERVISOR_METRICS[key])
@@ -160,31 +195,80 @@ def _finite(x):
     return x if np.isfinite(x) else None
 
 
+class Recorder:
+    """Per-iteration quantities beside the runner's record (a ``run(..., callback=)`` callback).
+
+    * ``regret_alpha1``: r_n at the fixed α₁, f_n^{α₁}(θ_n) − min_Θ f_n^{α₁}, where f_n^{α₁} is f_n with
+      its regularization weight set back to α₁. Under AOR the runner's regret is measured with the
+      inflated α̂_n, which shrinks it by itself; at α₁ it is comparable with and without AOR.
+    * ``static_regret_mean``: the authors' static regret, mean_{i≤n} f_i(θ_i) minus the minimum of the
+      pooled-data ridge fit (1/n) Σ_{i≤n} f_i with the regularization weight ``static_alpha``: the
+      current α̂_n (their cart-pole code) or the mean of α̂_1..α̂_n (their MuJoCo code).
+    """
+
+    def __init__(self, problem, reference_alpha: float, static_alpha: str = "current"):
+        if static_alpha not in ("current", "mean"):
+            raise ValueError(f"static_alpha must be 'current' or 'mean', got {static_alpha!r}")
+        self.problem = problem
+        self.reference_alpha = float(reference_alpha)
+        self.static_alpha = static_alpha
+        self.total = None
+        self.played: list[float] = []
+        self.values = {"regret_alpha1": [], "static_regret_mean": []}
+
+    def __call__(self, record: dict) -> None:
+        """Record iteration n from the runner's record and the problem's latest loss f_n."""
+        theta_set = self.problem.theta_set
+        loss = self.problem.last_loss
+        at_ref = loss.with_alpha(self.reference_alpha)
+        self.values["regret_alpha1"].append(at_ref.excess(record["theta"], at_ref.argmin(theta_set)))
+        self.total = loss if self.total is None else self.total + loss
+        self.played.append(record["loss"])
+        n = len(self.played)
+        pooled = self.total.with_alpha(n * record["alpha"]) if self.static_alpha == "current" else self.total
+        self.values["static_regret_mean"].append(float(np.mean(self.played)) - pooled.argmin(theta_set).value / n)
+
+    def arrays(self, iterations: int) -> dict:
+        """The recorded series, cut to the run's ``iterations`` completed iterations."""
+        return {k: np.asarray(v[:iterations], dtype=float) for k, v in self.values.items()}
+
+
+def _tail(values: np.ndarray, w: int) -> np.ndarray:
+    return values[-w:] if values.size else values
+
+
 def summarize(spec: RunSpec, result, supervisor: dict, window: int | None = None) -> dict:
-    """Scalar summary of a run: regrets, λ̂, final α, the task metric and its chattering."""
+    """Scalar summary of a run: regrets (current α̂_n and fixed α₁), λ̂, α̂, the task metric, its chatter.
+
+    *Chatter* is the mean absolute change of the task metric between consecutive iterations over the
+    last ``window`` iterations (default min(50, N/2)); regrets are means over the first / last 10.
+    """
     metric, _ = METRICS[spec.env]
     values = np.asarray(result.extras.get(metric, []), dtype=float)
+    fixed = np.asarray(result.extras.get("regret_alpha1", []), dtype=float)
+    static = np.asarray(result.extras.get("static_regret_mean", []), dtype=float)
     N = result.iterations
     w = window or max(1, min(50, N // 2))
-    tail = values[-w:] if values.size else values
+    tail = _tail(values, w)
     lam = result.lambda_hats[np.isfinite(result.lambda_hats)]
     sup = float(supervisor[metric])
+    mean = lambda x: _finite(np.mean(x)) if np.size(x) else None  # noqa: E731
     out = {
         "name": spec.name, "env": spec.env, "force_mag": spec.force_mag, "algorithm": spec.algorithm,
-        "aor": spec.aor is not None, "initial_angle": spec.initial_angle, "state_seed": spec.state_seed,
-        "iterations": N, "completed": bool(result.completed),
+        "aor": spec.aor is not None, "initial_angle": spec.initial_angle, "seed": spec.seed,
+        "iterations": N, "planned_iterations": spec.iterations, "completed": bool(result.completed),
         "dynamic_regret": result.dynamic_regret, "average_dynamic_regret": result.average_dynamic_regret,
         "static_regret": result.static_regret, "path_variation": result.path_variation,
-        "regret_last10_mean": _finite(np.mean(result.regrets[-10:])),
-        "regret_first10_mean": _finite(np.mean(result.regrets[:10])),
-        "alpha_final": float(result.alphas[-1]),
-        "lambda_hat_mean": _finite(np.mean(lam)) if lam.size else None,
-        "lambda_hat_median": _finite(np.median(lam)) if lam.size else None,
+        "regret_first10_mean": mean(result.regrets[:10]), "regret_last10_mean": mean(result.regrets[-10:]),
+        "regret_alpha1_first10_mean": mean(fixed[:10]), "regret_alpha1_last10_mean": mean(fixed[-10:]),
+        "static_regret_mean_final": _finite(static[-1]) if static.size else None,
+        "alpha_final": float(result.alphas[-1]), "alpha_changes": int(np.sum(np.diff(result.alphas) != 0)),
+        "lambda_hat_mean": mean(lam), "lambda_hat_median": _finite(np.median(lam)) if lam.size else None,
         "lambda_hat_samples": int(lam.size),
         "metric": metric, "supervisor_metric": sup,
         "metric_final": _finite(values[-1]) if values.size else None,
-        "metric_tail_mean": _finite(np.mean(tail)) if tail.size else None,
-        "metric_tail_chatter": _finite(np.mean(np.abs(np.diff(tail)))) if tail.size > 1 else None,
+        "metric_tail_mean": mean(tail),
+        "metric_tail_chatter": mean(np.abs(np.diff(tail))) if tail.size > 1 else None,
         "tail_window": int(w),
         **{f"tag_{k}": v for k, v in spec.tags.items()},
     }
@@ -194,23 +278,26 @@ def summarize(spec: RunSpec, result, supervisor: dict, window: int | None = None
     return out
 
 
-def compute_run(spec_doc: dict, progress: bool = False) -> dict:
+def compute_run(spec_doc: dict, progress: bool = False, engine=None) -> dict:
     """Run one spec (a dict, so it travels to any worker) and return a JSON-ready payload."""
     from ..errors import RunAborted
     from ..runner import run
 
     spec = RunSpec.from_dict(spec_doc)
     start = time.perf_counter()
-    problem = build_problem(spec)
+    problem = build_problem(spec, engine)
     sup = supervisor_metric(spec, problem)
     problem.rollout_seconds = problem.label_seconds = 0.0
+    recorder = Recorder(problem, spec.alpha1, spec.static_alpha)
     t0 = time.perf_counter()
     error = None
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # a diverging run is caught and reported below
-            result = run(problem, spec.algorithm_object(), spec.iterations, aor=spec.aor_object(), progress=progress)
+            result = run(problem, spec.algorithm_object(), spec.iterations, aor=spec.aor_object(), progress=progress,
+                         callback=recorder, **spec.runner_options())
     except RunAborted as exc:  # keep every completed iteration; the summary says it stopped
         result, error = exc.result, str(exc)
+    result.extras.update(recorder.arrays(result.iterations))
     run_seconds = time.perf_counter() - t0
     summary = summarize(spec, result, sup)
     summary["error"] = error
@@ -264,61 +351,168 @@ def load_timing(root, spec: RunSpec) -> dict:
 
 
 # -- execution ------------------------------------------------------------------------------------------
-def _connect(scheduler):
-    from distributed import Client
+def compute_group(spec_docs: list[dict], progress: bool = False) -> list[dict]:
+    """Run a group of specs and return their payloads in order.
 
-    if isinstance(scheduler, Client):
-        return scheduler, False
-    return Client(scheduler), True
+    Cart-pole runs of one environment run in lockstep threads sharing one batched engine
+    (:class:`~regretlab.experiments.lockstep.Lockstep`); anything else runs one after the other. BLAS
+    is held to one thread: the experiments' matrices are small, and threads only add overhead.
+    """
+    from threadpoolctl import threadpool_limits
+
+    specs = [RunSpec.from_dict(d) for d in spec_docs]
+    with threadpool_limits(1):
+        if len(specs) == 1 or specs[0].env != "cartpole":
+            return [compute_run(d, progress=progress and len(specs) == 1) for d in spec_docs]
+        return _lockstep(specs, spec_docs)
+
+
+def _lockstep(specs, spec_docs):
+    import threading
+
+    from .lockstep import Lockstep
+
+    shared = Lockstep(specs[0].env_factory().engine(), len(specs))
+    payloads: list = [None] * len(specs)
+
+    def work(i):
+        try:
+            payloads[i] = compute_run(spec_docs[i], engine=shared.lane(i))
+        except BaseException as exc:  # reported below, after every thread has stopped
+            payloads[i] = exc
+        finally:
+            shared.leave(i)
+
+    threads = [threading.Thread(target=work, args=(i,), daemon=True) for i in range(len(specs))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for p in payloads:
+        if isinstance(p, BaseException):
+            raise p
+    return payloads
+
+
+def groups(specs: list[RunSpec], jobs: int = 1) -> list[list[RunSpec]]:
+    """Split specs into groups that share an engine: cart-pole runs with the same environment and T
+    (at most :data:`MAX_LANES`, and small enough that ``jobs`` workers all get a share); MuJoCo runs alone."""
+    import math
+
+    keyed: dict[tuple, list[RunSpec]] = {}
+    for s in specs:
+        key = (repr(s.env_factory()), s.horizon) if s.env == "cartpole" else ("single", s.name)
+        keyed.setdefault(key, []).append(s)
+    out = []
+    for members in keyed.values():
+        size = min(MAX_LANES, max(1, math.ceil(len(members) / max(1, jobs))))
+        out += [members[i:i + size] for i in range(0, len(members), size)]
+    return out
+
+
+def _run_key(spec: RunSpec) -> str:
+    doc = spec.to_dict()
+    doc.pop("name")
+    doc.pop("tags")
+    return json.dumps(doc, sort_keys=True)
+
+
+def finished_runs(roots) -> dict[str, Path]:
+    """Every complete run under the experiment directories ``roots``, by what determines it (not its name)."""
+    index = {}
+    for root in roots:
+        for cfg in sorted(Path(root).glob("runs/*/config.json")):
+            if (cfg.parent / "summary.json").exists():
+                index[_run_key(RunSpec.from_dict(json.loads(cfg.read_text(encoding="utf-8"))))] = cfg.parent
+    return index
+
+
+def reuse_run(root, spec: RunSpec, source: Path, table: str = "parquet") -> None:
+    """Save the finished run in ``source`` — the same computation as ``spec`` under another name — as
+    ``spec``'s run under ``root`` (its summary re-made with ``spec``'s name and tags)."""
+    from ..results import RunResult
+
+    result = RunResult.load(source)
+    old = json.loads((source / "summary.json").read_text(encoding="utf-8"))
+    summary = summarize(spec, result, {old["metric"]: old["supervisor_metric"]})
+    summary.update(error=old.get("error"), seconds=0.0)
+    timing = {"total_seconds": 0.0, "run_seconds": 0.0, "rollout_seconds": 0.0, "label_seconds": 0.0,
+              "analysis_seconds": 0.0, "reused_from": str(source)}
+    save_run(root, {"config": spec.to_dict(), "result": result.to_dict(), "summary": summary, "timing": timing}, table)
 
 
 def execute(specs: Iterable[RunSpec], root, *, jobs: int = 1, scheduler=None, progress: bool = True,
-            table: str = "parquet") -> list[dict]:
+            table: str = "parquet", reuse=()) -> list[dict]:
     """Run every spec not yet complete under ``root`` and return all summaries in spec order.
 
-    ``jobs`` > 1 (or −1 for all cores) runs them on joblib's process pool; ``scheduler`` (a Dask
-    address or ``distributed.Client``) on a Dask cluster. Each finished run is saved as soon as it
-    arrives, so an interruption loses at most the runs in flight.
+    ``jobs`` > 1 (or −1 for all cores) runs the groups on joblib's process pool; ``scheduler`` (a Dask
+    address or ``distributed.Client``) on a Dask cluster through joblib's Dask backend. Each finished
+    group is saved as soon as it arrives, so an interruption loses at most the groups in flight. A
+    run already finished in one of the experiment directories ``reuse`` (the same spec but its name)
+    is copied instead of recomputed.
     """
     specs = list(specs)
     names = [s.name for s in specs]
     if len(set(names)) != len(names):
         raise ValueError("run names must be unique within an experiment")
     pending = [s for s in specs if not is_complete(root, s)]
+    if reuse and pending:
+        index = finished_runs(reuse)
+        for s in pending:
+            if _run_key(s) in index:
+                reuse_run(root, s, index[_run_key(s)], table)
+        pending = [s for s in pending if not is_complete(root, s)]
+    work = groups(pending, jobs if scheduler is None else max(jobs, 2))
     bar = None
     if progress and pending:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(specs), initial=len(specs) - len(pending), desc=Path(root).name, unit="run")
 
-    def done(payload):
-        save_run(root, payload, table)
+    def done(payloads):
+        for payload in payloads:
+            save_run(root, payload, table)
         if bar is not None:
-            bar.update(1)
+            bar.update(len(payloads))
 
+    client, owned = _connect(scheduler) if scheduler is not None and work else (None, False)
     try:
-        if scheduler is not None and pending:
-            from distributed import as_completed
+        if client is not None or (jobs != 1 and len(work) > 1):
+            import contextlib
 
-            client, owned = _connect(scheduler)
-            try:
-                futures = [client.submit(compute_run, s.to_dict(), key=f"regretlab-{Path(root).name}-{s.name}-{id(s)}",
-                                         pure=False) for s in pending]
-                for fut in as_completed(futures):
-                    done(fut.result())
-            finally:
-                if owned:
-                    client.close()
-        elif jobs != 1 and len(pending) > 1:
-            from joblib import Parallel, delayed
+            from joblib import Parallel, delayed, parallel_config
 
-            for payload in Parallel(n_jobs=jobs, return_as="generator_unordered")(
-                    delayed(compute_run)(s.to_dict()) for s in pending):
-                done(payload)
+            backend = parallel_config(backend="dask") if client is not None else contextlib.nullcontext()
+            with backend:
+                for payloads in Parallel(n_jobs=jobs if client is None else -1, return_as="generator_unordered")(
+                        delayed(compute_group)([s.to_dict() for s in g]) for g in work):
+                    done(payloads)
         else:
-            for s in pending:
-                done(compute_run(s.to_dict(), progress=progress))
+            for g in work:
+                done(compute_group([s.to_dict() for s in g], progress=progress))
     finally:
+        if owned:
+            client.close()
         if bar is not None:
             bar.close()
     return [load_summary(root, s) for s in specs]
+
+
+#: seconds to wait for a Dask scheduler before giving up
+CONNECT_TIMEOUT = 10
+
+
+class SchedulerUnreachable(RegretlabError):
+    """The Dask scheduler given by address did not answer."""
+
+
+def _connect(scheduler):
+    from distributed import Client
+
+    if isinstance(scheduler, Client):
+        return scheduler, False
+    try:
+        return Client(scheduler, timeout=CONNECT_TIMEOUT), True
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise SchedulerUnreachable(f"cannot reach the Dask scheduler at {scheduler!r} within {CONNECT_TIMEOUT} s "
+                                   f"({type(exc).__name__}: {exc}); start one with `dask scheduler` or drop --scheduler") from exc

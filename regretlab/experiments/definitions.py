@@ -1,55 +1,74 @@
-"""The experiments of Section 10 by name, with the paper's settings as defaults.
+"""The experiments of Section 10 by name, with the paper's settings (and the authors' code's) as presets.
 
 ======================  ===========================================================================
-``cartpole``            Fig. 1: rows Easy (force 2) / Hard (force 10) / Hard + AOR; instantaneous
-                        regret (left) and Σ|angle| with the supervisor's dashed (right); DAgger, IG, MIG;
-                        100 iterations.
-``cartpole-trials``     Fig. 2: 10 initial pole angles, hard setting, each algorithm without / with AOR;
-                        the last 50 of 100 iterations.
-``walker``, ``hopper``  Fig. 3–4: 300 iterations; instantaneous regret and fraction of the supervisor's
-                        distance, without / with AOR.
+``cartpole``            Fig. 1: Easy (force 2) / Hard (force 10) / Hard + AOR; DAgger, IG, MIG;
+                        100 iterations; regret at α̂_n and at α₁, and Σ|angle| with the supervisor's.
+``cartpole-trials``     Fig. 2: hard cart-pole from 10 initial conditions, each algorithm without /
+                        with AOR; Σ|angle| over the last 50 of 100 iterations and its chatter per trial.
+``walker``, ``hopper``  Fig. 3–4: 300 iterations; regret at α̂_n and at α₁, and the fraction of the
+                        supervisor's distance, without / with AOR.
 ``alpha``               α̂_n under AOR for each algorithm on hard cart-pole, Walker2d and Hopper.
 ``force-sweep``         λ̂ (mean over a run) against cart-pole force ∈ {0.5, 2, 4, 8, 16, 32}.
 ======================  ===========================================================================
 
-Paper defaults (Section 10): cart-pole α̂_1 = 0.1, MuJoCo α̂_1 = 1.0; IG η = 1e−4; MIG η = 0.01 with
-K = 20 steps of η each; AOR with t = 0.01 (cart-pole) / 0.1 (MuJoCo), λ̄ the mean of the last 10 λ̂,
-α̂ tuned every 10 iterations, and η following α̂ as η = min(η_1, c/α̂) (c = 1 for cart-pole IG, 0.1
-otherwise). ``original=True`` switches to the authors' code (EXPERIMENTS.md): MIG steps of
-η/K, λ̄ shrunk toward 1 by ten pseudo-samples (all but cart-pole DAgger), the MuJoCo gate on
-f_n(θ*_n)/f_n(θ_n), IG tuned every 20 iterations on cart-pole, t = 0.01 for MuJoCo IG, and the
-code's step-size caps. Every one of these is also a separate option of :class:`Options`.
+Two presets (docs/experiments.md lists every setting):
+
+* the paper's (default): the settings of Section 10's text, each configuration from ``seeds`` = 10
+  initial states drawn from the environment's reset distribution (cart-pole U(−0.05, 0.05)⁴; MuJoCo
+  its reset noise U(−0.005, 0.005) on qpos and qvel); α̂_1 = 0.1 (cart-pole) / 1.0 (MuJoCo); IG
+  η = 1e−4; MIG η = 0.01 with K = 20 steps of η each; AOR with t = 0.01 (cart-pole) / 0.1 (MuJoCo),
+  λ̄ the mean of the last 10 λ̂, α̂ tuned every 10 iterations, η following α̂ as η = min(η_1, c/α̂)
+  (c = 1 for cart-pole IG, 0.1 otherwise); λ̂_n compares f_{n−1} and f_n at the same, current α̂_n
+  (f_{n−1} re-solved after a tune); Walker2d-v5's own model ``walker2d_v5.xml``.
+* ``original=True``, the authors' code: one trial from the fixed reset state (MuJoCo without reset
+  noise), MIG steps of η/K, λ̄ shrunk toward 1 by ten pseudo-samples (all but cart-pole DAgger), the
+  MuJoCo gate on f_n(θ*_n)/f_n(θ_n), IG tuned every 20 iterations on cart-pole, t = 0.01 for MuJoCo IG,
+  the code's step-size caps, λ̂_n against θ*_{n−1} as it was stored (solved at α̂_{n−1}), and gym's
+  ``walker2d.xml`` (right foot friction 0.9, left 1.9).
+
+Two guards of regretlab stay on in both presets — a λ̂ from a policy step too small to carry signal is
+skipped, and AOR does not tune without a new λ̂ since the last tune — and ``guards=False`` turns them
+off (the authors' code has neither). Every item is also a separate field of :class:`Options`.
 """
 
 from __future__ import annotations
 
+import json
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
-
 from ..io import atomic_write_json, atomic_write_with
-from .core import ALGORITHM_NAMES, RunSpec, execute, load_result, load_timing
-from .envs import CARTPOLE_ANGLES, CARTPOLE_EASY_FORCE, CARTPOLE_HARD_FORCE, FORCE_SWEEP, HORIZON, LOCOMOTION_FORCE
+from . import figures
+from .core import ALGORITHM_NAMES, RunSpec, execute, load_timing
+from .envs import (CARTPOLE_ANGLES, CARTPOLE_EASY_FORCE, CARTPOLE_HARD_FORCE, FORCE_SWEEP, HORIZON,
+                   LOCOMOTION_FORCE, WALKER_XML_ORIGINAL, WALKER_XML_V5)
 
-ALGO_LABEL = {"dagger": "DAgger", "ig": "IG", "mig": "MIG"}
-ALGO_COLOR = {"dagger": "tab:blue", "ig": "tab:orange", "mig": "tab:green"}
+#: seeds per configuration of the paper preset (the figures' default) and of ``quick`` runs
+PAPER_SEEDS = 10
+QUICK_SEEDS = {"cartpole": 2, "mujoco": 1}
+#: iterations N per run (the paper's), and in ``quick`` runs: long enough for AOR to tune twice
+ITERATIONS = {"cartpole": 100, "mujoco": 300}
+QUICK_ITERATIONS = {"cartpole": 24, "mujoco": 21}
+#: rollout steps T of ``quick`` MuJoCo runs (cart-pole keeps T = 200)
+QUICK_MUJOCO_HORIZON = 25
+LAMBDA_REFERENCES = ("resolve", "stored")
 
 
 @dataclass(frozen=True)
 class Options:
-    """Settings shared by every experiment; ``None`` means the paper's value (or the original's)."""
+    """Settings shared by every experiment; ``None`` means the preset's value (paper's, or ``original``'s)."""
 
     quick: bool = False
     original: bool = False
+    seeds: int | None = None
     iterations: int | None = None
     horizon: int | None = None
     alpha1: float | None = None
     eta_ig: float | None = None
     eta_mig: float | None = None
-    K: int | None = None
+    inner_steps: int | None = None
     divide_eta_by_K: bool | None = None
     t: float | None = None
     every: int | None = None
@@ -58,7 +77,20 @@ class Options:
     gate: tuple | None = None
     eta_follows_alpha: bool | None = None
     max_growth: float | None = None
+    lambda_reference: str | None = None
+    guards: bool | None = None
+    walker_xml: str | None = None
     algorithms: tuple = ALGORITHM_NAMES
+    formats: tuple = ("png", "pdf")
+
+    def __post_init__(self):
+        if self.lambda_reference is not None and self.lambda_reference not in LAMBDA_REFERENCES:
+            raise ValueError(f"lambda_reference must be one of {LAMBDA_REFERENCES}, got {self.lambda_reference!r}")
+        if self.seeds is not None and (isinstance(self.seeds, bool) or int(self.seeds) != self.seeds or self.seeds < 0):
+            raise ValueError(f"seeds must be a non-negative integer (0: the fixed reset state), got {self.seeds!r}")
+        bad = [a for a in self.algorithms if a not in ALGORITHM_NAMES]
+        if bad or not self.algorithms:
+            raise ValueError(f"algorithms must be a non-empty subset of {ALGORITHM_NAMES}, got {self.algorithms!r}")
 
     def to_dict(self) -> dict:
         """The options as a JSON-ready dict (tuples as lists)."""
@@ -69,18 +101,43 @@ def _setting(env: str) -> str:
     return "cartpole" if env == "cartpole" else "mujoco"
 
 
-def aor_config(env: str, algorithm: str, opt: Options) -> dict:
-    """AOR's parameters for one setting and algorithm (paper's, or the original code's), with overrides."""
-    from ..algorithms import AOR
+def seed_list(env: str, opt: Options) -> list[int | None]:
+    """The seeds of each configuration: ``[None]`` (the fixed reset state) or 0..S−1."""
+    n = opt.seeds
+    if n is None:
+        n = 0 if opt.original else (QUICK_SEEDS[_setting(env)] if opt.quick else PAPER_SEEDS)
+    return list(range(n)) if n else [None]
 
-    setting = _setting(env)
-    if opt.original:
-        cfg = AOR.original(setting, algorithm).params()
+
+# -- the two presets' AOR settings --------------------------------------------------------------------------
+def paper_aor(setting: str, algorithm: str) -> dict:
+    """AOR as Section 10's text describes it (Algorithm 4 with the step size following α̂)."""
+    cart = setting == "cartpole"
+    rule = ({"ig": (1e-4, 1.0), "mig": (1e-2, 0.1)} if cart else {"ig": (1e-4, 0.1), "mig": (1e-2, 0.1)}).get(algorithm)
+    return {"t": 0.01 if cart else 0.1, "window": 10, "every": 10, "prior_ones": 0, "gate": None,
+            "eta_follows_alpha": list(rule) if rule else None, "max_growth": None}
+
+
+def original_aor(setting: str, algorithm: str) -> dict:
+    """AOR as the authors' code ran it: λ̄ shrunk toward 1 (ten pseudo-samples 1.0, all but cart-pole
+    DAgger), cart-pole IG tuned every 20 iterations, MuJoCo's gate on f_n(θ*_n)/f_n(θ_n) and t = 0.01
+    for its IG, and the code's step-size caps."""
+    cart = setting == "cartpole"
+    if cart:
+        every, t, gate = (20 if algorithm == "ig" else 10), 0.01, None
+        rule = {"ig": (1e-4, 1.0), "mig": (1e-3, 0.1)}.get(algorithm)
     else:
-        rule = ({"ig": (1e-4, 1.0), "mig": (1e-2, 0.1)} if setting == "cartpole"
-                else {"ig": (1e-4, 0.1), "mig": (1e-2, 0.1)}).get(algorithm)
-        cfg = {"t": 0.01 if setting == "cartpole" else 0.1, "window": 10, "every": 10, "prior_ones": 0,
-               "gate": None, "eta_follows_alpha": list(rule) if rule else None, "max_growth": None, "alpha1": None}
+        every, t = 10, (0.01 if algorithm == "ig" else 0.1)
+        gate = [10, 0.98 if algorithm == "dagger" else 0.998]
+        rule = {"ig": (1e-4, 0.1), "mig": (1e-2, 0.1)}.get(algorithm)
+    return {"t": t, "window": 10, "every": every, "prior_ones": 0 if (cart and algorithm == "dagger") else 10,
+            "gate": gate, "eta_follows_alpha": list(rule) if rule else None, "max_growth": None}
+
+
+def aor_config(env: str, algorithm: str, opt: Options) -> dict:
+    """AOR's parameters for one setting and algorithm (the preset's), with the options' overrides."""
+    setting = _setting(env)
+    cfg = original_aor(setting, algorithm) if opt.original else paper_aor(setting, algorithm)
     for key in ("t", "every", "window", "prior_ones", "max_growth"):
         if getattr(opt, key) is not None:
             cfg[key] = getattr(opt, key)
@@ -88,262 +145,92 @@ def aor_config(env: str, algorithm: str, opt: Options) -> dict:
         cfg["gate"] = list(opt.gate) if opt.gate else None
     if opt.eta_follows_alpha is False:
         cfg["eta_follows_alpha"] = None
-    cfg.pop("alpha1", None)
     return cfg
 
 
 def make_spec(name: str, env: str, algorithm: str, opt: Options, *, aor: bool, force_mag: float | None = None,
-              iterations: int, **extra) -> RunSpec:
-    """A :class:`RunSpec` with the paper's (or original's) hyper-parameters for ``env`` and ``algorithm``."""
+              iterations: int | None = None, seed: int | None = None, tags: dict | None = None, **extra) -> RunSpec:
+    """A :class:`RunSpec` with the preset's hyper-parameters for ``env`` and ``algorithm`` and ``seed``."""
     cart = env == "cartpole"
+    setting = _setting(env)
     eta = {"dagger": None, "ig": opt.eta_ig or 1e-4, "mig": opt.eta_mig or 1e-2}[algorithm]
     divide = opt.divide_eta_by_K if opt.divide_eta_by_K is not None else (opt.original and algorithm == "mig")
+    default_its = (QUICK_ITERATIONS if opt.quick else ITERATIONS)[setting]
+    horizon = opt.horizon or (QUICK_MUJOCO_HORIZON if opt.quick and not cart else HORIZON)
+    walker_xml = opt.walker_xml or (WALKER_XML_ORIGINAL if opt.original else WALKER_XML_V5)
     return RunSpec(
-        name=name, env=env, algorithm=algorithm,
+        name=name if seed is None else f"{name}-s{seed}", env=env, algorithm=algorithm,
         force_mag=float(force_mag if force_mag is not None else (CARTPOLE_EASY_FORCE if cart else LOCOMOTION_FORCE)),
-        iterations=int(opt.iterations or iterations), alpha1=float(opt.alpha1 or (0.1 if cart else 1.0)),
-        eta=eta, K=int(opt.K or 20), divide_eta_by_K=bool(divide),
-        aor=aor_config(env, algorithm, opt) if aor else None,
-        horizon=int(opt.horizon or (HORIZON if not opt.quick or cart else 50)), **extra)
+        iterations=int(opt.iterations or iterations or default_its), alpha1=float(opt.alpha1 or (0.1 if cart else 1.0)),
+        eta=eta, inner_steps=int(opt.inner_steps or 20), divide_eta_by_K=bool(divide),
+        aor=aor_config(env, algorithm, opt) if aor else None, horizon=int(horizon), seed=seed,
+        xml_file=walker_xml if env == "walker" else None,
+        static_alpha="current" if cart else "mean",
+        lambda_reference=opt.lambda_reference or ("stored" if opt.original else "resolve"),
+        guards=True if opt.guards is None else bool(opt.guards),
+        tags={"config": name, "seed": seed, **(tags or {})}, **extra)
 
 
 # -- the experiments' run lists --------------------------------------------------------------------------
+ROWS = (("easy", CARTPOLE_EASY_FORCE, False), ("hard", CARTPOLE_HARD_FORCE, False), ("hard-aor", CARTPOLE_HARD_FORCE, True))
+
+
 def specs_cartpole(opt: Options) -> list[RunSpec]:
-    """Fig. 1's runs: Easy / Hard / Hard + AOR × the algorithms."""
-    its = 4 if opt.quick else 100
-    rows = [("easy", CARTPOLE_EASY_FORCE, False), ("hard", CARTPOLE_HARD_FORCE, False), ("hard-aor", CARTPOLE_HARD_FORCE, True)]
-    return [make_spec(f"{row}-{alg}", "cartpole", alg, opt, aor=aor, force_mag=force, iterations=its, tags={"row": row})
-            for row, force, aor in rows for alg in opt.algorithms]
+    """Fig. 1's runs: Easy / Hard / Hard + AOR × the algorithms × the seeds."""
+    return [make_spec(f"{row}-{alg}", "cartpole", alg, opt, aor=aor, force_mag=force, seed=seed, tags={"row": row})
+            for row, force, aor in ROWS for alg in opt.algorithms for seed in seed_list("cartpole", opt)]
 
 
 def specs_trials(opt: Options) -> list[RunSpec]:
-    """Fig. 2's runs: 10 initial pole angles (hard) × the algorithms × without / with AOR."""
-    its = 3 if opt.quick else 100
-    angles = CARTPOLE_ANGLES[:1] if opt.quick else CARTPOLE_ANGLES
-    return [make_spec(f"angle{i}-{alg}-{'aor' if aor else 'plain'}", "cartpole", alg, opt, aor=aor,
-                      force_mag=CARTPOLE_HARD_FORCE, iterations=its, initial_angle=float(a), tags={"trial": i})
-            for i, a in enumerate(angles) for alg in opt.algorithms for aor in (False, True)]
+    """Fig. 2's runs: 10 initial conditions (hard) × the algorithms × without / with AOR.
+
+    The paper preset's trials are its seeds (initial states from the reset distribution); the
+    single-trial ``original`` preset varies the pole angle over :data:`CARTPOLE_ANGLES` instead.
+    """
+    seeds = seed_list("cartpole", opt)
+    out = []
+    for alg in opt.algorithms:
+        for aor in (False, True):
+            config = f"{alg}-{'aor' if aor else 'plain'}"
+            if seeds != [None]:
+                out += [make_spec(config, "cartpole", alg, opt, aor=aor, force_mag=CARTPOLE_HARD_FORCE, seed=s,
+                                  tags={"trial": s}) for s in seeds]
+            else:
+                angles = CARTPOLE_ANGLES[:2] if opt.quick else CARTPOLE_ANGLES
+                out += [make_spec(f"angle{i}-{config}", "cartpole", alg, opt, aor=aor, force_mag=CARTPOLE_HARD_FORCE,
+                                  initial_angle=float(a), tags={"trial": i, "config": config}) for i, a in enumerate(angles)]
+    return out
 
 
 def _specs_locomotion(env):
     def specs(opt: Options) -> list[RunSpec]:
-        its = 3 if opt.quick else 300
-        return [make_spec(f"{alg}-{'aor' if aor else 'plain'}", env, alg, opt, aor=aor, iterations=its)
-                for aor in (False, True) for alg in opt.algorithms]
+        return [make_spec(f"{alg}-{'aor' if aor else 'plain'}", env, alg, opt, aor=aor, seed=seed)
+                for aor in (False, True) for alg in opt.algorithms for seed in seed_list(env, opt)]
+    specs.__doc__ = f"Fig. {3 if env == 'walker' else 4}'s runs: the algorithms × without / with AOR × the seeds."
     return specs
 
 
 def specs_alpha(opt: Options) -> list[RunSpec]:
-    """The α̂_n runs: AOR on hard cart-pole, Walker2d and Hopper × the algorithms."""
+    """The α̂_n runs: AOR on hard cart-pole, Walker2d and Hopper × the algorithms × the seeds."""
     out = []
-    for env, its in (("cartpole", 100), ("walker", 300), ("hopper", 300)):
+    for env in ("cartpole", "walker", "hopper"):
         force = CARTPOLE_HARD_FORCE if env == "cartpole" else None
-        out += [make_spec(f"{env}-{alg}", env, alg, opt, aor=True, force_mag=force, iterations=3 if opt.quick else its,
-                          tags={"setting": env}) for alg in opt.algorithms]
+        out += [make_spec(f"{env}-{alg}", env, alg, opt, aor=True, force_mag=force, seed=seed, tags={"setting": env})
+                for alg in opt.algorithms for seed in seed_list(env, opt)]
     return out
 
 
 def specs_force(opt: Options) -> list[RunSpec]:
-    """The force sweep's runs: force ∈ FORCE_SWEEP × the algorithms, without AOR."""
+    """The force sweep's runs: force ∈ FORCE_SWEEP × the algorithms × the seeds, without AOR."""
     forces = FORCE_SWEEP[:2] if opt.quick else FORCE_SWEEP
-    return [make_spec(f"force{f:g}-{alg}", "cartpole", alg, opt, aor=False, force_mag=f, iterations=4 if opt.quick else 100)
-            for f in forces for alg in opt.algorithms]
-
-
-# -- figures ---------------------------------------------------------------------------------------------------
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    plt.rcParams.update({"font.size": 8, "axes.titlesize": 8, "legend.fontsize": 7})
-    return plt
-
-
-def save_figure(fig, root: Path, stem: str, dpi: int = 90) -> list[str]:
-    """Write ``stem.png`` and ``stem.pdf`` atomically; returns their names."""
-    names = []
-    for ext in ("png", "pdf"):
-        path = Path(root) / f"{stem}.{ext}"
-        meta = {"CreationDate": None} if ext == "pdf" else None
-        atomic_write_with(path, lambda tmp, ext=ext, meta=meta: fig.savefig(tmp, format=ext, dpi=dpi,
-                                                                           metadata=meta))
-        names.append(path.name)
-    return names
-
-
-#: regrets are drawn on a log axis between these; a diverging run (MIG with K steps of η) is cut at the top
-REGRET_FLOOR, REGRET_CEILING = 1e-8, 1e8
-
-
-def _floor(values):
-    """Regrets for a log axis: exact zeros drawn at the floor, divergence cut at the ceiling (marked ▲)."""
-    return np.clip(np.asarray(values, dtype=float), REGRET_FLOOR, REGRET_CEILING)
-
-
-def _mark_clipped(ax, n, values, color):
-    v = np.asarray(values, dtype=float)
-    over = ~(v <= REGRET_CEILING)  # includes nan from an aborted run's last values
-    if over.any():
-        i = int(np.argmax(over))
-        ax.plot([n[i]], [REGRET_CEILING], marker="^", color=color, ms=5, clip_on=False)
-        ax.annotate("diverges", (n[i], REGRET_CEILING), xytext=(3, -9), textcoords="offset points",
-                    fontsize=6, color=color)
-
-
-def _metric(result, key):
-    return np.asarray(result.extras.get(key, []), dtype=float)
-
-
-def figure_cartpole(root, specs, summaries, opt):
-    """Fig. 1: regret (left) and Σ|angle| with the supervisor's dashed (right) per row."""
-    plt = _plt()
-    rows = [("easy", "Easy (force 2)"), ("hard", "Hard (force 10)"), ("hard-aor", "Hard + AOR")]
-    fig, axes = plt.subplots(3, 2, figsize=(7.5, 7), squeeze=False)
-    for r, (row, title) in enumerate(rows):
-        sup = None
-        for spec, summ in zip(specs, summaries):
-            if spec.tags.get("row") != row:
-                continue
-            res = load_result(root, spec)
-            n = np.arange(1, res.iterations + 1)
-            kw = {"color": ALGO_COLOR[spec.algorithm], "label": ALGO_LABEL[spec.algorithm], "lw": 1}
-            axes[r, 0].plot(n, _floor(res.regrets), **kw)
-            _mark_clipped(axes[r, 0], n, res.regrets, kw["color"])
-            axes[r, 1].plot(n, _metric(res, "angle_sum"), **kw)
-            sup = summ["supervisor_metric"]
-        if sup is not None:
-            axes[r, 1].axhline(sup, color="k", ls="--", lw=1, label="supervisor")
-        axes[r, 0].set_ylabel(f"{title}\ninstantaneous regret")
-        axes[r, 1].set_ylabel("Σ|angle| (rad)")
-        axes[r, 0].set_yscale("log")
-        axes[r, 1].set_yscale("log")
-    axes[0, 1].legend(loc="upper right")
-    for ax in axes[-1]:
-        ax.set_xlabel("iteration n")
-    fig.suptitle("Cart-pole (Fig. 1)" + (" — original settings" if opt.original else ""))
-    fig.tight_layout()
-    names = save_figure(fig, root, "figure")
-    plt.close(fig)
-    return names
-
-
-def figure_trials(root, specs, summaries, opt):
-    """Fig. 2: Σ|angle| over the last 50 iterations, one column per initial angle."""
-    plt = _plt()
-    trials = sorted({s.tags["trial"] for s in specs})
-    rows = [(alg, aor) for alg in opt.algorithms for aor in (False, True)]
-    fig, axes = plt.subplots(len(rows), len(trials), figsize=(1.45 * len(trials) + 1, 1.1 * len(rows) + 0.8),
-                             squeeze=False, sharex=True, sharey="row")
-    sup_by_trial = {}
-    for spec, summ in zip(specs, summaries):
-        r = rows.index((spec.algorithm, spec.aor is not None))
-        c = trials.index(spec.tags["trial"])
-        res = load_result(root, spec)
-        y = _metric(res, "angle_sum")
-        n = np.arange(1, res.iterations + 1)
-        last = slice(max(0, res.iterations - 50), None)
-        ax = axes[r, c]
-        ax.plot(n[last], y[last], color=ALGO_COLOR[spec.algorithm], lw=0.9, ls="-" if spec.aor is None else "-")
-        ax.axhline(summ["supervisor_metric"], color="k", ls="--", lw=0.6)
-        ax.tick_params(labelsize=5)
-        sup_by_trial[c] = spec.initial_angle
-        if c == 0:
-            ax.set_ylabel(f"{ALGO_LABEL[spec.algorithm]}{' +AOR' if spec.aor else ''}", fontsize=6)
-    for r in range(len(rows)):
-        axes[r, 0].set_ylim(bottom=0)  # after every curve is in: the row's shared autoscale covers them all
-    for c, angle in sup_by_trial.items():
-        axes[0, c].set_title(f"θ₀ = {angle:+.3f}", fontsize=6)
-    fig.suptitle("Cart-pole hard, 10 initial pole angles: Σ|angle| over the last 50 iterations (Fig. 2)", fontsize=8)
-    fig.tight_layout()
-    names = save_figure(fig, root, "figure", dpi=70)
-    plt.close(fig)
-    return names
-
-
-def figure_locomotion(title):
-    """A Fig. 3/4 drawer titled ``title``: regret and fraction of the supervisor's distance."""
-    def figure(root, specs, summaries, opt):
-        plt = _plt()
-        fig, axes = plt.subplots(2, 2, figsize=(7.5, 5), squeeze=False)
-        for spec, summ in zip(specs, summaries):
-            r = int(spec.aor is not None)
-            res = load_result(root, spec)
-            n = np.arange(1, res.iterations + 1)
-            kw = {"color": ALGO_COLOR[spec.algorithm], "label": ALGO_LABEL[spec.algorithm], "lw": 0.9}
-            axes[r, 0].plot(n, _floor(res.regrets), **kw)
-            _mark_clipped(axes[r, 0], n, res.regrets, kw["color"])
-            axes[r, 1].plot(n, _metric(res, "distance") / summ["supervisor_metric"], **kw)
-        for r, label in enumerate(("without AOR", "with AOR")):
-            axes[r, 0].set_ylabel(f"{label}\ninstantaneous regret")
-            axes[r, 0].set_yscale("log")
-            axes[r, 1].set_ylabel("distance / supervisor's")
-            axes[r, 1].axhline(1.0, color="k", ls="--", lw=0.8)
-        axes[0, 1].legend(loc="lower right")
-        for ax in axes[-1]:
-            ax.set_xlabel("iteration n")
-        fig.suptitle(title + (" — original settings" if opt.original else ""))
-        fig.tight_layout()
-        names = save_figure(fig, root, "figure")
-        plt.close(fig)
-        return names
-    return figure
-
-
-def figure_alpha(root, specs, summaries, opt):
-    """α̂_n under AOR, one panel per setting (log scale)."""
-    plt = _plt()
-    settings = [s for s in ("cartpole", "walker", "hopper") if any(sp.tags.get("setting") == s for sp in specs)]
-    fig, axes = plt.subplots(1, len(settings), figsize=(2.8 * len(settings), 2.6), squeeze=False)
-    for spec in specs:
-        c = settings.index(spec.tags["setting"])
-        res = load_result(root, spec)
-        axes[0, c].plot(np.arange(1, res.iterations + 1), res.alphas, color=ALGO_COLOR[spec.algorithm],
-                        label=ALGO_LABEL[spec.algorithm], lw=1)
-    for c, s in enumerate(settings):
-        axes[0, c].set_title({"cartpole": "cart-pole hard", "walker": "Walker2d", "hopper": "Hopper"}[s])
-        axes[0, c].set_xlabel("iteration n")
-        axes[0, c].set_yscale("log")
-    axes[0, 0].set_ylabel("α̂_n under AOR")
-    axes[0, 0].legend()
-    fig.tight_layout()
-    names = save_figure(fig, root, "figure")
-    plt.close(fig)
-    return names
-
-
-def figure_force(root, specs, summaries, opt):
-    """Mean λ̂ and average dynamic regret against force (log–log)."""
-    plt = _plt()
-    fig, axes = plt.subplots(1, 2, figsize=(7, 2.8), squeeze=False)
-    for alg in opt.algorithms:
-        rows = [(s.force_mag, summ) for s, summ in zip(specs, summaries) if s.algorithm == alg]
-        f = [x for x, _ in rows]
-        kw = {"color": ALGO_COLOR[alg], "label": ALGO_LABEL[alg], "marker": "o", "lw": 1, "ms": 3}
-        lam = np.array([np.nan if r["lambda_hat_mean"] is None else r["lambda_hat_mean"] for _, r in rows], dtype=float)
-        lam[~(lam > 0)] = np.nan  # λ̂ = 0 (θ* did not move) has no place on a log axis
-        axes[0, 0].plot(f, lam, **kw)
-        reg = np.array([r["average_dynamic_regret"] for _, r in rows], dtype=float)
-        axes[0, 1].plot(f, _floor(reg), **kw)
-        for x, v in zip(f, reg):
-            if not v <= REGRET_CEILING:
-                axes[0, 1].plot([x], [REGRET_CEILING], marker="^", color=ALGO_COLOR[alg], ms=5)
-    axes[0, 0].set_ylabel("mean λ̂ over the run")
-    axes[0, 1].set_ylabel("average dynamic regret R_D/N (▲: diverged)")
-    for ax in axes[0]:
-        ax.set_xscale("log", base=2)
-        ax.set_yscale("log")
-        ax.set_xlabel("cart-pole force magnitude")
-    axes[0, 0].legend()
-    fig.tight_layout()
-    names = save_figure(fig, root, "figure")
-    plt.close(fig)
-    return names
+    return [make_spec(f"force{f:g}-{alg}", "cartpole", alg, opt, aor=False, force_mag=f, seed=seed)
+            for f in forces for alg in opt.algorithms for seed in seed_list("cartpole", opt)]
 
 
 @dataclass(frozen=True)
 class Experiment:
+    """One experiment: its name, what it shows, its runs and its figure."""
+
     name: str
     description: str
     specs: Callable[[Options], list[RunSpec]]
@@ -352,15 +239,16 @@ class Experiment:
 
 EXPERIMENTS: dict[str, Experiment] = {e.name: e for e in (
     Experiment("cartpole", "Fig. 1: cart-pole easy / hard / hard+AOR, DAgger, IG, MIG, 100 iterations",
-               specs_cartpole, figure_cartpole),
-    Experiment("cartpole-trials", "Fig. 2: hard cart-pole from 10 initial pole angles, without/with AOR",
-               specs_trials, figure_trials),
+               specs_cartpole, figures.figure_cartpole),
+    Experiment("cartpole-trials", "Fig. 2: hard cart-pole from 10 initial conditions, without/with AOR",
+               specs_trials, figures.figure_trials),
     Experiment("walker", "Fig. 3: Walker2d (actions ×5), 300 iterations, without/with AOR",
-               _specs_locomotion("walker"), figure_locomotion("Walker2d (Fig. 3)")),
+               _specs_locomotion("walker"), figures.figure_locomotion("Walker2d (Fig. 3)")),
     Experiment("hopper", "Fig. 4: Hopper (actions ×5), 300 iterations, without/with AOR",
-               _specs_locomotion("hopper"), figure_locomotion("Hopper (Fig. 4)")),
-    Experiment("alpha", "α̂_n under AOR on hard cart-pole, Walker2d and Hopper", specs_alpha, figure_alpha),
-    Experiment("force-sweep", "mean λ̂ against cart-pole force ∈ {0.5, 2, 4, 8, 16, 32}", specs_force, figure_force),
+               _specs_locomotion("hopper"), figures.figure_locomotion("Hopper (Fig. 4)")),
+    Experiment("alpha", "α̂_n under AOR on hard cart-pole, Walker2d and Hopper", specs_alpha, figures.figure_alpha),
+    Experiment("force-sweep", "mean λ̂ against cart-pole force ∈ {0.5, 2, 4, 8, 16, 32}", specs_force,
+               figures.figure_force),
 )}
 
 
@@ -370,16 +258,32 @@ def default_out(name: str, opt: Options) -> Path:
     return Path("runs") / f"{name}{suffix}"
 
 
+def check_config(root: Path, config: dict, what: str) -> None:
+    """Refuse to mix runs: ``root/config.json``, if present, must list the same runs as ``config``."""
+    from ..errors import InputError
+
+    path = Path(root) / "config.json"
+    if not path.exists():
+        return
+    try:
+        old = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path} is not a readable regretlab configuration ({exc}); choose another --out") from exc
+    if old.get("runs") != json.loads(json.dumps(config["runs"])):
+        raise InputError(f"{root} holds a different configuration of {what}; choose another --out "
+                         "or delete it to start over")
+
+
 def run_experiment(name: str, out=None, options: Options | None = None, *, jobs: int = 1, scheduler=None,
-                   progress: bool = True, table: str = "parquet") -> dict:
+                   progress: bool = True, table: str = "parquet", reuse=()) -> dict:
     """Run (or resume) experiment ``name`` into ``out`` and return its summary (also ``out/summary.json``).
 
     ``out`` receives ``config.json`` (options and every run's spec), ``runs/RUN/…`` (one directory per
     run), ``table.csv`` (one row per run), ``figure.png`` / ``figure.pdf`` and ``summary.json``.
-    Re-running with the same options resumes: finished runs are kept, the rest run.
+    Re-running with the same options resumes: finished runs are kept, the rest run. Runs already
+    finished in the experiment directories ``reuse`` (``experiment all`` passes the earlier ones:
+    ``cartpole-trials`` and ``alpha`` repeat runs of ``cartpole``, ``walker`` and ``hopper``) are copied.
     """
-    import json
-
     import pandas as pd
 
     if name not in EXPERIMENTS:
@@ -390,15 +294,10 @@ def run_experiment(name: str, out=None, options: Options | None = None, *, jobs:
     specs = exp.specs(opt)
     config = {"experiment": name, "description": exp.description, "options": opt.to_dict(),
               "runs": [s.to_dict() for s in specs]}
-    cfg_path = root / "config.json"
-    if cfg_path.exists():
-        old = json.loads(cfg_path.read_text(encoding="utf-8"))
-        if old.get("runs") != json.loads(json.dumps(config["runs"])):
-            raise ValueError(f"{root} holds a different configuration of {name!r}; choose another --out "
-                             "or delete it to start over")
-    atomic_write_json(cfg_path, config)
+    check_config(root, config, repr(name))
+    atomic_write_json(root / "config.json", config)
     start = time.perf_counter()
-    summaries = execute(specs, root, jobs=jobs, scheduler=scheduler, progress=progress, table=table)
+    summaries = execute(specs, root, jobs=jobs, scheduler=scheduler, progress=progress, table=table, reuse=reuse)
     wall = time.perf_counter() - start
     frame = pd.DataFrame(summaries)
     atomic_write_with(root / "table.csv", lambda tmp: frame.to_csv(tmp, index=False))
