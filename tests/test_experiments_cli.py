@@ -86,16 +86,18 @@ def test_interrupt_keeps_finished_runs_and_exits_130(tmp_path, capsys, monkeypat
         calls.append(docs)
         return real(docs, progress)
 
+    from regretlab.cli import main
+
     monkeypatch.setattr(core, "compute_group", interrupted_after_one)
-    args = _parser().parse_args(["sweep", "--algorithms", "dagger", "--aor", "off", "--force", "2,10",
-                                 "--iterations", "2", "--no-progress", "--out", str(tmp_path)])
-    assert args.func(args) == 130
+    argv = ["sweep", "--algorithms", "dagger", "--aor", "off", "--force", "2,10", "--iterations", "2", "--no-progress",
+            "--out", str(tmp_path)]
+    assert main(argv) == 130
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "interrupted" in err and "resume" in err
+    assert err.count("\n") == 1 and "interrupted" in err and "resume" in err and "Traceback" not in err
     done = [d for d in (tmp_path / "runs").iterdir() if (d / "summary.json").exists()]
     assert len(done) == 1
     monkeypatch.setattr(core, "compute_group", real)
-    assert args.func(args) == 0  # resumes
+    assert main(argv) == 0  # resumes
 
 
 def test_report_tables_and_empty_directory(tmp_path, capsys):

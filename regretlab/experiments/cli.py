@@ -11,6 +11,8 @@ import json
 import math
 import sys
 
+from ..clitools import EXIT_STATUS_HELP, finite_float, nonnegative_int, positive_float, positive_int
+
 EXPERIMENT_NAMES = ("cartpole", "cartpole-trials", "walker", "hopper", "alpha", "force-sweep")
 
 EPILOG_EXPERIMENT = """\
@@ -48,8 +50,6 @@ examples:
   regretlab experiment all --seeds 10 --jobs 2
   regretlab experiment walker --original --jobs 2
   regretlab experiment force-sweep --scheduler tcp://127.0.0.1:8786
-
-exit status: 0 done, 2 bad input, 1 a failure during the work, 130 interrupted (finished runs are kept).
 """
 
 EPILOG_SWEEP = """\
@@ -62,68 +62,38 @@ configuration: median and 95 % bootstrap interval over the seeds), plus DIR/runs
 examples:
   regretlab sweep --env cartpole --force 2,10 --aor off,on --jobs 2 --out /tmp/sweep
   regretlab sweep --env cartpole --seeds 0,1,2,3 --algorithms dagger --scheduler tcp://127.0.0.1:8786 --out /tmp/s
-
-exit status: 0 done, 2 bad input, 1 a failure during the work, 130 interrupted (finished runs are kept).
 """
 
 
-def _number(text, kind, *, positive=True, allow_zero=False, what="value"):
-    try:
-        value = kind(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"expected {'an integer' if kind is int else 'a number'}, got {text!r}") from exc
-    if kind is float and not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{what} must be finite, got {text!r}")
-    if positive and not (value > 0 or (allow_zero and value == 0)):
-        raise argparse.ArgumentTypeError(f"{what} must be {'≥ 0' if allow_zero else '> 0'}, got {text!r}")
-    return value
-
-
-def _positive_int(text):
-    return _number(text, int, what="the value")
-
-
-def _count(text):
-    return _number(text, int, allow_zero=True, what="the value")
-
-
-def _positive_float(text):
-    return _number(text, float, what="the value")
-
-
 def _unit_float(text):
-    value = _number(text, float, what="t")
+    value = positive_float(text)
     if not value < 1:
         raise argparse.ArgumentTypeError(f"t must lie in (0, 1), got {text!r}")
     return value
 
 
 def _jobs(text):
-    value = _number(text, int, positive=False, what="--jobs")
+    try:
+        value = int(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from exc
     if value == 0 or value < -1:
         raise argparse.ArgumentTypeError(f"--jobs is a number of workers ≥ 1, or -1 for all cores; got {text!r}")
     return value
 
 
-def _floats(text):
-    values = tuple(_number(x.strip(), float, what="every value") for x in text.split(",") if x.strip())
-    if not values:
-        raise argparse.ArgumentTypeError(f"expected comma-separated positive numbers, got {text!r}")
-    return values
+def _list(kind, what):
+    def parse(text):
+        values = tuple(kind(x.strip()) for x in text.split(",") if x.strip())
+        if not values:
+            raise argparse.ArgumentTypeError(f"expected comma-separated {what}, got {text!r}")
+        return values
+    return parse
 
 
-def _angles(text):
-    values = tuple(_number(x.strip(), float, positive=False, what="an angle") for x in text.split(",") if x.strip())
-    if not values:
-        raise argparse.ArgumentTypeError(f"expected comma-separated angles, got {text!r}")
-    return values
-
-
-def _ints(text):
-    values = tuple(_number(x.strip(), int, allow_zero=True, what="a seed") for x in text.split(",") if x.strip())
-    if not values:
-        raise argparse.ArgumentTypeError(f"expected comma-separated seeds (integers ≥ 0), got {text!r}")
-    return values
+_floats = _list(positive_float, "positive numbers")
+_angles = _list(finite_float, "angles")
+_ints = _list(nonnegative_int, "seeds (integers ≥ 0)")
 
 
 def _algorithms(text):
@@ -161,14 +131,14 @@ def _add_common(p, seeds=True):
     g.add_argument("--quick", action="store_true",
                    help="a smoke test: 24 cart-pole / 21 MuJoCo iterations (AOR tunes twice), T = 25 for MuJoCo, 1-2 seeds")
     if seeds:
-        g.add_argument("--seeds", type=_count, metavar="S",
+        g.add_argument("--seeds", type=nonnegative_int, metavar="S",
                        help="seeds per configuration (default 10; --original 0: the fixed reset state, one trial)")
-    g.add_argument("--iterations", "-n", type=_positive_int, help="iterations N per run (default 100 cart-pole, 300 MuJoCo)")
-    g.add_argument("--horizon", type=_positive_int, help="rollout steps T (default 200)")
-    g.add_argument("--alpha1", type=_positive_float, help="initial regularization alpha_1 (default 0.1 cart-pole, 1.0 MuJoCo)")
-    g.add_argument("--eta-ig", type=_positive_float, help="IG step size (default 1e-4)")
-    g.add_argument("--eta-mig", type=_positive_float, help="MIG step size (default 0.01)")
-    g.add_argument("--inner-steps", "--K", dest="inner_steps", type=_positive_int, metavar="K",
+    g.add_argument("--iterations", "-n", type=positive_int, help="iterations N per run (default 100 cart-pole, 300 MuJoCo)")
+    g.add_argument("--horizon", type=positive_int, help="rollout steps T (default 200)")
+    g.add_argument("--alpha1", type=positive_float, help="initial regularization alpha_1 (default 0.1 cart-pole, 1.0 MuJoCo)")
+    g.add_argument("--eta-ig", type=positive_float, help="IG step size (default 1e-4)")
+    g.add_argument("--eta-mig", type=positive_float, help="MIG step size (default 0.01)")
+    g.add_argument("--inner-steps", "--K", dest="inner_steps", type=positive_int, metavar="K",
                    help="MIG inner steps K per iteration (default 20)")
     g.add_argument("--divide-eta-by-K", dest="divide_eta_by_K", action="store_true", default=None,
                    help="MIG steps of eta/K (the original code's)")
@@ -176,13 +146,13 @@ def _add_common(p, seeds=True):
                    help="Walker2d model: walker2d_v5.xml (paper preset) or walker2d.xml (--original), or a path")
     a = p.add_argument_group("AOR (Algorithm 4) options")
     a.add_argument("--t", type=_unit_float, help="Tune weight t in (0, 1) (default 0.01 cart-pole, 0.1 MuJoCo)")
-    a.add_argument("--every", type=_positive_int, help="tune alpha every k iterations (default 10)")
-    a.add_argument("--window", type=_positive_int, help="lambda-hats averaged by Estimate (default 10)")
-    a.add_argument("--prior-ones", type=_count, help="pseudo-samples 1.0 averaged into lambda-bar (original: 10)")
+    a.add_argument("--every", type=positive_int, help="tune alpha every k iterations (default 10)")
+    a.add_argument("--window", type=positive_int, help="lambda-hats averaged by Estimate (default 10)")
+    a.add_argument("--prior-ones", type=nonnegative_int, help="pseudo-samples 1.0 averaged into lambda-bar (original: 10)")
     a.add_argument("--gate", type=_gate, help="WINDOW:THRESHOLD: tune only while mean f(theta*)/f(theta) < THRESHOLD")
     a.add_argument("--fixed-eta", dest="eta_follows_alpha", action="store_const", const=False, default=None,
                    help="keep eta fixed when AOR changes alpha")
-    a.add_argument("--max-growth", type=_positive_float, help="cap on alpha's growth factor per tune (default: none)")
+    a.add_argument("--max-growth", type=positive_float, help="cap on alpha's growth factor per tune (default: none)")
     a.add_argument("--lambda-reference", choices=["resolve", "stored"],
                    help="lambda-hat against theta*_(n-1) re-solved at the current alpha (paper preset) or as stored "
                         "(--original)")
@@ -214,10 +184,10 @@ def _options(args, algorithms=None):
     return Options(**kw)
 
 
-def _interrupted(command: str, out) -> int:
-    print(f"regretlab {command}: interrupted; finished runs are kept in {out}/ — run the same command again "
-          "to resume", file=sys.stderr)
-    return 130
+def _interrupted(out):
+    from ..errors import Interrupted
+
+    return Interrupted(f"finished runs are kept in {out}/; run the same command again to resume")
 
 
 def cmd_experiment(args) -> int:
@@ -238,7 +208,7 @@ def cmd_experiment(args) -> int:
             summary = run_experiment(name, out, opt, jobs=args.jobs, scheduler=args.scheduler,
                                      progress=not args.no_progress, table=args.table, reuse=tuple(done))
         except KeyboardInterrupt:
-            return _interrupted("experiment", out)
+            raise _interrupted(out) from None
         done.append(out)
         if args.json:
             print(json.dumps({k: v for k, v in summary.items() if k != "rows"}, indent=2))
@@ -272,7 +242,7 @@ def cmd_sweep(args) -> int:
         table = run_sweep(grid, out, _options(args), jobs=args.jobs, scheduler=args.scheduler,
                           progress=not args.no_progress)
     except KeyboardInterrupt:
-        return _interrupted("sweep", out)
+        raise _interrupted(out) from None
     cols = ["name", "average_dynamic_regret", "regret_last10_mean", "regret_alpha1_last10_mean", "lambda_hat_mean",
             "alpha_final", "metric_final"]
     if args.json:
@@ -303,7 +273,7 @@ def register(subparsers) -> None:
         "experiment", help="run an experiment of Section 10 (cart-pole, Walker2d, Hopper) and draw its figure",
         description="Run one of the paper's experiments (Section 10, 'Empirical Evaluation') on gymnasium and "
                     "MuJoCo with the shipped supervisors, write per-run records, a table, a summary and the figure.",
-        epilog=EPILOG_EXPERIMENT, formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=EPILOG_EXPERIMENT + "\n" + EXIT_STATUS_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("name", choices=EXPERIMENT_NAMES + ("all",), metavar="NAME",
                    help="one of: " + ", ".join(EXPERIMENT_NAMES) + ", all")
     p.add_argument("--algorithms", type=_algorithms, help="comma-separated subset of dagger,ig,mig (default all)")
@@ -314,7 +284,7 @@ def register(subparsers) -> None:
         "sweep", help="run a grid (algorithm x AOR x force x initial condition x seed) on joblib or Dask",
         description="Run every combination of the given axes in parallel — locally with joblib (--jobs) or on a "
                     "Dask cluster (--scheduler) — and gather the results into one table.",
-        epilog=EPILOG_SWEEP, formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=EPILOG_SWEEP + "\n" + EXIT_STATUS_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     s.add_argument("--env", choices=["cartpole", "walker", "hopper"], default="cartpole", help="setting (default cartpole)")
     s.add_argument("--algorithms", type=_algorithms, help="comma-separated subset of dagger,ig,mig (default all)")
     s.add_argument("--aor", type=_switches, default=(False, True), help="off,on (default both)")
