@@ -9,7 +9,7 @@ import pytest
 
 from regretlab.errors import ConfigError, InputError, RolloutOverflowError
 from regretlab.problems.linear import LinearSystem
-from regretlab.problems.noise import GaussianNoise, sample_bytes
+from regretlab.problems.noise import GaussianNoise, moment_steps, sample_bytes
 from regretlab.sampling import Sampling
 from regretlab.sets import Box
 from regretlab.testing.strategies import random_system
@@ -66,7 +66,11 @@ def virtual_trajectory_stats(system: LinearSystem, theta_gen):
     return c * G, c * C, c * const
 
 
-def test_moment_recursion_equals_the_virtual_trajectory_closed_form(system):
+@pytest.mark.parametrize("m", [2, 9])  # doubling of the affine (vec P, μ, 1) recursion, and step by step
+def test_moment_recursion_equals_the_virtual_trajectory_closed_form(m):
+    rng = np.random.default_rng(3)
+    system = noisy(random_system(rng, m, 1, kind="stable", steps=12), W=random_psd(rng, m, 0.05),
+                   s1_cov=random_psd(rng, m, 0.2))
     theta = system.theta_set.project(system.theta1 + 0.1)
     stats = system.expected_stats(theta)
     G, C, const = virtual_trajectory_stats(system, theta)
@@ -76,6 +80,9 @@ def test_moment_recursion_equals_the_virtual_trajectory_closed_form(system):
     mu, P = system.moments(theta)
     np.testing.assert_allclose(system.weight * P.sum(axis=0), stats.gram, rtol=1e-13)
     np.testing.assert_allclose(mu, system.states(theta), rtol=1e-13, atol=1e-15)
+    mu_loop, P_loop = moment_steps(system.closed_loop(theta), system.s1, system.noise, system.steps)
+    np.testing.assert_allclose(P_loop, P, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(mu_loop, mu, rtol=1e-12, atol=1e-15)
 
 
 def test_moment_recursion_against_monte_carlo_within_the_clt_tolerance(system):

@@ -23,7 +23,7 @@ from .._validate import as_count, as_finite_array, check_memory
 from ..errors import InputError, RolloutOverflowError
 from ..losses.ridge import RidgeLoss, RidgeStats
 from ..sets import Free, ThetaSet
-from .noise import GaussianNoise, expected_statistics, moment_sequence, moment_sums, sample_states
+from .noise import GaussianNoise, expected_statistics, gram, moment_sequence, moment_sums, sample_states
 
 #: states beyond this magnitude make the squared-state sums overflow: the rollout is refused
 STATE_LIMIT = 1e150
@@ -259,8 +259,8 @@ class LinearSystem:
             X = S[:, lo:hi].reshape(-1, self.m)
             U = self.labels(X)
             c = self.weight / (hi - lo)
-            losses.append(RidgeLoss(RidgeStats(c * (X.T @ X), c * (X.T @ U), float(c * np.sum(U * U)), len(X)),
-                                    alpha))
+            losses.append(RidgeLoss(RidgeStats(c * gram(X), c * gram(X, U), float(c * np.einsum("ij,ij->", U, U)),
+                                               len(X)), alpha))
         return losses[0] if groups == 1 else losses
 
     def _overflow(self, theta_gen, what: str):

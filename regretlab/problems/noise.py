@@ -90,33 +90,73 @@ class GaussianNoise:
         return psd_factor(self.s1_cov)
 
 
+#: up to this many states the moments are rolled out as one affine recursion in (vec P, μ, 1) by doubling
+DOUBLING_MAX_STATES = 8
+
+
 def moment_sequence(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """(μ (N, m), P (N, m, m)): μ_t = E s_t and P_t = E[s_t s_tᵀ] for t = 1..N, by the moment recursion."""
+    """(μ (N, m), P (N, m, m)): μ_t = E s_t and P_t = E[s_t s_tᵀ] for t = 1..N, by the moment recursion.
+
+    For m ≤ :data:`DOUBLING_MAX_STATES` the recursion is run as the affine map z_{t+1} = T z_t of
+    z = (vec P, μ, 1), vec(M P Mᵀ) = (M ⊗ M) vec P (row-major), by doubling: log₂N products instead of N
+    steps. Otherwise step by step (:func:`moment_steps`).
+    """
+    m = len(s1)
+    if m > DOUBLING_MAX_STATES:
+        return moment_steps(M, s1, noise, steps)
+    Z = _affine_doubling(M, s1, noise, steps)
+    return Z[:, m * m:m * m + m], Z[:, :m * m].reshape(steps, m, m)
+
+
+def moment_sums(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """(Σ_t μ_t, Σ_t P_t) over t = 1..N, by the moment recursion (see :func:`moment_sequence`)."""
+    m = len(s1)
+    if m > DOUBLING_MAX_STATES:
+        mu, P = moment_steps(M, s1, noise, steps)
+        with np.errstate(over="ignore", invalid="ignore"):
+            return mu.sum(axis=0), P.sum(axis=0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        z = _affine_doubling(M, s1, noise, steps).sum(axis=0)
+    return z[m * m:m * m + m], z[:m * m].reshape(m, m)
+
+
+def moment_steps(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """The moment recursion μ_{t+1} = Mμ_t, P_{t+1} = M P_t Mᵀ + W step by step: (μ (N, m), P (N, m, m))."""
     m = len(s1)
     mu = np.empty((steps, m))
     P = np.empty((steps, m, m))
     mu[0] = s1
     P[0] = noise.s1_cov + np.outer(s1, s1)
-    with np.errstate(over="ignore", invalid="ignore"):
+    with np.errstate(over="ignore", invalid="ignore"):  # an unstable loop overflows: the caller refuses it
         for t in range(steps - 1):
             mu[t + 1] = M @ mu[t]
             P[t + 1] = M @ P[t] @ M.T + noise.W
     return mu, P
 
 
-def moment_sums(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: int) -> tuple[np.ndarray, np.ndarray]:
-    """(Σ_t μ_t, Σ_t P_t) over t = 1..N, by the moment recursion (no per-step storage)."""
-    mu = np.array(s1, dtype=float)
-    P = noise.s1_cov + np.outer(mu, mu)
-    sum_mu, sum_P = mu.copy(), P.copy()
-    W, MT = noise.W, M.T
+def _affine_doubling(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: int) -> np.ndarray:
+    """Rows z_1..z_N of z_{t+1} = T z_t, z = (vec P_t, μ_t, 1): rows [k, 2k) are rows [0, k) times (T^k)ᵀ."""
+    m = len(s1)
+    q = m * m
+    T = np.zeros((q + m + 1, q + m + 1))
+    T[:q, :q] = (M[:, None, :, None] * M[None, :, None, :]).reshape(q, q)  # M ⊗ M
+    T[:q, -1] = noise.W.ravel()
+    T[q:q + m, q:q + m] = M
+    T[-1, -1] = 1.0
+    Z = np.empty((steps, q + m + 1))
+    Z[0, :q] = (noise.s1_cov + np.outer(s1, s1)).ravel()
+    Z[0, q:q + m] = s1
+    Z[0, -1] = 1.0
+    power_T = T.T
+    filled = 1
     with np.errstate(over="ignore", invalid="ignore"):  # an unstable loop overflows: the caller refuses it
-        for _ in range(steps - 1):
-            mu = M @ mu
-            P = M @ P @ MT + W
-            sum_mu += mu
-            sum_P += P
-    return sum_mu, sum_P
+        while filled < steps:
+            take = min(filled, steps - filled)
+            np.matmul(Z[:take], power_T, out=Z[filled:filled + take])
+            filled += take
+            if filled < steps:
+                power_T = power_T @ power_T
+    return Z
 
 
 def expected_statistics(sum_mu: np.ndarray, sum_P: np.ndarray, K: np.ndarray, k: np.ndarray, steps: int,
@@ -130,6 +170,18 @@ def expected_statistics(sum_mu: np.ndarray, sum_P: np.ndarray, K: np.ndarray, k:
     C = G @ K.T + weight * np.outer(sum_mu, k)
     const = float(np.sum((K @ G) * K) + 2.0 * weight * (k @ (K @ sum_mu)) + weight * steps * (k @ k))
     return G, C, const
+
+
+def gram(X: np.ndarray, Y: np.ndarray | None = None) -> np.ndarray:
+    """XᵀX (or XᵀY) for a tall X (n × m, n large).
+
+    One column goes through einsum: OpenBLAS multithreads the dot product behind a (1 × n)(n × 1) product,
+    which on a loaded machine costs milliseconds instead of microseconds.
+    """
+    Y = X if Y is None else Y
+    if X.shape[1] == 1 or Y.shape[1] == 1:
+        return np.einsum("ti,tj->ij", X, Y)
+    return X.T @ Y
 
 
 def sample_bytes(trajectories: int, steps: int, m: int) -> int:
@@ -157,7 +209,7 @@ def sample_states(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: in
     m = len(s1)
     check_sample_size(trajectories, steps, m)
     S = rng.standard_normal((steps, trajectories, m))  # the draws z_t, overwritten by the states s_t
-    E = S[1:] @ noise.W_factor.T if steps > 1 else None  # w_t = L_W z_{t+1}
+    E = (S[1:].reshape(-1, m) @ noise.W_factor.T).reshape(steps - 1, trajectories, m)  # w_t = L_W z_{t+1}
     S[0] = S[0] @ noise.s1_factor.T + s1
     MT = M.T
     with np.errstate(over="ignore", invalid="ignore"):

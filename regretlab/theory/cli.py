@@ -19,6 +19,13 @@ examples:
   regretlab check system.toml
   regretlab check system.toml --json > constants.json
   regretlab check scalar.toml --symbolic
+  regretlab check --experiment cartpole --force 10
+
+--experiment probes a bundled experiment problem empirically instead (no closed form): α and γ from
+the Hessians at sampled θ', β and λ̂ from sampled pairs, F's modulus by differences of the exact
+argmin over step sizes (a quotient that grows as the step shrinks: F jumps, Assumption 4 fails), fixed
+points by Anderson and Banach iteration. Same JSON keys, every constant "certified": false with a
+"method", plus "empirical" (docs/cli-json.md).
 
 With --json the output is one object with keys dimension, constants{alpha,gamma,beta,G:{lower,
 upper,certified},D}, lambda, psi, contraction_modulus, fixed_points[{theta,modulus,spectral_radius,
@@ -38,7 +45,7 @@ def register(subparsers) -> argparse.ArgumentParser:
         description="Verify the conditions of the paper's theorems for a linear system: certified bounds "
                     "of the constants of Assumptions 1-4, the fixed points θ* of F, the step sizes.",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("system", metavar="SYSTEM.toml", help="system file (format: docs/system-format.md)")
+    p.add_argument("system", metavar="SYSTEM.toml", nargs="?", help="system file (format: docs/system-format.md)")
     p.add_argument("--json", action="store_true", help="print the JSON object of docs/cli-json.md instead of the report")
     p.add_argument("--symbolic", action="store_true",
                    help="also print the exact sympy expressions of f, ∇f, ∇²f, ∂_θ'∇f (N ≤ 10 and d ≤ 2, "
@@ -49,8 +56,44 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--rel-tol", type=positive_float, default=0.05, metavar="R",
                    help="stop refining a certified bound once within R of the best witness (default 0.05)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the sampling, an integer ≥ 0 (default 0)")
+    g = p.add_argument_group("empirical check of an experiment problem (instead of SYSTEM.toml)")
+    g.add_argument("--experiment", choices=EXPERIMENTS, default=None,
+                   help="probe this bundled experiment problem (Section 10) empirically")
+    g.add_argument("--force", type=positive_float, default=None, metavar="F",
+                   help="force magnitude (cart-pole: 2 easy, 10 hard; locomotion: the action scale, default 5)")
+    g.add_argument("--horizon", type=positive_int, default=None, metavar="T", help="rollout length (default 200)")
+    g.add_argument("--radius", type=positive_float, default=0.5, metavar="R",
+                   help="θ' is sampled in the box of half-width R around θ₁ (default 0.5)")
+    g.add_argument("--samples", type=positive_int, default=12, metavar="n",
+                   help="sampled θ' (default 12; every pair gives a β and a λ̂ quotient)")
+    g.add_argument("--sweep", type=nonnegative_int, default=4, metavar="k",
+                   help="base points of the modulus sweep (default 4)")
+    g.add_argument("--max-iter", type=positive_int, default=100, metavar="k",
+                   help="F-evaluations of each fixed-point iteration (default 100)")
     p.set_defaults(func=cmd_check)
     return p
+
+
+#: the bundled experiment problems ``--experiment`` can probe
+EXPERIMENTS = ("cartpole", "walker", "hopper")
+
+
+def experiment_problem(name: str, force: float | None = None, horizon: int | None = None):
+    """The :class:`~regretlab.problems.gym.GymProblem` of a bundled experiment with the paper's settings."""
+    from ..errors import InputError
+    from ..experiments.core import supervisor_for
+    from ..experiments.envs import CARTPOLE_EASY_FORCE, HORIZON, LOCOMOTION_FORCE, EnvFactory
+    from ..problems.gym import GymProblem
+
+    if name not in EXPERIMENTS:
+        raise InputError(f"unknown experiment {name!r}; choose one of {EXPERIMENTS}")
+    cart = name == "cartpole"
+    force = (CARTPOLE_EASY_FORCE if cart else LOCOMOTION_FORCE) if force is None else float(force)
+    if not (force > 0 and force < float("inf")):
+        raise InputError(f"--force must be a finite positive number, got {force}")
+    horizon = HORIZON if horizon is None else horizon
+    return GymProblem(EnvFactory(name, force_mag=force), supervisor_for(name), horizon, alpha=0.1 if cart else 1.0,
+                      policy="sign" if cart else "linear")
 
 
 def cmd_check(args) -> int:
@@ -58,6 +101,11 @@ def cmd_check(args) -> int:
     from ..config import load_system
     from ..errors import InputError
     from .report import analyze, format_report
+
+    if (args.system is None) == (args.experiment is None):
+        raise InputError("give either SYSTEM.toml or --experiment NAME")
+    if args.experiment is not None:
+        return _cmd_check_experiment(args)
 
     if args.rel_tol is not None and not args.rel_tol > 0:
         raise InputError(f"--rel-tol must be > 0, got {args.rel_tol}")
@@ -73,4 +121,19 @@ def cmd_check(args) -> int:
         print_json(report.to_json(), indent=2)  # undefined numbers (∞, NaN) are null (docs/cli-json.md)
     else:
         print(format_report(report))
+    return 0
+
+
+def _cmd_check_experiment(args) -> int:
+    """``regretlab check --experiment NAME``: the empirical check of :mod:`regretlab.theory.empirical`."""
+    from .empirical import check_problem, format_empirical
+
+    problem = experiment_problem(args.experiment, args.force, args.horizon)
+    report = check_problem(problem, radius=args.radius, n_samples=args.samples,
+                           n_sweep=min(args.sweep, max(args.samples - 1, 0)), seed=args.seed, max_iter=args.max_iter)
+    if args.json:
+        print_json(report.to_json(), indent=2)
+    else:
+        print(f"{args.experiment} (force {problem.env_factory.kwargs['force_mag']:g}, T = {problem.horizon}):")
+        print(format_empirical(report))
     return 0
