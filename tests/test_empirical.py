@@ -117,7 +117,14 @@ def test_json_has_the_check_keys_with_certified_false_and_a_method(systems):
         assert emp["constants"][k]["certified"] is False and emp["constants"][k]["method"]
     assert all(v is not True for v in emp["conditions"].values())
     assert {"theta", "modulus", "residual", "attracting"} <= set(emp["fixed_points"][0])
-    assert {"lambda_hat", "pairs", "modulus_sweep", "lipschitz"} <= set(emp["empirical"])
+    assert set(emp["empirical"]) == {"region", "rollouts", "seconds", "lambda_hat", "pairs", "modulus_sweep",
+                                     "lipschitz", "lipschitz_reason", "reasons", "notes"}  # docs/cli-json.md
+    assert set(emp["empirical"]["lambda_hat"]) == {"count", "min", "median", "q90", "max"}
+    assert set(emp["empirical"]["pairs"][0]) == {"distance", "lambda_hat", "beta"}
+    assert set(emp["empirical"]["modulus_sweep"][0]) == {"h", "modulus_max", "modulus_median", "max_difference",
+                                                         "beta_max"}
+    assert set(emp["fixed_points"][0]) == {"theta", "modulus", "residual", "attracting", "spectral_radius",
+                                           "method", "converged"}
     assert len(emp["empirical"]["pairs"]) == 6
     assert "Lipschitz" in format_empirical(report)
 
@@ -135,3 +142,31 @@ def test_free_theta_uses_a_box_around_theta1():
 def test_bad_arguments(kwargs, message):
     with pytest.raises(InputError, match=message):
         check_problem(StepProblem(), **kwargs)
+
+
+def test_cli_check_experiment_cartpole_json(capsys):
+    """`regretlab check --experiment cartpole --force 10`: hard cart-pole's sign policy makes F jump."""
+    import json
+
+    pytest.importorskip("gymnasium")
+    from regretlab.cli import main
+
+    assert main(["check", "--experiment", "cartpole", "--force", "10", "--samples", "4", "--sweep", "3",
+                 "--max-iter", "3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["dimension"] == 4 and out["constants"]["beta"]["certified"] is False
+    assert out["empirical"]["lipschitz"] is False and out["conditions"]["contraction"] is False
+
+
+@pytest.mark.parametrize("argv", [["check"], ["check", "x.toml", "--experiment", "cartpole"],
+                                  ["check", "--experiment", "cartpole", "--force", "-1"],
+                                  ["check", "--experiment", "cartpole", "--samples", "1"]])
+def test_cli_check_bad_arguments_exit_2(argv, capsys):
+    from regretlab.cli import main
+
+    try:
+        status = main(argv)
+    except SystemExit as exc:  # argparse refuses the option itself
+        status = exc.code
+    assert status == 2
+    assert "error" in capsys.readouterr().err

@@ -4,7 +4,7 @@ the best-response map F and its fixed points, and one check per theorem.
 Modules: :mod:`.rollout` (forward-mode derivatives of the rollout), :mod:`.constants` (witnesses),
 :mod:`.intervals` + :mod:`.certified` (rigorous bounds), :mod:`.fixedpoint` (F, J_F, θ*),
 :mod:`.theorems` (one function per result), :mod:`.symbolic` (sympy), :mod:`.report`
-(``regretlab check``), :mod:`.cli`. Names below are imported lazily (``from regretlab.theory import analyze``).
+(``regretlab check``), :mod:`.empirical` (the empirical check of any problem), :mod:`.cli`. Names below are imported lazily (``from regretlab.theory import analyze``).
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ _EXPORTS = {
     "best_response": "fixedpoint", "best_response_jacobian": "fixedpoint", "contraction_modulus": "fixedpoint",
     "find_fixed_points": "fixedpoint", "banach": "fixedpoint", "newton": "fixedpoint", "anderson": "fixedpoint",
     "TheoryConstants": "theorems", "TheoremCheck": "theorems",
+    "check_problem": "empirical", "EmpiricalReport": "empirical",
 }
 
 __all__ = sorted(_EXPORTS)

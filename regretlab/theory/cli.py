@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..clitools import EXIT_STATUS_HELP, nonnegative_int, positive_float, print_json
+from ..clitools import EXIT_STATUS_HELP, nonnegative_int, positive_float, positive_int, print_json
 
 EPILOG = """\
 what it computes (over the whole of Θ):
