@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv demo test bench checks clean
+.PHONY: venv demo test test-fast bench checks clean
 
 venv: $(STAMP)
 
@@ -17,8 +17,14 @@ $(STAMP): pyproject.toml
 demo: venv
 	MPLBACKEND=Agg $(BIN)/regretlab demo --out demo-output
 
+# the full default suite (what CI runs), on TEST_WORKERS processes (pytest-xdist)
+TEST_WORKERS ?= 2
 test: venv
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadgroup
+
+# the edit loop: the unit tests only (no examples, docs, CLI subprocesses or experiments)
+test-fast: venv
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(TEST_WORKERS) -m "not slow and not integration"
 
 bench: venv
 	MPLBACKEND=Agg $(BIN)/python -m benchmarks

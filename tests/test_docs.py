@@ -1,15 +1,15 @@
 """The docs cannot rot: every ```python block of docs/*.md runs (in order, one namespace per page, in a
 temporary directory), every ``$ regretlab ...`` line of a ```console block runs through the CLI, and the
-JSON structures of docs/cli-json.md are exactly the keys the CLI prints."""
+JSON structures of docs/cli-json.md are exactly the keys the CLI prints.
+
+The CLI runs in this process (``regretlab.cli.main``, the console script's entry point), not as a
+subprocess: the same code, without a fresh interpreter and its imports for every documented command."""
 
 from __future__ import annotations
 
 import json
-import os
 import re
 import shlex
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -31,8 +31,18 @@ def regretlab_commands(code: str) -> list[list[str]]:
     for line in code.splitlines():
         line = line.strip()
         if line.startswith("$ regretlab "):
-            out.append([sys.executable, "-m", "regretlab.cli"] + shlex.split(line[len("$ regretlab "):]))
+            out.append(shlex.split(line[len("$ regretlab "):]))
     return out
+
+
+def cli(argv: list[str], capsys) -> tuple[int, str, str]:
+    """(exit status, stdout, stderr) of ``regretlab ARGV``, run in this process."""
+    from regretlab.cli import main
+
+    capsys.readouterr()
+    status = main(argv)
+    out, err = capsys.readouterr()
+    return status, out, err
 
 
 def test_the_documentation_pages_exist():
@@ -41,7 +51,7 @@ def test_the_documentation_pages_exist():
 
 
 @pytest.mark.parametrize("page", PAGES, ids=[p.stem for p in PAGES])
-def test_page_code_blocks_run(page, tmp_path, monkeypatch):
+def test_page_code_blocks_run(page, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
     namespace = {"__name__": f"docs_{page.stem.replace('-', '_')}"}
@@ -52,9 +62,8 @@ def test_page_code_blocks_run(page, tmp_path, monkeypatch):
             ran += 1
         else:
             for argv in regretlab_commands(code):
-                done = subprocess.run(argv, capture_output=True, text=True, timeout=120,
-                                      env={**os.environ, "MPLBACKEND": "Agg"})
-                assert done.returncode == 0, f"{page.name}: {' '.join(argv[3:])}\n{done.stderr[-2000:]}"
+                status, _, err = cli(argv, capsys)
+                assert status == 0, f"{page.name}: regretlab {' '.join(argv)}\n{err[-2000:]}"
                 ran += 1
     assert ran > 0, f"{page.name} has no executable block"
 
@@ -76,7 +85,7 @@ def _same_keys(doc, real, where="$"):
         _same_keys(doc[0], real[0], f"{where}[0]")
 
 
-def test_cli_json_page_matches_the_printed_keys(tmp_path):
+def test_cli_json_page_matches_the_printed_keys(tmp_path, capsys):
     documented = [_skeleton(code) for kind, code in blocks(DOCS / "cli-json.md", ("json",))]
     assert [sorted(d) for d in documented] == [
         sorted(["algorithm", "iterations", "dynamic_regret", "static_regret", "path_variation",
@@ -85,10 +94,11 @@ def test_cli_json_page_matches_the_printed_keys(tmp_path):
                 "fixed_point_search", "conditions", "step_sizes"])]
     system = tmp_path / "system.toml"
     system.write_text(re.search(r"```toml\n(.*?)```", (DOCS / "system-format.md").read_text(), re.DOTALL).group(1))
-    cli = [sys.executable, "-m", "regretlab.cli"]
-    run = json.loads(subprocess.run(cli + ["run", str(system), "--iterations", "3", "--json"], capture_output=True,
-                                    text=True, check=True).stdout)
-    check = json.loads(subprocess.run(cli + ["check", str(system), "--json"], capture_output=True, text=True,
-                                      check=True).stdout)
+    status, out, _ = cli(["run", str(system), "--iterations", "3", "--json"], capsys)
+    assert status == 0
+    run = json.loads(out)
+    status, out, _ = cli(["check", str(system), "--json"], capsys)
+    assert status == 0
+    check = json.loads(out)
     _same_keys(documented[0], run)
     _same_keys(documented[1], check)

@@ -1,10 +1,15 @@
-"""Smoke test of the teaching examples: each ``examples/NN_*.py --quick`` exits 0 and writes its figure."""
+"""Smoke test of the teaching examples: each ``examples/NN_*.py --quick`` exits 0 and writes its figure.
+
+The scripts run as ``__main__`` in this process (``runpy``), with their command line in ``sys.argv``: the
+same code path as ``python examples/NN_*.py --quick --out DIR``, without paying a fresh interpreter and
+the numpy/cvxpy/python-control imports eight times.
+"""
 
 from __future__ import annotations
 
 import os
 import re
-import subprocess
+import runpy
 import sys
 from pathlib import Path
 
@@ -18,12 +23,19 @@ def test_the_eight_lessons_exist():
 
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=[p.stem for p in EXAMPLES])
-def test_example_runs_quick_and_writes_its_figure(script, tmp_path):
-    env = {**os.environ, "MPLBACKEND": "Agg"}
-    done = subprocess.run([sys.executable, str(script), "--quick", "--out", str(tmp_path)], capture_output=True,
-                          text=True, timeout=120, env=env)
-    assert done.returncode == 0, done.stderr[-3000:]
+def test_example_runs_quick_and_writes_its_figure(script, tmp_path, monkeypatch, capsys):
+    import matplotlib.pyplot as plt
+
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    monkeypatch.setattr(sys, "argv", [str(script), "--quick", "--out", str(tmp_path)])
+    try:
+        runpy.run_path(str(script), run_name="__main__")
+    except SystemExit as exc:
+        assert exc.code in (0, None), f"{script.name} exited with {exc.code}"
+    finally:
+        plt.close("all")
+    stdout = capsys.readouterr().out
     figure = tmp_path / f"{script.stem}.png"
     assert figure.is_file() and figure.stat().st_size > 10_000, sorted(os.listdir(tmp_path))
-    assert f"figure: {figure}" in done.stdout
-    assert not re.search(r"\bnan\b", done.stdout, re.IGNORECASE)  # measured numbers, never NaN
+    assert f"figure: {figure}" in stdout
+    assert not re.search(r"\bnan\b", stdout, re.IGNORECASE)  # measured numbers, never NaN
