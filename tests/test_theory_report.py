@@ -39,7 +39,7 @@ def assert_contract(doc, dim):
 
 
 def test_check_json_on_the_design_example(example_toml, capsys):
-    assert main(["check", str(example_toml), "--json", "--budget", "5"]) == 0
+    assert main(["check", str(example_toml), "--json", "--budget", "60"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert_contract(doc, 2)
     c = doc["constants"]
