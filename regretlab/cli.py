@@ -145,31 +145,82 @@ def _print_table(result, system, label, args, note) -> None:
     print(f"max KKT residual        {fmt(float(result.kkt_residuals.max()), 3)}")
 
 
+def figure_formats() -> set[str]:
+    """The file extensions matplotlib can write (``png``, ``pdf``, ``svg`` …), for ``--plot``."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    return set(FigureCanvasBase.get_supported_filetypes())
+
+
+def _show_progress(args) -> bool:
+    """``--progress`` / ``--no-progress``, else a bar (with its ETA) when standard error is a terminal."""
+    return sys.stderr.isatty() if args.progress is None else args.progress
+
+
+def _announce(prog: str, seconds: float | None) -> None:
+    from .estimate import format_seconds
+
+    if seconds is not None and seconds > 30:
+        print(f"{prog}: about {format_seconds(seconds)} estimated", file=sys.stderr, flush=True)
+
+
+def _save_run(result, system, args) -> str | None:
+    """Save the run into ``--out``; the reason as text if that fails (the results are then printed anyway)."""
+    from .io import atomic_write_json
+
+    try:
+        result.save(args.out, table=args.table)
+        atomic_write_json(Path(args.out) / "system.json", system.to_dict())
+    except Exception as exc:  # noqa: BLE001 - whatever went wrong, the results are still printed
+        return f"could not save the results in {args.out}/ ({type(exc).__name__}: {exc}); they are printed above"
+    return None
+
+
+def _plot_run(result, label, args) -> str | None:
+    """Draw ``--plot``; the reason as text if that fails."""
+    if not result.iterations:
+        return f"no figure drawn in {args.plot}: no iteration completed"
+    from .plotting import plot_runs
+
+    try:
+        plot_runs({label: result}, args.plot, title=f"{label} on {args.system}")
+    except Exception as exc:  # noqa: BLE001 - the results are still printed and saved
+        return f"could not draw the figure {args.plot} ({type(exc).__name__}: {exc})"
+    return None
+
+
 def cmd_run(args) -> int:
-    """``regretlab run``: one algorithm on one system; prints a table or the docs/cli-json.md JSON."""
+    """``regretlab run``: one algorithm on one system; prints a table or the docs/cli-json.md JSON.
+
+    Everything that can be checked before the run is: the options, the system file, the output paths,
+    the memory and time the run needs. If saving or drawing fails afterwards, the results are still printed.
+    """
     from .config import load_system
+    from .estimate import check_run_size
+    from .io import check_output_dir, check_output_file
     from .runner import run
 
     check_options_apply(args)
     system = load_system(args.system)
     algorithm, note = _algorithm(args, system)
     aor = aor_from_args(args)
+    if args.out:
+        check_output_dir(args.out, "--out")
+    if args.plot:
+        check_output_file(args.plot, "--plot", figure_formats())
+    _announce("regretlab run", check_run_size(system, algorithm, args.iterations, json=args.json,
+                                              max_hours=args.max_hours))
     error = None
     try:
-        result = run(system, algorithm, args.iterations, aor=aor, progress=args.progress)
+        result = run(system, algorithm, args.iterations, aor=aor, progress=_show_progress(args))
     except RunAborted as exc:
         error, result = str(exc), exc.result
+    problems = []
     if args.out:
-        from .io import atomic_write_json
-
-        out = Path(args.out)
-        result.save(out, table=args.table)
-        atomic_write_json(out / "system.json", system.to_dict())
-    if args.plot and result.iterations:
-        from .plotting import plot_runs
-
-        label = algorithm.name + ("+aor" if aor else "")
-        plot_runs({label: result}, args.plot, title=f"{label} on {args.system}")
+        problems.append(_save_run(result, system, args))
+    if args.plot:
+        problems.append(_plot_run(result, algorithm.name + ("+aor" if aor else ""), args))
+    problems = [text for text in problems if text]
     if args.json:
         doc, replaced = json_sanitize(run_document(result, error))
         if replaced and error is None:
@@ -178,20 +229,31 @@ def cmd_run(args) -> int:
         print_json(doc)
     else:
         _print_table(result, system, algorithm.name + (" + AOR" if aor else ""), args, note)
-        if args.out:
+        if args.out and not any(text.startswith("could not save") for text in problems):
             print(f"saved to {args.out}/")
+    for text in problems:
+        print(f"regretlab run: error: {text}", file=sys.stderr)
     if error is not None:
-        print(f"error: {error}", file=sys.stderr)
-        if args.out:
-            print(f"the {result.iterations} completed iterations are saved in {args.out}/", file=sys.stderr)
-        return EXIT_FAILURE
-    return EXIT_OK
+        print(f"regretlab run: error: {error}", file=sys.stderr)
+        if args.out and not problems:
+            print(f"regretlab run: the {result.iterations} completed iterations are saved in {args.out}/",
+                  file=sys.stderr)
+    return EXIT_FAILURE if error is not None or problems else EXIT_OK
 
 
 def cmd_demo(args) -> int:
-    """``regretlab demo``: see :func:`regretlab.demo.run_demo`."""
-    from .demo import run_demo
+    """``regretlab demo``: see :func:`regretlab.demo.run_demo`; the output directory and the size are
+    checked before the six runs start."""
+    from .algorithms import MultipleImitationGradient
+    from .config import load_system
+    from .demo import DEMO_ETA_MIG, DEMO_K, demo_system_path, run_demo
+    from .estimate import check_run_size
+    from .io import check_output_dir
 
+    check_output_dir(args.out, "--out")
+    costliest = MultipleImitationGradient(DEMO_ETA_MIG, DEMO_K)  # an upper estimate for each of the six runs
+    _announce("regretlab demo", check_run_size(load_system(demo_system_path()), costliest, args.iterations, runs=6,
+                                               max_hours=args.max_hours))
     return run_demo(out=args.out, iterations=args.iterations, progress=not args.no_progress)
 
 
@@ -226,7 +288,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE", help="write a figure of the run (PNG or PDF)")
     p.add_argument("--out", metavar="DIR", help="save result.json, records.parquet and system.json in DIR")
     p.add_argument("--table", choices=["parquet", "csv"], default="parquet", help="format of the records table")
-    p.add_argument("--progress", action="store_true", help="show a progress bar")
+    p.add_argument("--progress", dest="progress", action="store_true", default=None,
+                   help="show a progress bar with its ETA (default: when standard error is a terminal)")
+    p.add_argument("--no-progress", dest="progress", action="store_false", help="never show a progress bar")
+    p.add_argument("--max-hours", type=positive_float, default=24.0, metavar="H",
+                   help="refuse a run whose estimated duration exceeds H hours (default 24)")
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("demo", help="DAgger, IG, MIG with and without AOR on the bundled example",
@@ -237,6 +303,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="demo-output", help="directory for the figure and results (default demo-output)")
     p.add_argument("--iterations", "-n", type=positive_int, default=500, help="iterations per run (default 500)")
     p.add_argument("--no-progress", action="store_true", help="hide progress bars")
+    p.add_argument("--max-hours", type=positive_float, default=24.0, metavar="H",
+                   help="refuse a demo whose estimated duration exceeds H hours (default 24)")
     p.set_defaults(func=cmd_demo)
 
     from .experiments.cli import register as register_experiments

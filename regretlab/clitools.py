@@ -25,7 +25,9 @@ EXIT_STATUS_HELP = """\
 exit status:
   0    done
   1    the work failed part-way (completed iterations are kept: printed, and saved with --out)
-  2    bad input (a malformed file or option), refused before the work
+       or its results could not be saved (they are printed)
+  2    bad input, refused before the work: a malformed file or option, an output path that cannot
+       be written, a size that would not fit in memory or would take longer than --max-hours
   130  interrupted by Ctrl-C
   141  the reader of the output closed the pipe (e.g. `... --json | head`)
 """

@@ -1,6 +1,8 @@
 """Atomic file writing: a result is written to a temporary file beside its target and renamed into
 place, so an interrupted run never leaves a half-written file (nothing lost, nothing corrupt). Files
 get the permissions of an ordinary new file (0666 minus the umask), and JSON is strict (no NaN/Infinity).
+:func:`check_output_dir` and :func:`check_output_file` test an output path before the work starts, so a
+bad ``--out`` or ``--plot`` is refused up front instead of failing after the computation.
 """
 
 from __future__ import annotations
@@ -10,6 +12,8 @@ import math
 import os
 import tempfile
 from pathlib import Path
+
+from .errors import OutputPathError
 
 
 def atomic_write_bytes(path, data: bytes) -> Path:
@@ -81,3 +85,59 @@ def json_sanitize(obj, path: str = "$"):
         return x
 
     return clean(obj, path), replaced
+
+
+def _probe(directory: Path) -> None:
+    """Create and delete a file in ``directory``: the one reliable test that it is writable."""
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".regretlab-probe-")
+    os.close(fd)
+    os.unlink(tmp)
+
+
+def _writable_dir(directory: Path, option: str, target: Path) -> None:
+    """Create ``directory`` if needed and prove it writable; messages name ``option`` and ``target``."""
+    if directory.exists() and not directory.is_dir():
+        raise OutputPathError(f"{option} {target}: {directory} is a file, not a directory")
+    for parent in directory.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise OutputPathError(f"{option} {target}: {parent} is a file, not a directory")
+            break
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        _probe(directory)
+    except OSError as exc:
+        raise OutputPathError(f"{option} {target}: cannot write there ({exc.strerror or exc})") from None
+
+
+def check_output_dir(path, option: str = "--out") -> Path:
+    """Make sure results can be written into the directory ``path`` (creating it) before any work starts.
+
+    Refused with :class:`~regretlab.errors.OutputPathError` naming ``option``: an existing file, a path
+    under a file, a place that cannot be written (permissions, a read-only file system).
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise OutputPathError(f"{option} {path}: exists and is not a directory; give a directory for the results")
+    _writable_dir(path, option, path)
+    return path
+
+
+def check_output_file(path, option: str, suffixes=None) -> Path:
+    """Make sure the file ``path`` can be written (creating its directory) before any work starts.
+
+    ``suffixes`` is the set of accepted extensions, without the dot (e.g. the figure formats). Refused
+    with :class:`~regretlab.errors.OutputPathError` naming ``option``: a directory, an unsupported
+    extension, a path under a file, a place that cannot be written.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise OutputPathError(f"{option} {path}: is a directory; give a file name such as {path / 'figure.png'}")
+    if suffixes is not None:
+        suffix = path.suffix.lstrip(".").lower()
+        if suffix not in suffixes:
+            got = f"'.{suffix}'" if suffix else "no extension"
+            raise OutputPathError(f"{option} {path}: unsupported file type ({got}); use one of "
+                                  f"{', '.join('.' + s for s in sorted(suffixes))}")
+    _writable_dir(path.parent, option, path)
+    return path

@@ -229,3 +229,63 @@ def test_output_files_respect_the_umask(tmp_path, example_system):
         os.umask(old)
     modes = {p.name: p.stat().st_mode & 0o777 for p in (tmp_path / "out").iterdir()}
     assert modes == {"result.json": 0o640, "records.csv": 0o640}
+
+
+# -- output paths are checked before the run; a failure to save afterwards loses nothing -------------------
+@pytest.mark.parametrize("option,target,message", [
+    ("--out", "file", "exists and is not a directory"),
+    ("--out", "file/sub", "is a file, not a directory"),
+    ("--out", "/sys/regretlab-test-out", "cannot write there"),
+    ("--plot", "dir", "is a directory"),
+    ("--plot", "fig.xyz", "unsupported file type ('.xyz')"),
+    ("--plot", "fig", "unsupported file type (no extension)"),
+    ("--plot", "file/fig.png", "is a file, not a directory"),
+])
+def test_bad_output_paths_are_refused_before_the_run(capsys, tmp_path, monkeypatch, example_toml, option, target,
+                                                     message):
+    import regretlab.runner
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "file").write_text("keep me")
+    (tmp_path / "dir").mkdir()
+    monkeypatch.setattr(regretlab.runner, "run", lambda *a, **k: pytest.fail("the run must not start"))
+    assert main(["run", str(example_toml), option, target]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+    assert (tmp_path / "file").read_text() == "keep me"
+
+
+@pytest.mark.parametrize("broken", ["save", "plot"])
+def test_results_are_printed_when_saving_fails(capsys, tmp_path, monkeypatch, example_toml, broken):
+    import regretlab.plotting
+    from regretlab.results import RunResult
+
+    def fail(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    if broken == "save":
+        monkeypatch.setattr(RunResult, "save", fail)
+    else:
+        monkeypatch.setattr(regretlab.plotting, "plot_runs", fail)
+    argv = ["run", str(example_toml), "-n", "4", "--json", "--out", str(tmp_path / "out"), "--plot",
+            str(tmp_path / "fig.png")]
+    assert main(argv) == 1
+    captured = capsys.readouterr()
+    doc = strict_loads(captured.out)
+    assert len(doc["iterations"]) == 4 and doc["completed"]
+    assert "No space left on device" in captured.err and "Traceback" not in captured.err
+
+
+# -- sizes: refused with the estimate before anything is allocated ----------------------------------------
+@pytest.mark.parametrize("argv,message", [
+    (["run", "SYSTEM", "-n", "1e9"], r"1000000000 iterations \(d = 2\) would keep about .* GiB of records"),
+    (["run", "SYSTEM", "-n", "2e5", "--json", "--max-hours", "1e-6"], r"would take about .* per iteration, measured"),
+    (["run", "SYSTEM", "-a", "mig", "--eta", "0.01", "--K", "1e9"], r"× K = 1000000000 inner steps would take about"),
+    (["demo", "-n", "1e9", "--out", "OUT"], r"6000000000 iterations .* of records"),
+])
+def test_absurd_sizes_are_refused_with_the_estimate(capsys, tmp_path, example_toml, argv, message):
+    import re
+
+    argv = [str(example_toml) if a == "SYSTEM" else str(tmp_path / "out") if a == "OUT" else a for a in argv]
+    assert main(argv) == 2
+    assert re.search(message, capsys.readouterr().err)
