@@ -18,15 +18,26 @@ from .errors import InputError, RegretlabError, RunAborted
 from .regret import DEFAULT_STEP_TOL, beta_hat, lambda_hat, static_regret, step_is_informative
 from .results import RunResult
 
+#: which θ*_{n−1} λ̂_n compares with θ*_n after AOR changed α (see :func:`run`)
+LAMBDA_REFERENCES = ("resolve", "stored")
+
 
 def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, aor: AOR | None = None,
-        progress: bool = False, callback: Callable | None = None, step_tol: float = DEFAULT_STEP_TOL) -> RunResult:
+        progress: bool = False, callback: Callable | None = None, step_tol: float = DEFAULT_STEP_TOL,
+        lambda_reference: str = "resolve") -> RunResult:
     """Run ``algorithm`` on ``problem`` for N = ``iterations`` rollouts and return a :class:`RunResult`.
 
     ``theta1`` defaults to the problem's θ_1; ``aor`` wraps the algorithm in Adaptive On-Policy
     Regularization; ``callback(record_dict)`` is called after each iteration; ``progress`` shows a bar.
     If a rollout or a solve fails, :class:`RunAborted` is raised carrying every completed iteration.
+
+    ``lambda_reference`` says which θ*_{n−1} enters λ̂_n once AOR has changed α: ``"resolve"`` (default)
+    re-solves f_{n−1} at the current α̂_n, so both minimizers are of losses with the same weight;
+    ``"stored"`` takes θ*_{n−1} as it was solved, at α̂_{n−1} (the authors' code). β̂_n compares the
+    gradients of f_{n−1} and f_n at the current α̂_n either way.
     """
+    if lambda_reference not in LAMBDA_REFERENCES:
+        raise InputError(f"lambda_reference must be one of {LAMBDA_REFERENCES}, got {lambda_reference!r}")
     if int(iterations) != iterations or iterations < 1:
         raise InputError(f"iterations must be a positive integer, got {iterations!r}")
     theta_set = problem.theta_set
@@ -75,7 +86,8 @@ def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, 
                 if step_is_informative(prev_theta, theta, step_tol, max(certificate.kkt_residual, prev_residual)):
                     if prev_loss.alpha != loss.alpha:  # compare both losses at the same, current α
                         prev_loss = prev_loss.with_alpha(loss.alpha)
-                        prev_solution = prev_loss.argmin(theta_set)
+                        if lambda_reference == "resolve":
+                            prev_solution = prev_loss.argmin(theta_set)
                     lam = lambda_hat(prev_solution.theta, solution.theta, prev_theta, theta)
                     bet = beta_hat(prev_loss.grad(theta), loss.grad(theta), prev_theta, theta)
             eta = tuner.step_size(algorithm.eta) if tuner is not None else algorithm.eta

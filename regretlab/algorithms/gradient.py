@@ -53,10 +53,10 @@ class MultipleImitationGradient(OnPolicyAlgorithm):
     def update(self, state, theta, loss, theta_set, eta, alpha):
         """θ_{n+1} = θ_n^{K+1}, each inner step P_Θ(θ − η'∇f_n(θ)) with η' = η (or η/K)."""
         step = self._eta if eta is None else eta
-        if self.divide_eta_by_K:
-            step = step / self.K
         for _ in range(self.K):
-            theta = theta_set.project(theta - step * loss.grad(theta))
+            g = loss.grad(theta)
+            # η·∇f/K evaluated as the authors' code wrote it (w − η·grad/K), bit for bit
+            theta = theta_set.project(theta - step * g / self.K if self.divide_eta_by_K else theta - step * g)
         return theta
 
     def params(self):
