@@ -135,10 +135,11 @@ class RunSpec:
         return MultipleImitationGradient(self.eta, K=self.inner_steps, divide_eta_by_K=self.divide_eta_by_K)
 
     def runner_options(self) -> dict:
-        """Keyword options of :func:`regretlab.runner.run` for this spec (the tiny-step guard on λ̂)."""
+        """Keyword options of :func:`regretlab.runner.run` for this spec: the tiny-step guard on λ̂ and
+        which θ*_{n−1} λ̂_n compares with after a tune."""
         from ..regret import DEFAULT_STEP_TOL
 
-        return {"step_tol": DEFAULT_STEP_TOL if self.guards else 0.0}
+        return {"step_tol": DEFAULT_STEP_TOL if self.guards else 0.0, "lambda_reference": self.lambda_reference}
 
     def aor_object(self):
         """The :class:`~regretlab.algorithms.AOR` of the spec, or ``None`` without AOR."""
@@ -257,8 +258,9 @@ def summarize(spec: RunSpec, result, supervisor: dict, window: int | None = None
         "name": spec.name, "env": spec.env, "force_mag": spec.force_mag, "algorithm": spec.algorithm,
         "aor": spec.aor is not None, "initial_angle": spec.initial_angle, "seed": spec.seed,
         "iterations": N, "planned_iterations": spec.iterations, "completed": bool(result.completed),
-        "dynamic_regret": result.dynamic_regret, "average_dynamic_regret": result.average_dynamic_regret,
-        "static_regret": result.static_regret, "path_variation": result.path_variation,
+        # a diverged run's sums overflow: None (JSON null) instead of inf
+        "dynamic_regret": _finite(result.dynamic_regret), "average_dynamic_regret": _finite(result.average_dynamic_regret),
+        "static_regret": _finite(result.static_regret), "path_variation": _finite(result.path_variation),
         "regret_first10_mean": mean(result.regrets[:10]), "regret_last10_mean": mean(result.regrets[-10:]),
         "regret_alpha1_first10_mean": mean(fixed[:10]), "regret_alpha1_last10_mean": mean(fixed[-10:]),
         "static_regret_mean_final": _finite(static[-1]) if static.size else None,

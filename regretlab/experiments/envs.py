@@ -12,7 +12,7 @@
   no control cost), no termination. Without ``reset_noise`` the reset is deterministic (the paper's);
   with it, the env's own reset noise U(−0.005, 0.005) on every qpos and qvel entry, drawn from the
   reset seed. ``xml_file`` picks the model (the authors' gym used ``walker2d.xml``, right foot friction
-  0.9, left 1.9; ``Walker2d-v5`` loads ``walker2d_v5.xml``, 0.9 on both feet).
+  0.9, left 1.9; ``Walker2d-v5`` loads ``walker2d_v5.xml``, 1.9 on both feet).
   The metric is the distance travelled x_T − x_0.
 
 Random initial states come from each environment's own reset distribution, seeded: cart-pole's

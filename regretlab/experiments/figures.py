@@ -92,7 +92,8 @@ def band(ax, curves: Curves, key: str, *, scale=None, clip_log=False, **style):
     V = curves.series(key)
     if scale is not None:
         V = V / scale
-    med, low, high = median_band(V)
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300s
+        med, low, high = median_band(V)
     n = np.arange(1, V.shape[1] + 1)
     if clip_log:
         med, low, high = (np.where(np.isfinite(x), np.maximum(x, REGRET_FLOOR), np.nan) for x in (med, low, high))
@@ -215,8 +216,13 @@ def figure_trials(root, specs, summaries, opt):
             bx.set_yscale("log")
         bx.set_ylabel("chatter (rad)")
         test = paired_test(plain, aor)
-        bx.set_title(f"lower with AOR: {test['lower']}/{test['pairs']}\nsign p = {test['sign_p']:.2g}, "
-                     f"Wilcoxon p = {test['wilcoxon_p']:.2g}", fontsize=8)
+        if test["pairs"] and test["lower"] + test["higher"] == 0:
+            bx.set_title(f"identical in all {test['pairs']} trials", fontsize=8)
+        elif test["pairs"]:
+            bx.set_title(f"lower with AOR: {test['lower']}/{test['pairs']}\nsign p = {test['sign_p']:.2g}, "
+                         f"Wilcoxon p = {test['wilcoxon_p']:.2g}", fontsize=8)
+        else:
+            bx.set_title("no finished trial", fontsize=8)
     axes[0, 0].legend(loc="upper left")
     axes[-1, 0].set_xlabel("iteration n (the last 50 of 100)")
     runs = len({k[2] for k in rows})

@@ -75,7 +75,7 @@ def _summary_rows(t, groups):
         row.update({"runs": len(g), "tail metric": _mi(g["metric_tail_mean"]), "chatter": _mi(g["metric_tail_chatter"]),
                     "regret first 10 (α̂_n)": _mi(g["regret_first10_mean"]), "regret last 10 (α̂_n)": _mi(g["regret_last10_mean"]),
                     "regret last 10 (α₁)": _mi(g["regret_alpha1_last10_mean"]), "final α̂": _mi(g["alpha_final"]),
-                    "aborted": _aborted(g)})
+                    "static regret (authors', final)": _mi(g["static_regret_mean_final"]), "aborted": _aborted(g)})
         rows.append(row)
     return pd.DataFrame(rows)
 
