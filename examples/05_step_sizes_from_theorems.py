@@ -73,7 +73,7 @@ def main(argv=None) -> int:
         curves[f"IG, {label} = {eta:.3g}"] = rd
         measured[label] = result.dynamic_regret
         spread = float(np.max(np.ptp(result.thetas[-20:], axis=0)))
-        bound_text = f"{bound:10.4g}" + ("" if label == "theorem's η" else "*")
+        bound_text = (f"{bound:10.4g}" if math.isfinite(bound) else "undefined") + ("" if label == "theorem's η" else "*")
         print(f"  {label:<14} {eta:9.4g} {result.dynamic_regret:13.5g} {bound_text:>10} {rd[-1] - rd[N // 2 - 1]:16.3g} "
               f"{spread:15.3g}")
     print("  * the bound formula evaluated outside the theorem's premise (its η): no guarantee there")
@@ -98,13 +98,15 @@ def main(argv=None) -> int:
         bound = T.multiple_imitation_gradient_bound(c, eta, K)
         curves[f"MIG, η = {eta:.3g}, K = {K}"] = np.cumsum(result.regrets)
         note = "  ← the theorem's K" if K == K_thm else "  (formula outside the premise K = K_thm: no guarantee)"
-        print(f"  {K:4d} {result.dynamic_regret:13.5g} {bound:10.4g}{note}")
+        bound_text = f"{bound:10.4g}" if math.isfinite(bound) else " undefined"
+        print(f"  {K:4d} {result.dynamic_regret:13.5g} {bound_text}{note}")
     check = T.multiple_imitation_gradient_theorem(system, c, iterations=N)
     print(f"  theorem check: measured {check.measured:.5g} ≤ bound {check.bound:.5g}: {check.holds} ({check.detail})")
     if not (check.applicable and check.holds):
         raise SystemExit("the Multiple Imitation Gradient theorem's bound should hold here")
     print("\nThe bounds hold but are loose (they are worst cases over Θ built from β, γ, G); "
-          "a bound of ∞ only means the proof gives no guarantee for that η or K, not that the run diverges.")
+          "an undefined bound (a denominator ≤ 0) only means the proof gives no guarantee for that η or K, "
+          "not that the run diverges.")
 
     import matplotlib
 

@@ -110,3 +110,18 @@ def test_check_errors(tmp_path, capsys):
     assert main(["check", str(bad)]) == 2
     with pytest.raises(SystemExit):
         main(["check", "--help"])
+
+
+def test_alpha_interval_is_ordered_when_the_witness_rounds_below_the_ridge_weight():
+    """B = 0 with a rank-one Gram matrix: the attained λ_min(2G + α) comes out one ulp below α (checked
+    here), while α's certified lower bound is α; the interval must not have lower > upper."""
+    from regretlab.theory.constants import hessian_extremes
+
+    alpha = 0.3671164991687101
+    s = LinearSystem(np.eye(2), np.zeros((2, 1)), [[0.5, 0.5]], [-0.22559947, -1.57265056], 7, alpha=alpha,
+                     theta_set=Box([-1.0, -1.0], [1.0, 1.0]))
+    assert hessian_extremes(s, np.zeros((1, 2)))[0][0] < alpha  # the rounding this test is about
+    doc = check_system(s, budget=FAST)
+    a = doc["constants"]["alpha"]
+    assert a["lower"] <= a["upper"] and a["lower"] == alpha == a["upper"]
+    assert doc["psi"]["lower"] <= doc["psi"]["upper"] and doc["lambda"]["lower"] <= doc["lambda"]["upper"]

@@ -1,14 +1,16 @@
-"""Each theorem check returns (measured, bound); with valid constants every applicable check holds."""
+"""Each theorem check returns (measured, bound); with valid constants every applicable check holds, with
+wrong ones it fails, and each check tests the hypotheses it can test itself."""
 
 import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 
-from regretlab.algorithms import DAgger, ImitationGradient, MultipleImitationGradient
+from regretlab.algorithms import AOR, DAgger, ImitationGradient, MultipleImitationGradient
 from regretlab.errors import InputError
 from regretlab.problems.linear import LinearSystem
+from regretlab.runner import run as run_fn
 from regretlab.sets import Box
 from regretlab.testing.strategies import linear_systems, random_system
 from regretlab.theory import theorems as T
@@ -31,12 +33,32 @@ def regularized():
     return random_system(np.random.default_rng(7), 2, 1, kind="regularized", steps=8)
 
 
+@pytest.fixture(scope="module")
+def reg():
+    s = regularized()
+    return s, certified(s), newton(s, tol=1e-13).theta
+
+
+def uncontrolled():
+    """B = 0: the controls do not move the states, so f_θ' is the same for every θ' and β = 0 exactly."""
+    return LinearSystem([[0.9, 0.2], [0.0, 0.7]], [[0.0], [0.0]], [[-0.5, -0.3]], [1.0, -0.5], 10, k=[0.2],
+                        alpha=0.3, theta_set=Box([-1.0, -1.0], [1.0, 1.0]), theta1=[1.0, 1.0])
+
+
+def exact_constants(system):
+    """α, γ, G of a system whose f_θ' does not depend on θ' (β = 0): the Hessian's extreme eigenvalues and
+    the largest gradient norm, attained at a vertex of the box (‖∇f‖ is convex in θ)."""
+    loss = system.loss_at(system.theta1)
+    ev = np.linalg.eigvalsh(loss.hessian(system.theta1))
+    G = max(np.linalg.norm(loss.grad(v)) for v in system.theta_set.vertices())
+    return T.TheoryConstants(float(ev[0]), float(ev[-1]), 0.0, float(G), system.theta_set.diameter)
+
+
 @settings(max_examples=8, deadline=None)
 @given(linear_systems(max_dim=3, max_steps=8))
 def test_proposition_1_on_random_systems(system):
     c = certified(system)
-    if c is None:
-        return
+    assume(c is not None)
     rng = np.random.default_rng(1)
     lo, hi = system.theta_set.lower, system.theta_set.upper
     for _ in range(4):
@@ -60,79 +82,191 @@ def test_closed_form_step_sizes_and_bounds():
     assert emax == pytest.approx(min(1 / 1.1, second))
     K = T.multiple_imitation_gradient_K(c2, 0.5)
     assert K == math.ceil((2 + 1) * math.log(4) / 2)
-    assert T.multiple_imitation_gradient_bound(c2, 0.5, K) > 0
+    assert T.multiple_imitation_gradient_bound(c2, 0.5, K) == pytest.approx(
+        1.1 / (1 - 4 * 0.01 * 0.25 * 1.1 ** 3 * K ** 2))
     assert T.cheng_boots_bound(c, 4) == pytest.approx((0.2 * math.exp(0.8) * 3) ** 2 / (2 * 4 ** 1.6))
+    assert T.first_regret_bound(c) == pytest.approx(3.0 * 2.0 - 0.5 * 4.0)  # G/α = 3 > D = 2: GD − αD²/2
     with pytest.raises(InputError):
         T.TheoryConstants(alpha=0.0, gamma=1, beta=1, G=1, D=1)
 
 
-def test_gradient_theorems_hold_with_their_eta_and_K():
-    s = regularized()
-    c = certified(s)
+def test_mig_bound_is_undefined_where_the_ceiling_in_K_breaks_the_denominator(reg):
+    """A finding about the paper: under Theorem 4's own conditions (λ < 1, λ log 4 < ψ^{3/2}, η < η_max)
+    the ceiling in K can make 1 − 4β²η²γ³K²/α³ negative; the bound is then undefined, not ∞."""
+    c = T.TheoryConstants(alpha=1.0, gamma=1.3436, beta=0.22499, G=1.0, D=1.0)
+    eta = 0.52843
+    assert T.multiple_imitation_gradient_condition(c) and eta < T.multiple_imitation_gradient_eta_max(c) < 0.5294
+    K = T.multiple_imitation_gradient_K(c, eta)
+    assert K == 3 == math.ceil((1 / eta + 1) * math.log(4) / 2)
+    term = 4 * 0.22499 ** 2 * eta ** 2 * 1.3436 ** 3 * 9
+    assert term == pytest.approx(1.234, abs=1e-3)
+    assert T.multiple_imitation_gradient_denominator(c, eta, K) == pytest.approx(1 - term)
+    assert math.isnan(T.multiple_imitation_gradient_bound(c, eta, K))
+    s, _, _ = reg  # any system with interior optima: the status does not depend on the measured R_D
+    chk = T.multiple_imitation_gradient_theorem(s, c, iterations=3, eta=eta)
+    assert chk.applicable and chk.status == "undefined" and not chk.holds
+    assert "bound undefined" in chk.detail
+    # one step smaller and the ceiling drops to K = 2: defined again
+    assert T.multiple_imitation_gradient_K(c, 0.5) == 3 and T.multiple_imitation_gradient_bound(c, 0.6, 2) > 0
+
+
+def test_the_papers_dagger_sum_from_n_1_is_false_for_an_arbitrary_first_policy():
+    """Counterexample to Corollary 2's sum from n = 1: with β = 0 it is 0, while r₁ = f₁(θ₁) − f₁(θ*₁) > 0.
+    The sound bound (first term r̄₁ = max_{t≤D}(Gt − αt²/2)) holds."""
+    s = uncontrolled()
+    c = exact_constants(s)
+    result = T._run(s, DAgger(), 6)
+    assert result.regrets[0] > 0.01 and np.all(np.abs(result.regrets[1:]) < 1e-12)  # θ₂ = θ* already
+    assert T.paper_dagger_regret_bound(c, 6) == 0.0 < result.dynamic_regret
+    chk = T.dagger_corollary(result, c)
+    assert chk.applicable and chk.holds and chk.bound == pytest.approx(T.first_regret_bound(c))
+
+
+def test_gradient_theorems_hold_with_their_eta_and_K(reg):
+    s, c, _ = reg
     assert c is not None and T.imitation_gradient_condition(c) and T.multiple_imitation_gradient_condition(c)
     ig = T.imitation_gradient_theorem(s, c, iterations=150)
-    assert ig.applicable and ig.holds and 0 < ig.measured <= ig.bound
+    assert ig.status == "holds" and 0 < ig.measured <= ig.bound
     mig = T.multiple_imitation_gradient_theorem(s, c, iterations=60)
-    assert mig.applicable and mig.holds and 0 < mig.measured <= mig.bound
+    assert mig.status == "holds" and 0 < mig.measured <= mig.bound
+    assert all(mig.hypotheses.values()) and "interior optima (Assumption 3)" in mig.hypotheses
+
+
+def test_convergence_claims_of_theorems_3_and_4(reg):
+    """f_n(θ_n) − f_n(θ*_n) → 0 and θ_n → θ* at the proofs' linear rates (independent θ* from Newton)."""
+    s, c, star = reg
+    for checks in (T.imitation_gradient_convergence(s, c, star, iterations=80),
+                   T.multiple_imitation_gradient_convergence(s, c, star, iterations=40)):
+        assert len(checks) == 2
+        for chk in checks:
+            assert chk.status == "holds", (chk.name, chk.measured, chk.bound, chk.detail)
+    # the runs really converge: the last iterate is at θ* to solver accuracy
+    run = T._run(s, ImitationGradient(T.imitation_gradient_eta(c)), 80)
+    assert np.linalg.norm(run.thetas[-1] - star) < 1e-6 * np.linalg.norm(run.thetas[0] - star)
+    # a (wrong) G far too small is caught by the regret check
+    small_G = T.TheoryConstants(c.alpha, c.gamma, c.beta, c.G * 1e-4, c.D)
+    regret, _ = T.imitation_gradient_convergence(s, small_G, star, iterations=40)
+    assert regret.status == "fails"
+
+
+def test_mig_halves_the_distance_to_the_current_optimum(reg):
+    s, c, _ = reg
+    eta = 0.9 / c.gamma
+    K = T.multiple_imitation_gradient_K(c, eta)
+    chk = T.mig_halving(s, T._run(s, MultipleImitationGradient(eta, K), 20), c)
+    assert chk.status == "holds" and chk.ratio <= 1
+    # with one inner step (K below the lemma's) the hypothesis fails, and the distance is not halved
+    one = T.mig_halving(s, T._run(s, MultipleImitationGradient(0.05 / c.gamma, 1), 20), c)
+    assert one.status == "not applicable" and not one.hypotheses["K ≥ ⌈(1/η + α) log 4/(2α)⌉"]
+    assert one.measured > one.bound
+
+
+def test_rates_in_N_fit_the_growth_of_R_D(reg):
+    s, c, _ = reg
+    for alg in (DAgger(), ImitationGradient(T.imitation_gradient_eta(c))):
+        chk = T.dynamic_regret_rate(s, T._run(s, alg, 60), c)
+        assert chk.status == "holds" and chk.measured < 0.01
+    assert T.growth_exponent(np.ones(100)) == pytest.approx(1.0, abs=0.02)  # linear growth: exponent 1
+    assert T.growth_exponent(1.0 / np.arange(1, 101) ** 2) == pytest.approx(0.0, abs=0.01)  # summable: 0
+    # a chattering run (demo system, IG with η = 0.2) has R_D growing like N; claimed O(1), it fails
+    demo = LinearSystem([[0.8]], [[1.0]], [[-0.05]], [1.15], 30, k=[0.3], alpha=0.15, theta_set=Box([-0.5], [0.4]))
+    wrong = T.TheoryConstants(alpha=10.0, gamma=10.5, beta=0.1, G=1.0, D=0.9)
+    run = T._run(demo, DAgger(), 200)
+    assert T.dynamic_regret_rate(demo, run, wrong).status == "holds"  # DAgger converges there
+    chatter = T._run(demo, ImitationGradient(0.2), 200)
+    assert T.growth_exponent(chatter.regrets) > 0.8  # far above the slack of an O(1) claim
+
+
+def test_aor_estimates_never_exceed_the_certified_constants(reg):
+    s, c, _ = reg
+    for aor in (None, AOR(t=0.2, window=3, every=3)):
+        run = run_fn(s, ImitationGradient(0.5 / c.gamma), 30, aor=aor)
+        checks = T.aor_estimates(s, run, c)
+        assert len(checks) == 2 and all(ch.status == "holds" for ch in checks)
+    tiny = T.TheoryConstants(c.alpha, c.gamma, c.beta * 1e-3, c.G, c.D)  # a far too small β is caught
+    assert any(ch.status == "fails" for ch in T.aor_estimates(s, run, tiny))
+
+
+def test_best_iterate_converges_to_the_fixed_point(reg):
+    s, c, star = reg
+    for alg in (DAgger(), ImitationGradient(1.5 / c.gamma)):
+        chk = T.best_iterate(s, T._run(s, alg, 30), star, c)
+        assert chk.status == "holds", (chk.measured, chk.bound)
 
 
 def test_a_wrong_bound_is_caught():
-    """The checks can fail: halving β far below its certified value breaks Proposition 1 somewhere."""
+    """The checks can fail: β far below its certified value breaks Proposition 1 somewhere."""
     s = LinearSystem([[1.0, 0.1], [0.0, 1.0]], [[0.0], [0.1]], [[-3.0, -2.5]], [1.0, 0.0], 60, k=[0.1],
                      alpha=0.1, theta_set=Box([-5.0, -5.0], [-0.5, -0.5]), theta1=[-1.0, -1.0])
     wrong = T.TheoryConstants(alpha=10.0, gamma=5.0, beta=0.01, G=14.0, D=6.4)
     chk = T.proposition_1(s, [-1.0, -1.0], [-0.6, -0.9], wrong)
-    assert not chk.holds and chk.ratio > 1
+    assert chk.status == "fails" and chk.ratio > 1
 
 
-def test_proposition_2_start_at_fixed_point_stay_there():
-    s = regularized()
-    star = newton(s, tol=1e-13).theta
+def test_proposition_2_start_at_fixed_point_stay_there(reg):
+    s, _, star = reg
     gamma = s.loss_at(star).smoothness
     for alg in (DAgger(), ImitationGradient(0.5 / gamma), MultipleImitationGradient(0.5 / gamma, 4)):
         chk = T.proposition_2(s, alg, star, iterations=6)
-        assert chk.holds, (alg.name, chk.measured)
-    # and a non-fixed point does move
+        assert chk.status == "holds", (alg.name, chk.measured)
+    # a point that is not a fixed point moves, and the check says its hypothesis fails
     moved = T.proposition_2(s, DAgger(), s.theta_set.project(star + 0.05), iterations=3)
-    assert not moved.holds
+    assert moved.status == "not applicable" and moved.measured > moved.bound
 
 
-def test_theorem_1_dagger_corollary_and_lemmas_on_a_run():
-    s = regularized()
-    c = certified(s)
-    star = newton(s, tol=1e-13).theta
+def test_theorem_1_dagger_corollary_and_lemmas_on_a_run(reg):
+    s, c, star = reg
     run = T._run(s, DAgger(), 30)
     for chk in (T.theorem_1(s, run, star, c), T.theorem_1_converse(s, run, star, c),
                 T.cheng_boots_theorem_2(run, c), T.dagger_corollary(run, c)):
-        assert chk.applicable and chk.holds, (chk.name, chk.measured, chk.bound)
+        assert chk.status == "holds", (chk.name, chk.measured, chk.bound)
+    # the converse's bound G(1 + λ)‖θ_n − θ*‖ is not trivially large: with G shrunk it fails
+    small_G = T.TheoryConstants(c.alpha, c.gamma, c.beta, c.G * 1e-3, c.D)
+    assert T.theorem_1_converse(s, run, star, small_G).status == "fails"
     eta = 0.5 / c.gamma
     ig = T._run(s, ImitationGradient(eta), 40)
-    assert T._all_interior(s, ig.theta_stars)
-    for chk in (T.path_variation_lemma(ig, c, eta), T.series_bound_lemma(ig, c, eta)):
-        assert chk.holds, (chk.name, chk.measured, chk.bound)
+    for chk in (T.path_variation_lemma(s, ig, c), T.series_bound_lemma(s, ig, c)):
+        assert chk.status == "holds", (chk.name, chk.measured, chk.bound)
+    assert T.path_variation_lemma(s, run, c).status == "not applicable"  # a DAgger run is not IG
     K = T.multiple_imitation_gradient_K(c, eta)
-    mig = T._run(s, MultipleImitationGradient(eta, K), 20)
-    z = T.zhang_theorem_3(mig, c, eta, K)
-    assert z.applicable and z.holds
+    z = T.zhang_theorem_3(s, T._run(s, MultipleImitationGradient(eta, K), 20), c)
+    assert z.status == "holds"
     rng = np.random.default_rng(0)
     lo, hi = s.theta_set.lower, s.theta_set.upper
     for _ in range(3):
         a, b = lo + rng.random(2) * (hi - lo), lo + rng.random(2) * (hi - lo)
         for chk in (T.decreasing_distance_lemma(s, a, b, 0.9 / c.gamma, c), T.strong_convexity_lemma(s, a, b, c),
                     T.strong_monotonicity(s, a, b, c)):
-            assert chk.holds, (chk.name, chk.measured, chk.bound)
-    assert T.corollary_1(s, c, n_starts=3).holds
+            assert chk.status == "holds", (chk.name, chk.measured, chk.bound)
+    one = T.corollary_1(s, c, n_starts=3)
+    assert one.status == "holds" and one.measured == 1.0
 
 
-def test_mig_bound_needs_interior_optima():
-    """With θ*_n at a corner of Θ (Assumption 3 violated) the MIG bound fails; the check says not applicable."""
+def test_corollary_1_counts_the_points_found():
+    """'Exactly one': three fixed points (λ ≥ 1 really, here claimed < 1) fail, and so would none."""
+    s = LinearSystem([[0.35]], [[0.87]], [[-1.75]], [1.0], 14, k=[0.09], alpha=0.2257, theta_set=Box([-3.0], [3.0]))
+    claimed = T.TheoryConstants(alpha=1.0, gamma=2.0, beta=0.5, G=1.0, D=6.0)
+    chk = T.corollary_1(s, claimed)
+    assert chk.measured == 3.0 and chk.status == "fails"
+    none = T.TheoremCheck("Corollary 1", 0.0, 1.0, True, kind="equal")
+    assert none.status == "fails"
+
+
+def test_lemmas_test_assumption_3_themselves():
+    """With θ*_n at a corner of Θ (Assumption 3 violated) the path-variation, series and Zhang lemmas
+    say 'not applicable' on their own, and the MIG bound indeed fails there."""
     from theory_checks._common import family
 
-    s = family("full", 0)[37]
+    s = family("full", 0)[37].system
     # certified constants of this system (certified_constants with a 3 s budget; recomputing costs ~10 s)
     c = T.TheoryConstants(alpha=25.651617820577663, gamma=25.857044230037314, beta=0.06293552994202022,
                           G=58.41645139073603, D=s.theta_set.diameter)
     assert T.multiple_imitation_gradient_condition(c)
     chk = T.multiple_imitation_gradient_theorem(s, c, iterations=5)
-    assert not chk.applicable and "Assumption 3): False" in chk.detail
+    assert chk.status == "not applicable" and not chk.hypotheses["interior optima (Assumption 3)"]
     assert chk.measured > chk.bound  # the bound indeed fails without Assumption 3
+    eta = 0.5 / c.gamma
+    ig = T._run(s, ImitationGradient(eta), 5)
+    mig = T._run(s, MultipleImitationGradient(eta, T.multiple_imitation_gradient_K(c, eta)), 5)
+    for lemma in (T.path_variation_lemma(s, ig, c), T.series_bound_lemma(s, ig, c), T.zhang_theorem_3(s, mig, c)):
+        assert lemma.status == "not applicable" and not lemma.hypotheses["interior optima (Assumption 3)"]

@@ -132,6 +132,20 @@ def _div(a, b):
     return a / b
 
 
+#: a certified end may pass the attained end by this relative amount from rounding alone
+ROUNDING = 1e-9
+
+
+def _order_within_rounding(iv: Interval, bound_end: str) -> None:
+    """lower ≤ upper: where the bound (``bound_end``, "lower" or "upper") and the attained witness cross
+    by rounding only — e.g. α's lower bound is the ridge weight and the attained λ_min(2G + α) comes out
+    a few ulps below it when G is singular — the true value is the bound: both ends become it."""
+    lo, hi = iv.lower, iv.upper
+    if lo is None or hi is None or lo <= hi or lo - hi > ROUNDING * max(abs(lo), abs(hi)):
+        return
+    iv.lower = iv.upper = lo if bound_end == "lower" else hi
+
+
 def _unbounded(system: LinearSystem) -> bool:
     """On Θ = R^d the statistics are non-constant polynomials in θ' (N ≥ 2, B ≠ 0, s₁ ≠ 0): sups are ∞."""
     return system.steps >= 2 and bool(np.any(system.B)) and bool(np.any(system.s1))
@@ -172,6 +186,8 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples) -> TheoryReport
     if free and _unbounded(system):
         for k in ("gamma", "beta", "G"):
             constants[k].upper = None
+    for k, iv in constants.items():
+        _order_within_rounding(iv, "lower" if k == "alpha" else "upper")
     al, au = constants["alpha"].lower, constants["alpha"].upper
     gl, gu = constants["gamma"].lower, constants["gamma"].upper
     bl, bu = constants["beta"].lower, constants["beta"].upper
@@ -313,10 +329,16 @@ def format_report(report: TheoryReport) -> str:
                  f"K = {_fmt(st['multiple_imitation_gradient_K'])} (for η = {T.MIG_ETA_FRACTION}·η_max)")
     c = report.safe_constants
     if c is not None and st["imitation_gradient_eta"] is not None:
-        lines.append(f"  IG regret bound R_D ≤ {_fmt(T.imitation_gradient_bound(c))}")
+        bound = T.imitation_gradient_bound(c)
+        lines.append(f"  IG regret bound R_D ≤ {_fmt(bound)}" if math.isfinite(bound) else
+                     "  IG regret bound undefined: 1 − ρ − ηβγ/α ≤ 0 with the theorem's η")
     if c is not None and st["multiple_imitation_gradient_K"] is not None:
         eta = T.MIG_ETA_FRACTION * st["multiple_imitation_gradient_eta_max"]
-        lines.append(f"  MIG regret bound R_D ≤ {_fmt(T.multiple_imitation_gradient_bound(c, eta, st['multiple_imitation_gradient_K']))}")
+        K = st["multiple_imitation_gradient_K"]
+        bound = T.multiple_imitation_gradient_bound(c, eta, K)
+        lines.append(f"  MIG regret bound R_D ≤ {_fmt(bound)}" if math.isfinite(bound) else
+                     f"  MIG regret bound undefined: 1 − 4β²η²γ³K²/α³ = "
+                     f"{T.multiple_imitation_gradient_denominator(c, eta, K):.4g} ≤ 0 (the ceiling in K)")
     lines.append("")
     lines.append(f"Fixed points θ* = F(θ*) found: {len(report.fixed_points)}"
                  + (" — the only one (Corollary 1: λ < 1 certified)" if report.all_fixed_points_found else
