@@ -1,29 +1,66 @@
-"""Shared machinery of the theory checks: the family of random systems and a per-system context.
+"""Shared machinery of the theory checks: the families of systems and a per-system context.
 
 The context computes, once per system, the certified constants (α lower, γ, β, G upper — valid
 bounds, so every applicable claim must hold with them), a fixed point and the runs the claims share.
+
+Families (:func:`family`): ``quick`` and ``full`` draw random systems with
+:func:`regretlab.testing.strategies.random_system` (shapes up to d = 6, stable / regularized /
+unstable); ``full`` adds the *large* systems of the scaling benchmark (:func:`scaling_system`: d = 8,
+12, 32). Certified bounds of a large system are not computed (the interval branch and bound costs
+minutes and GiB there), so only the claims registered with ``large=True`` — those that use the
+constants of the losses of a run, or none — run on them.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
 from regretlab.errors import RegretlabError
-from regretlab.testing.strategies import random_system
+from regretlab.problems.linear import LinearSystem
+from regretlab.sets import Box
+from regretlab.testing.strategies import lqr_gain, matrix_with_radius, random_system
 from regretlab.theory import theorems as T
 
-#: (number of systems, (m, p) shapes, max N, certified time budget per constant in seconds)
+#: (number of random systems, (m, p) shapes, max N, certified time budget per constant in seconds)
 MODES = {
     "quick": (9, [(1, 1), (2, 1), (1, 2), (1, 1), (2, 1), (1, 1)], 12, 0.4),
     "full": (60, [(1, 1), (2, 1), (1, 2), (3, 1), (2, 2), (4, 1), (3, 2), (6, 1), (2, 3)], 30, 3.0),
 }
+#: the large systems of ``full``: (m, p) of the scaling generator, d = m·p
+LARGE = {"quick": [], "full": [(4, 2), (6, 2), (8, 4)]}
 KINDS = ("stable", "regularized", "unstable")
 
 
-def family(mode: str = "quick", seed: int = 0):
-    """The systems of a mode: shapes and kinds (stable / regularized / unstable) cycled, seeded."""
+def scaling_system(m: int, p: int, seed: int = 0, steps: int = 60, alpha: float = 0.1,
+                   half_width: float = 0.02) -> LinearSystem:
+    """The generator of the scaling benchmark: A random normal scaled to spectral radius 1.02, B random
+    normal, supervisor K = −dlqr(A, B, I, I) (the LQR gain), Θ a box of half-width 0.02 around it,
+    s₁ random normal, N = 60 steps, α = 0.1; θ₁ = the supervisor's gain."""
+    rng = np.random.default_rng(seed)
+    A = matrix_with_radius(rng, m, 1.02)
+    B = rng.normal(size=(m, p))
+    K = lqr_gain(A, B)
+    theta_sup = K.T.ravel()
+    s1 = rng.normal(size=m)
+    return LinearSystem(A, B, K, s1, steps, alpha=alpha, theta_set=Box(theta_sup - half_width, theta_sup + half_width),
+                        theta1=theta_sup)
+
+
+@dataclass(frozen=True)
+class SystemSpec:
+    """One system of a family: its index, the system and whether it is a large one (no certified bounds)."""
+
+    index: int
+    system: LinearSystem
+    large: bool = False
+
+
+def family(mode: str = "quick", seed: int = 0) -> list[SystemSpec]:
+    """The systems of a mode: random shapes and kinds (stable / regularized / unstable) cycled, seeded,
+    then the large systems of the scaling generator (``full`` only)."""
     if mode not in MODES:
         raise ValueError(f"mode must be one of {sorted(MODES)}, got {mode!r}")
     count, shapes, max_steps, _ = MODES[mode]
@@ -34,23 +71,29 @@ def family(mode: str = "quick", seed: int = 0):
         kind = KINDS[i % len(KINDS)]
         steps = int(rng.integers(3, max_steps + 1))
         set_kind = "ball" if (mode == "full" and i % 5 == 4) else "box"
-        out.append(random_system(np.random.default_rng(rng.integers(2 ** 32)), m, p, kind=kind, steps=steps,
-                                 set_kind=set_kind))
+        out.append(SystemSpec(i, random_system(np.random.default_rng(rng.integers(2 ** 32)), m, p, kind=kind,
+                                               steps=steps, set_kind=set_kind)))
+    for j, (m, p) in enumerate(LARGE[mode]):
+        out.append(SystemSpec(count + j, scaling_system(m, p, seed=seed + j), large=True))
     return out
 
 
 class Context:
     """Per-system cache: certified constants, a fixed point, shared runs, a seeded generator."""
 
-    def __init__(self, system, mode: str = "quick", seed: int = 0):
+    def __init__(self, system, mode: str = "quick", seed: int = 0, large: bool = False):
         self.system = system
         self.mode = mode
+        self.large = large
         self.rng = np.random.default_rng(seed)
         self.budget = MODES[mode][3]
         self._runs = {}
 
     @cached_property
     def certified(self):
+        """The certified bounds (None on a large system: not computed there)."""
+        if self.large:
+            return None
         from regretlab.theory.certified import certified_constants
 
         return certified_constants(self.system, rel_tol=0.02,
@@ -61,14 +104,28 @@ class Context:
     def constants(self) -> T.TheoryConstants | None:
         """Valid (certified) constants, or None when some bound is not certified."""
         c = self.certified
-        if not all(b.certified for b in c.values()):
+        if c is None or not all(b.certified for b in c.values()):
             return None
         return T.TheoryConstants(c["alpha"].bound, c["gamma"].bound, c["beta"].bound, c["G"].bound,
                                  self.system.theta_set.diameter)
 
+    def loss_constants(self, theta_gen) -> T.TheoryConstants:
+        """α and γ of the single loss f_θ' (its exact extreme Hessian eigenvalues); β = G = ∞.
+
+        Valid for the results that concern one f_n only (Lemmas 3 and 6)."""
+        ev = np.linalg.eigvalsh(self.system.loss_at(np.asarray(theta_gen, dtype=float)).hessian(theta_gen))
+        return T.TheoryConstants(float(ev[0]), float(ev[-1]), np.inf, np.inf, self.system.theta_set.diameter)
+
+    def run_constants(self, result) -> T.TheoryConstants:
+        """min_n α_n and max_n γ_n over the losses f_n of a run; β = G = ∞ (for results that use only
+        the f_n of that run, e.g. Lemma 7 and the MIG halving)."""
+        ev = [np.linalg.eigvalsh(self.system.loss_at(th).hessian(th)) for th in result.thetas]
+        return T.TheoryConstants(float(min(e[0] for e in ev)), float(max(e[-1] for e in ev)), np.inf, np.inf,
+                                 self.system.theta_set.diameter)
+
     @cached_property
     def fixed_point(self):
-        """One fixed point θ* (Newton from θ₁, then Banach), or None."""
+        """One fixed point θ* (Newton from θ₁), or None."""
         from regretlab.theory.fixedpoint import describe_fixed_point, newton
 
         try:
@@ -85,19 +142,14 @@ class Context:
 
         return sample_theta_set(self.system.theta_set, n, self.rng)[-n:]
 
-    def run(self, key: str, algorithm, iterations: int, theta1=None):
+    def run(self, key: str, algorithm, iterations: int, theta1=None, aor=None):
         """A run of ``algorithm`` (cached under ``key``)."""
         from regretlab.runner import run
 
         if key not in self._runs:
-            self._runs[key] = run(self.system, algorithm, iterations, theta1=theta1)
+            self._runs[key] = run(self.system, algorithm, iterations, theta1=theta1, aor=aor)
         return self._runs[key]
 
     @property
     def iterations(self) -> int:
         return 30 if self.mode == "quick" else 150
-
-
-def interior(system, theta_stars) -> bool:
-    """Assumption 3 along a run: every θ*_n in the interior of Θ."""
-    return T._all_interior(system, np.atleast_2d(theta_stars))

@@ -6,10 +6,13 @@ import numpy as np
 from regretlab.theory.constants import gradient_sup_at, hessian_extremes, jacobian_sup_at
 from regretlab.theory.theorems import TheoremCheck
 
-CLAIM = "certified bounds >= sampled witnesses"
+from .registry import claim
 
 
-def check(ctx):
+@claim("certified bounds >= sampled witnesses", ref="8.1")
+def certified_bounds(ctx):
+    if ctx.certified is None:
+        return []
     s = ctx.system
     P = ctx.points(200 if ctx.mode == "quick" else 1000)
     lmin, lmax = hessian_extremes(s, P)

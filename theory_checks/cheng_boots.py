@@ -3,10 +3,11 @@
 from regretlab.algorithms import DAgger
 from regretlab.theory.theorems import cheng_boots_theorem_2, contraction_condition
 
-CLAIM = "Cheng-Boots Theorem 2 (DAgger instantaneous regret)"
+from .registry import claim
 
 
-def check(ctx):
+@claim("Cheng-Boots Theorem 2 (DAgger instantaneous regret)", ref="6.2")
+def cheng_boots(ctx):
     c = ctx.constants
     if c is None or not contraction_condition(c):
         return []

@@ -7,10 +7,11 @@ from regretlab.errors import RegretlabError
 from regretlab.theory.fixedpoint import modulus_at
 from regretlab.theory.theorems import TheoremCheck
 
-CLAIM = "||J_F||_2 <= lambda (contraction modulus vs beta/alpha)"
+from .registry import claim
 
 
-def check(ctx):
+@claim("||J_F||_2 <= lambda (contraction modulus vs beta/alpha)", ref="6.1")
+def contraction_modulus(ctx):
     c = ctx.constants
     if c is None:
         return []

@@ -1,15 +1,14 @@
-"""Corollary 1: if λ < 1 there is exactly one fixed point θ* = F(θ*) in Θ (multistart deflated Newton)."""
+"""Corollary 1: if λ < 1 there is exactly one fixed point θ* = F(θ*) in Θ (multistart deflated Newton
+finds exactly one; none found fails as well)."""
 
-from regretlab.theory.fixedpoint import find_fixed_points
-from regretlab.theory.theorems import TheoremCheck, contraction_condition
+from regretlab.theory.theorems import contraction_condition, corollary_1 as corollary
 
-CLAIM = "Corollary 1 (unique fixed point when lambda < 1)"
+from .registry import claim
 
 
-def check(ctx):
+@claim("Corollary 1 (unique fixed point when lambda < 1)", ref="6.1")
+def corollary_1(ctx):
     c = ctx.constants
     if c is None or not contraction_condition(c):
         return []
-    pts = find_fixed_points(ctx.system, n_starts=4 if ctx.mode == "quick" else 12)
-    return [TheoremCheck("Corollary 1 (at most one)", float(len(pts)), 1.0, True),
-            TheoremCheck("Corollary 1 (exists)", float(len(pts)), 1.0, True, kind="lower")]
+    return [corollary(ctx.system, c, n_starts=4 if ctx.mode == "quick" else None)]

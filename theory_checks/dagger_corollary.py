@@ -1,13 +1,16 @@
-"""Corollary 2 (DAgger): R_D ≤ r_1 + Σ_{n≥2}(λe^{1−λ}G)²/(2αn^{2(1−λ)}) = O(max(1, N^{2λ−1})) when λ < 1."""
+"""Corollary 2 (DAgger): R_D ≤ r̄₁ + Σ_{n≥2}(λe^{1−λ}G)²/(2αn^{2(1−λ)}) when λ < 1, with r̄₁ =
+max_{t≤D}(Gt − αt²/2) ≥ f_1(θ_1) − f_1(θ*_1) for any θ_1 (the paper's sum from n = 1 is false for an
+arbitrary θ_1)."""
 
 from regretlab.algorithms import DAgger
-from regretlab.theory.theorems import contraction_condition, dagger_corollary
+from regretlab.theory.theorems import contraction_condition, dagger_corollary as corollary
 
-CLAIM = "DAgger corollary (dynamic regret rate)"
+from .registry import claim
 
 
-def check(ctx):
+@claim("DAgger corollary (dynamic regret rate)", ref="6.2")
+def dagger_corollary(ctx):
     c = ctx.constants
     if c is None or not contraction_condition(c):
         return []
-    return [dagger_corollary(ctx.run("dagger", DAgger(), ctx.iterations), c)]
+    return [corollary(ctx.run("dagger", DAgger(), ctx.iterations), c)]

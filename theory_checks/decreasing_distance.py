@@ -1,15 +1,17 @@
 """Lemma 6 (decreasing distance): for η < 1/γ a projected gradient step on f_n contracts the squared
-distance to θ*_n by (1 − 2α/(1/η + α)). Random θ', θ'' ∈ Θ and η ∈ (0, 1/γ)."""
+distance to θ*_n by (1 − 2α/(1/η + α)). Random θ', θ'' ∈ Θ and η ∈ (0, 1/γ). The lemma concerns one
+f_n, so the constants of that loss (its exact α and γ) suffice: it also runs on the large systems."""
 
 from regretlab.theory.theorems import decreasing_distance_lemma
 
-CLAIM = "Decreasing-distance lemma (projected gradient step)"
+from .registry import claim
 
 
-def check(ctx):
-    c = ctx.constants
-    if c is None:
-        return []
+@claim("Decreasing-distance lemma (projected gradient step)", ref="7.2", large=True)
+def decreasing_distance(ctx):
     P = ctx.points(8)
-    return [decreasing_distance_lemma(ctx.system, P[i], P[i + 1], ctx.rng.uniform(0.05, 0.99) / c.gamma, c)
-            for i in range(0, len(P) - 1, 2)]
+    out = []
+    for i in range(0, len(P) - 1, 2):
+        c = ctx.constants or ctx.loss_constants(P[i])
+        out.append(decreasing_distance_lemma(ctx.system, P[i], P[i + 1], ctx.rng.uniform(0.05, 0.99) / c.gamma, c))
+    return out

@@ -3,10 +3,11 @@ R_D ≤ GD/(1 − ρ − ηβγ/α). Run with the theorem's η; measured R_D aga
 
 from regretlab.theory.theorems import imitation_gradient_condition, imitation_gradient_theorem
 
-CLAIM = "Imitation Gradient theorem (R_D bound with its eta)"
+from .registry import claim
 
 
-def check(ctx):
+@claim("Imitation Gradient theorem (R_D bound with its eta)", ref="6.3")
+def imitation_gradient(ctx):
     c = ctx.constants
     if c is None or not imitation_gradient_condition(c):
         return []

@@ -3,11 +3,13 @@ K = ⌈(1/η + α) log 4/(2α)⌉ ⇒ R_D ≤ γD²/(1 − 4β²η²γ³K²/α³
 
 from regretlab.theory import theorems as T
 
-CLAIM = "Multiple Imitation Gradient theorem (R_D bound with its eta, K)"
+from .registry import claim
+
 MAX_K = 2000
 
 
-def check(ctx):
+@claim("Multiple Imitation Gradient theorem (R_D bound with its eta, K)", ref="6.4")
+def multiple_imitation_gradient(ctx):
     c = ctx.constants
     if c is None or not T.multiple_imitation_gradient_condition(c):
         return []

@@ -1,20 +1,15 @@
 """Lemma 4 (path-variation bound): for Imitation Gradient, V(θ*_{1:N}) ≤ η(βγ/α)Σ‖θ_n − θ*_n‖.
-Uses Assumption 3 (interior optima): applicable only when every θ*_n of the run is interior."""
+The lemma tests Assumption 3 (interior optima) itself."""
 
 from regretlab.algorithms import ImitationGradient
 from regretlab.theory.theorems import path_variation_lemma
 
-from ._common import interior
-
-CLAIM = "Path-variation lemma (IG)"
+from .registry import claim
 
 
-def check(ctx):
+@claim("Path-variation lemma (IG)", ref="7.1")
+def path_variation(ctx):
     c = ctx.constants
     if c is None:
         return []
-    eta = 0.5 / c.gamma
-    result = ctx.run("ig-half", ImitationGradient(eta), ctx.iterations)
-    chk = path_variation_lemma(result, c, eta)
-    chk.applicable = interior(ctx.system, result.theta_stars)
-    return [chk]
+    return [path_variation_lemma(ctx.system, ctx.run("ig-half", ImitationGradient(0.5 / c.gamma), ctx.iterations), c)]

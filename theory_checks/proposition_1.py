@@ -1,13 +1,14 @@
 """Proposition 1: ‖F(θ) − F(θ̂)‖ ≤ λ‖θ − θ̂‖ with λ = β/α (certified constants), random pairs in Θ."""
 
-from regretlab.theory.theorems import proposition_1
+from regretlab.theory.theorems import proposition_1 as proposition
 
-CLAIM = "Proposition 1 (best responses move at most lambda times)"
+from .registry import claim
 
 
-def check(ctx):
+@claim("Proposition 1 (best responses move at most lambda times)", ref="6.1")
+def proposition_1(ctx):
     c = ctx.constants
     if c is None:
         return []
     P = ctx.points(12)
-    return [proposition_1(ctx.system, P[i], P[i + 1], c) for i in range(0, len(P) - 1, 2)]
+    return [proposition(ctx.system, P[i], P[i + 1], c) for i in range(0, len(P) - 1, 2)]

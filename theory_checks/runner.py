@@ -1,10 +1,15 @@
-"""Run every claim module over the family of systems and tabulate the results."""
+"""Run every registered claim over the family of systems (in parallel over systems) and tabulate.
+
+Each system is one joblib task: its :class:`~theory_checks._common.Context` is built in the worker
+and every claim is evaluated on it with one BLAS thread; the outcomes come back as plain tuples and
+are merged in the order of the family, so the table does not depend on the number of workers.
+"""
 
 from __future__ import annotations
 
 import csv
-import importlib
 import math
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -12,96 +17,187 @@ import numpy as np
 
 from regretlab.errors import RegretlabError
 
-from . import CLAIM_MODULES
 from ._common import Context, family
+from .registry import load_claims
+
+#: exceptions a claim may raise on a hard system (counted as errors, never hidden)
+CLAIM_ERRORS = (RegretlabError, np.linalg.LinAlgError, FloatingPointError)
 
 
 @dataclass
 class ClaimRow:
-    """One line of the table: a claim, how many systems it applied to, violations, worst ratio."""
+    """One line of the table: a claim, how many systems it applied to, violations, findings, worst ratio."""
 
     claim: str
     module: str
     systems: int = 0
     checks: int = 0
     violations: int = 0
+    undefined: int = 0
     worst_ratio: float = 0.0
     errors: int = 0
     worst_detail: str = ""
     messages: list = field(default_factory=list)
 
 
-def run_checks(mode: str = "quick", seed: int = 0, modules=CLAIM_MODULES, verbose: bool = False) -> list[ClaimRow]:
-    """Evaluate each claim on each system of the family; returns one :class:`ClaimRow` per claim."""
-    mods = [importlib.import_module(f"theory_checks.{name}") for name in modules]
-    rows = [ClaimRow(m.CLAIM, name) for m, name in zip(mods, modules)]
-    for i, system in enumerate(family(mode, seed)):
-        ctx = Context(system, mode=mode, seed=seed + i)
-        for mod, row in zip(mods, rows):
-            try:
-                checks = [c for c in mod.check(ctx) if c.applicable]
-            except (RegretlabError, np.linalg.LinAlgError, FloatingPointError) as exc:
-                row.errors += 1
-                row.messages.append(f"system {i}: {type(exc).__name__}: {exc}")
+@dataclass
+class Timing:
+    """Wall time of the whole run and CPU time summed over the workers (seconds)."""
+
+    wall: float = 0.0
+    cpu: float = 0.0
+    per_system: list = field(default_factory=list)  # (index, d, cpu seconds)
+
+
+def evaluate_system(spec, mode: str, seed: int, keys: tuple[str, ...]):
+    """All claims ``keys`` on one system: {key: ("ok", [(status, ratio, name, measured, bound, kind, detail)])
+    or ("error", message)} and the CPU seconds spent."""
+    from threadpoolctl import threadpool_limits
+
+    t0 = time.process_time()
+    claims = load_claims()
+    ctx = Context(spec.system, mode=mode, seed=seed + spec.index, large=spec.large)
+    out = {}
+    with np.errstate(all="ignore"), threadpool_limits(limits=1):  # the same BLAS reductions in any worker
+        for key in keys:
+            cl = claims[key]
+            if spec.large and not cl.large:
+                out[key] = ("ok", [])
                 continue
-            if not checks:
+            try:
+                checks = [c for c in cl.check(ctx) if c.applicable]
+            except CLAIM_ERRORS as exc:
+                out[key] = ("error", f"{type(exc).__name__}: {exc}")
+                continue
+            out[key] = ("ok", [(c.status, c.ratio, c.name, c.measured, c.bound, c.kind, c.detail) for c in checks])
+    return out, time.process_time() - t0
+
+
+def run_checks(mode: str = "quick", seed: int = 0, modules=None, verbose: bool = False, jobs: int = 1,
+               timing: Timing | None = None) -> list[ClaimRow]:
+    """Evaluate each claim on each system of the family; one :class:`ClaimRow` per claim.
+
+    ``modules`` restricts to some claims (their module names); ``jobs`` > 1 runs the systems in
+    parallel (joblib, processes); ``timing`` (a :class:`Timing`) receives wall and CPU seconds.
+    """
+    claims = load_claims()
+    keys = tuple(claims if modules is None else modules)
+    unknown = [k for k in keys if k not in claims]
+    if unknown:
+        raise ValueError(f"unknown claim module(s) {unknown}; known: {sorted(claims)}")
+    specs = family(mode, seed)
+    t0 = time.perf_counter()
+    if jobs == 1:
+        outcomes = [evaluate_system(s, mode, seed, keys) for s in specs]
+    else:
+        from joblib import Parallel, delayed
+
+        # the large systems first, so that no worker is left with one at the end
+        order = sorted(range(len(specs)), key=lambda i: (not specs[i].large, -specs[i].system.dim, i))
+        done = Parallel(n_jobs=jobs, backend="loky")(delayed(evaluate_system)(specs[i], mode, seed, keys) for i in order)
+        outcomes = [None] * len(specs)
+        for i, res in zip(order, done):
+            outcomes[i] = res
+    if timing is not None:
+        timing.wall = time.perf_counter() - t0
+        timing.cpu = float(sum(cpu for _, cpu in outcomes))
+        timing.per_system = [(s.index, s.system.dim, cpu) for s, (_, cpu) in zip(specs, outcomes)]
+    rows = [ClaimRow(claims[k].title, k) for k in keys]
+    for spec, (result, _) in zip(specs, outcomes):
+        for key, row in zip(keys, rows):
+            kind, payload = result[key]
+            if kind == "error":
+                row.errors += 1
+                row.messages.append(f"system {spec.index}: {payload}")
+                continue
+            if not payload:
                 continue
             row.systems += 1
-            row.checks += len(checks)
-            for c in checks:
-                if not c.holds:
+            row.checks += len(payload)
+            for status, ratio, name, measured, bound, kind_, detail in payload:
+                if status == "fails":
                     row.violations += 1
-                    row.messages.append(f"system {i} ({system}): {c.name}: measured {c.measured:.6g} vs bound "
-                                        f"{c.bound:.6g} ({c.kind}) {c.detail}")
-                r = c.ratio
-                if math.isfinite(r) and r > row.worst_ratio:
-                    row.worst_ratio, row.worst_detail = r, c.detail
+                    row.messages.append(f"system {spec.index} ({spec.system}): {name}: measured {measured:.6g} vs "
+                                        f"bound {bound:.6g} ({kind_}) {detail}")
+                elif status == "undefined":
+                    row.undefined += 1
+                    row.messages.append(f"system {spec.index}: {name}: bound undefined ({detail})")
+                if math.isfinite(ratio) and ratio > row.worst_ratio:
+                    row.worst_ratio, row.worst_detail = ratio, detail
         if verbose:
-            print(f"  system {i + 1}: {system}")
+            print(f"  system {spec.index + 1}: {spec.system}")
     return rows
 
 
+def broken(rows: list[ClaimRow]) -> list[ClaimRow]:
+    """Claims that raised on every system they were tried on (and so checked nothing)."""
+    return [r for r in rows if r.errors and not r.systems]
+
+
 def format_table(rows: list[ClaimRow]) -> str:
+    """The table printed by ``python -m theory_checks``."""
     w = max(len(r.claim) for r in rows)
-    lines = [f"{'claim':<{w}}  {'systems':>7}  {'checks':>6}  {'violations':>10}  {'worst ratio':>11}  errors",
-             "-" * (w + 52)]
+    lines = [f"{'claim':<{w}}  {'systems':>7}  {'checks':>6}  {'violations':>10}  {'undefined':>9}  "
+             f"{'worst ratio':>11}  errors", "-" * (w + 63)]
     for r in rows:
-        lines.append(f"{r.claim:<{w}}  {r.systems:>7}  {r.checks:>6}  {r.violations:>10}  {r.worst_ratio:>11.4g}  "
-                     f"{r.errors:>6}")
+        lines.append(f"{r.claim:<{w}}  {r.systems:>7}  {r.checks:>6}  {r.violations:>10}  {r.undefined:>9}  "
+                     f"{r.worst_ratio:>11.4g}  {r.errors:>6}")
     return "\n".join(lines)
 
 
 def write_csv(rows: list[ClaimRow], path) -> None:
-    with open(path, "w", newline="", encoding="utf-8") as fh:
-        out = csv.writer(fh)
-        out.writerow(["claim", "module", "systems_tried", "checks", "violations", "worst_ratio", "errors"])
-        for r in rows:
-            out.writerow([r.claim, r.module, r.systems, r.checks, r.violations, f"{r.worst_ratio:.6g}", r.errors])
+    """The table as CSV (one row per claim), written atomically."""
+    import io
+
+    from regretlab.io import atomic_write_text
+
+    buf = io.StringIO()
+    out = csv.writer(buf)
+    out.writerow(["claim", "module", "systems_tried", "checks", "violations", "undefined", "worst_ratio", "errors"])
+    for r in rows:
+        out.writerow([r.claim, r.module, r.systems, r.checks, r.violations, r.undefined, f"{r.worst_ratio:.6g}",
+                      r.errors])
+    atomic_write_text(path, buf.getvalue())
 
 
 def main(argv=None) -> int:
+    """``python -m theory_checks``: 0 when every claim holds, 1 on a violation or a claim that only raised."""
     import argparse
 
     parser = argparse.ArgumentParser(prog="python -m theory_checks",
                                      description="Check the paper's claims (measured vs bound) on random linear systems.")
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--quick", action="store_true", help="a small family (default; CI, < 60 s)")
-    group.add_argument("--full", action="store_true", help="a larger family up to d = 6 (minutes)")
+    group.add_argument("--full", action="store_true", help="a larger family up to d = 6, plus d = 8, 12, 32 (minutes)")
     parser.add_argument("--csv", default="theory_checks.csv", metavar="FILE",
                         help="write the table as CSV (default theory_checks.csv)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the family (default 0)")
+    parser.add_argument("--jobs", "-j", type=int, default=min(2, os.cpu_count() or 1),
+                        help="worker processes, one system each at a time (default 2)")
+    parser.add_argument("--claims", nargs="+", metavar="MODULE", help="only these claims (module names)")
     parser.add_argument("--verbose", "-v", action="store_true", help="list the systems and every violation")
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs must be ≥ 1, got {args.jobs}")
     mode = "full" if args.full else "quick"
-    t0 = time.perf_counter()
-    rows = run_checks(mode, seed=args.seed, verbose=args.verbose)
+    timing = Timing()
+    try:
+        rows = run_checks(mode, seed=args.seed, modules=args.claims, verbose=args.verbose, jobs=args.jobs,
+                          timing=timing)
+    except ValueError as exc:
+        parser.error(str(exc))
     print(format_table(rows))
     write_csv(rows, args.csv)
     violations = sum(r.violations for r in rows)
     errors = sum(r.errors for r in rows)
+    undefined = sum(r.undefined for r in rows)
     for r in rows:
         for msg in r.messages[: (None if args.verbose else 3)]:
             print(f"[{r.module}] {msg}")
-    print(f"\n{mode} mode: {len(family(mode, args.seed))} systems, {violations} violation(s), {errors} error(s), "
-          f"{time.perf_counter() - t0:.1f} s; table written to {args.csv}")
-    return 1 if violations else 0
+    dead = broken(rows)
+    for r in dead:
+        print(f"[{r.module}] raised on every system it was tried on: nothing checked")
+    print(f"\n{mode} mode: {len(family(mode, args.seed))} systems, {violations} violation(s), {undefined} undefined "
+          f"bound(s), {errors} error(s); {timing.wall:.1f} s wall, {timing.cpu:.1f} s CPU in {args.jobs} worker(s); "
+          f"table written to {args.csv}")
+    return 1 if violations or dead else 0

@@ -1,13 +1,13 @@
-"""Lemma 3 (strong convexity): f(θ) − f(θ*) ≥ (α/2)‖θ − θ*‖² for every f_θ' and θ ∈ Θ."""
+"""Lemma 3 (strong convexity): f(θ) − f(θ*) ≥ (α/2)‖θ − θ*‖² for every f_θ' and θ ∈ Θ (with the
+certified α, or on the large systems the exact α of that f_θ')."""
 
 from regretlab.theory.theorems import strong_convexity_lemma
 
-CLAIM = "Strong-convexity lemma"
+from .registry import claim
 
 
-def check(ctx):
-    c = ctx.constants
-    if c is None:
-        return []
+@claim("Strong-convexity lemma", ref="7", large=True)
+def strong_convexity(ctx):
     P = ctx.points(8)
-    return [strong_convexity_lemma(ctx.system, P[i], P[i + 1], c) for i in range(0, len(P) - 1, 2)]
+    return [strong_convexity_lemma(ctx.system, P[i], P[i + 1], ctx.constants or ctx.loss_constants(P[i]))
+            for i in range(0, len(P) - 1, 2)]

@@ -1,14 +1,15 @@
 """Section 6.5: the variational-inequality map θ ↦ ∇f_θ(θ) satisfies
 ⟨∇f_θ(θ) − ∇f_θ̂(θ̂), θ − θ̂⟩ ≥ (α − β)‖θ − θ̂‖² — (α − β)-strongly monotone when α > β."""
 
-from regretlab.theory.theorems import strong_monotonicity
+from regretlab.theory.theorems import strong_monotonicity as monotonicity
 
-CLAIM = "Strong monotonicity (alpha - beta) of the VI map"
+from .registry import claim
 
 
-def check(ctx):
+@claim("Strong monotonicity (alpha - beta) of the VI map", ref="6.5")
+def strong_monotonicity(ctx):
     c = ctx.constants
     if c is None:
         return []
     P = ctx.points(8)
-    return [strong_monotonicity(ctx.system, P[i], P[i + 1], c) for i in range(0, len(P) - 1, 2)]
+    return [monotonicity(ctx.system, P[i], P[i + 1], c) for i in range(0, len(P) - 1, 2)]

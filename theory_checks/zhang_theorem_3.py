@@ -1,24 +1,23 @@
 """Lemma 7 (Zhang et al. 2017, Theorem 3): with η < 1/γ and K = ⌈(1/η + α) log 4/(2α)⌉, Multiple
-Imitation Gradient has R_D ≤ 2γS(θ*_{1:N}) + γ‖θ_1 − θ*_1‖² (interior optima)."""
+Imitation Gradient has R_D ≤ 2γS(θ*_{1:N}) + γ‖θ_1 − θ*_1‖² (the lemma tests interior optima itself).
+Its proof uses only the f_n of the run, so on the large systems the constants of those losses serve."""
 
 from regretlab.algorithms import MultipleImitationGradient
-from regretlab.theory.theorems import multiple_imitation_gradient_K, zhang_theorem_3
+from regretlab.theory.theorems import multiple_imitation_gradient_K, zhang_theorem_3 as zhang
 
-from ._common import interior
+from .registry import claim
 
-CLAIM = "Zhang et al. Theorem 3 (MIG regret vs squared path variation)"
 MAX_K = 2000
 
 
-def check(ctx):
-    c = ctx.constants
-    if c is None:
-        return []
+@claim("Zhang et al. Theorem 3 (MIG regret vs squared path variation)", ref="7.2", large=True)
+def zhang_theorem_3(ctx):
+    c = ctx.constants or ctx.loss_constants(ctx.system.theta1)
     eta = 0.5 / c.gamma
     K = multiple_imitation_gradient_K(c, eta)
     if K > MAX_K:
         return []
     result = ctx.run("mig-zhang", MultipleImitationGradient(eta, K), ctx.iterations)
-    chk = zhang_theorem_3(result, c, eta, K)
-    chk.applicable = chk.applicable and interior(ctx.system, result.theta_stars)
-    return [chk]
+    if ctx.constants is None:
+        c = ctx.run_constants(result)  # valid for every f_n of this run, all the lemma uses
+    return [zhang(ctx.system, result, c)]

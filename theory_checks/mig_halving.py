@@ -1,0 +1,23 @@
+"""Lemma 7's intermediate result: with η < 1/γ and K ≥ ⌈(1/η + α) log 4/(2α)⌉ every MIG iteration halves
+the distance to the current optimum, ‖θ_{n+1} − θ*_n‖ ≤ ½‖θ_n − θ*_n‖ (no interior optimum needed).
+Only the f_n of the run matter, so on the large systems the run's own constants (min α_n, max γ_n) serve."""
+
+from regretlab.algorithms import MultipleImitationGradient
+from regretlab.theory.theorems import mig_halving as halving, multiple_imitation_gradient_K
+
+from .registry import claim
+
+MAX_K = 2000
+
+
+@claim("MIG halving ||theta_(n+1) - theta*_n|| <= 1/2 ||theta_n - theta*_n||", ref="6.4", large=True)
+def mig_halving(ctx):
+    c = ctx.constants or ctx.loss_constants(ctx.system.theta1)
+    eta = 0.9 / c.gamma
+    K = multiple_imitation_gradient_K(c, eta)
+    if K > MAX_K:
+        return []
+    result = ctx.run("mig-halving", MultipleImitationGradient(eta, K), ctx.iterations)
+    if ctx.constants is None:
+        c = ctx.run_constants(result)
+    return [halving(ctx.system, result, c)]

@@ -1,0 +1,20 @@
+"""Theorem 4's second claim: with its η and K, Multiple Imitation Gradient has f_n(θ_n) − f_n(θ*_n) → 0
+and θ_n → θ*. From the proof (factor q = ½ + βηγK/α, needs q < 1): r_n ≤ G q^{n−1}‖θ_1 − θ*_1‖ and
+‖θ_n − θ*‖ ≤ ηγK q^{n−1}‖θ_1 − θ*_1‖/(1 − q); "undefined" where the theorem's η and K give q ≥ 1."""
+
+from regretlab.theory import theorems as T
+
+from .registry import claim
+
+MAX_K = 2000
+
+
+@claim("Multiple Imitation Gradient convergence (regret -> 0, theta_n -> theta*)", ref="6.4")
+def multiple_imitation_gradient_convergence(ctx):
+    c, fp = ctx.constants, ctx.fixed_point
+    if c is None or fp is None or not T.multiple_imitation_gradient_condition(c):
+        return []
+    eta = T.MIG_ETA_FRACTION * T.multiple_imitation_gradient_eta_max(c)
+    if T.multiple_imitation_gradient_K(c, eta) > MAX_K:
+        return []
+    return T.multiple_imitation_gradient_convergence(ctx.system, c, fp.theta, iterations=ctx.iterations, eta=eta)
