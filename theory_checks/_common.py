@@ -87,6 +87,7 @@ class Context:
         self.large = large
         self.rng = np.random.default_rng(seed)
         self.budget = MODES[mode][3]
+        self.certified_seconds = 0.0  # CPU seconds spent computing ``certified``
         self._runs = {}
 
     @cached_property
@@ -94,11 +95,17 @@ class Context:
         """The certified bounds (None on a large system: not computed there)."""
         if self.large:
             return None
+        import time
+
         from regretlab.theory.certified import certified_constants
 
-        return certified_constants(self.system, rel_tol=0.02,
-                                   budget={k: self.budget * (2 if k == "beta" else 1)
-                                           for k in ("alpha", "gamma", "beta", "G")})
+        t = time.process_time()
+        try:
+            return certified_constants(self.system, rel_tol=0.02,
+                                       budget={k: self.budget * (2 if k == "beta" else 1)
+                                               for k in ("alpha", "gamma", "beta", "G")})
+        finally:
+            self.certified_seconds += time.process_time() - t
 
     @cached_property
     def constants(self) -> T.TheoryConstants | None:

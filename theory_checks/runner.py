@@ -36,6 +36,7 @@ class ClaimRow:
     undefined: int = 0
     worst_ratio: float = 0.0
     errors: int = 0
+    seconds: float = 0.0  # CPU seconds spent in this claim (without the shared certified constants)
     worst_detail: str = ""
     messages: list = field(default_factory=list)
 
@@ -46,12 +47,14 @@ class Timing:
 
     wall: float = 0.0
     cpu: float = 0.0
+    certified: float = 0.0  # CPU seconds of the certified constants (part of cpu)
     per_system: list = field(default_factory=list)  # (index, d, cpu seconds)
 
 
 def evaluate_system(spec, mode: str, seed: int, keys: tuple[str, ...]):
-    """All claims ``keys`` on one system: {key: ("ok", [(status, ratio, name, measured, bound, kind, detail)])
-    or ("error", message)} and the CPU seconds spent."""
+    """All claims ``keys`` on one system: {key: ("ok", [(status, ratio, name, measured, bound, kind, detail)],
+    cpu seconds) or ("error", message, cpu seconds)}, the CPU seconds spent in all and those of the
+    certified constants (computed first, shared by the claims)."""
     from threadpoolctl import threadpool_limits
 
     t0 = time.process_time()
@@ -62,15 +65,18 @@ def evaluate_system(spec, mode: str, seed: int, keys: tuple[str, ...]):
         for key in keys:
             cl = claims[key]
             if spec.large and not cl.large:
-                out[key] = ("ok", [])
+                out[key] = ("ok", [], 0.0)
                 continue
+            t, shared = time.process_time(), ctx.certified_seconds
             try:
                 checks = [c for c in cl.check(ctx) if c.applicable]
             except CLAIM_ERRORS as exc:
-                out[key] = ("error", f"{type(exc).__name__}: {exc}")
+                out[key] = ("error", f"{type(exc).__name__}: {exc}",
+                            time.process_time() - t - (ctx.certified_seconds - shared))
                 continue
-            out[key] = ("ok", [(c.status, c.ratio, c.name, c.measured, c.bound, c.kind, c.detail) for c in checks])
-    return out, time.process_time() - t0
+            out[key] = ("ok", [(c.status, c.ratio, c.name, c.measured, c.bound, c.kind, c.detail) for c in checks],
+                        time.process_time() - t - (ctx.certified_seconds - shared))
+    return out, time.process_time() - t0, ctx.certified_seconds
 
 
 def run_checks(mode: str = "quick", seed: int = 0, modules=None, verbose: bool = False, jobs: int = 1,
@@ -100,12 +106,14 @@ def run_checks(mode: str = "quick", seed: int = 0, modules=None, verbose: bool =
             outcomes[i] = res
     if timing is not None:
         timing.wall = time.perf_counter() - t0
-        timing.cpu = float(sum(cpu for _, cpu in outcomes))
-        timing.per_system = [(s.index, s.system.dim, cpu) for s, (_, cpu) in zip(specs, outcomes)]
+        timing.cpu = float(sum(cpu for _, cpu, _ in outcomes))
+        timing.certified = float(sum(cert for _, _, cert in outcomes))
+        timing.per_system = [(s.index, s.system.dim, cpu) for s, (_, cpu, _) in zip(specs, outcomes)]
     rows = [ClaimRow(claims[k].title, k) for k in keys]
-    for spec, (result, _) in zip(specs, outcomes):
+    for spec, (result, _, _) in zip(specs, outcomes):
         for key, row in zip(keys, rows):
-            kind, payload = result[key]
+            kind, payload, seconds = result[key]
+            row.seconds += seconds
             if kind == "error":
                 row.errors += 1
                 row.messages.append(f"system {spec.index}: {payload}")
@@ -138,10 +146,10 @@ def format_table(rows: list[ClaimRow]) -> str:
     """The table printed by ``python -m theory_checks``."""
     w = max(len(r.claim) for r in rows)
     lines = [f"{'claim':<{w}}  {'systems':>7}  {'checks':>6}  {'violations':>10}  {'undefined':>9}  "
-             f"{'worst ratio':>11}  errors", "-" * (w + 63)]
+             f"{'worst ratio':>11}  errors  CPU s", "-" * (w + 70)]
     for r in rows:
         lines.append(f"{r.claim:<{w}}  {r.systems:>7}  {r.checks:>6}  {r.violations:>10}  {r.undefined:>9}  "
-                     f"{r.worst_ratio:>11.4g}  {r.errors:>6}")
+                     f"{r.worst_ratio:>11.4g}  {r.errors:>6}  {r.seconds:>5.1f}")
     return "\n".join(lines)
 
 
@@ -198,6 +206,7 @@ def main(argv=None) -> int:
     for r in dead:
         print(f"[{r.module}] raised on every system it was tried on: nothing checked")
     print(f"\n{mode} mode: {len(family(mode, args.seed))} systems, {violations} violation(s), {undefined} undefined "
-          f"bound(s), {errors} error(s); {timing.wall:.1f} s wall, {timing.cpu:.1f} s CPU in {args.jobs} worker(s); "
+          f"bound(s), {errors} error(s); {timing.wall:.1f} s wall, {timing.cpu:.1f} s CPU ({timing.certified:.1f} s "
+          f"of it certified constants) in {args.jobs} worker(s); "
           f"table written to {args.csv}")
     return 1 if violations or dead else 0

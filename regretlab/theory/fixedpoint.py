@@ -412,46 +412,38 @@ def _scan_1d(problem, n_grid: int = 400) -> tuple[list[np.ndarray], int]:
 
 
 def default_starts(dim: int) -> int:
-    """The number of quasi-random starts of the search: 8 + 4d (it grows with the dimension)."""
+    """The number of random starts of the search: 8 + 4d (it grows with the dimension)."""
     return 8 + 4 * dim
 
 
 def search_starts(problem, n: int, seed: int = 0) -> np.ndarray:
-    """θ₁, the centre of Θ, then ``n`` scrambled-Sobol points (scipy.stats.qmc) spread over Θ.
+    """θ₁, the centre of Θ, then ``n`` random points of Θ (numpy's generator, seeded).
 
-    Box: Sobol points in the box (pinned coordinates stay put); ball: the same points mapped to the
-    ball (direction from the normal quantiles of d coordinates, radius ∝ u^{1/d} from the last);
-    Θ = R^d: θ₁ + N(0, I) by the inverse normal CDF.
+    Box: uniform in the box (pinned coordinates stay put); ball: uniform in the ball (a normal direction,
+    radius ∝ u^{1/d}); Θ = R^d: θ₁ + N(0, I).
     """
-    import warnings
-
-    from scipy.stats import norm, qmc
-
+    rng = np.random.default_rng(seed)
     ts = problem.theta_set
     d = problem.dim
     first = [np.asarray(problem.theta1, dtype=float)]
-    with warnings.catch_warnings():  # Sobol prefers powers of two; balance is not needed here
-        warnings.simplefilter("ignore", UserWarning)
-        u = qmc.Sobol(d + 1, scramble=True, seed=seed).random(n) if n > 0 else np.zeros((0, d + 1))
-    u = np.clip(u, 1e-12, 1 - 1e-12)
     if isinstance(ts, Box):
         first.append((ts.lower + ts.upper) / 2)
-        pts = ts.lower + u[:, :d] * (ts.upper - ts.lower)
+        pts = ts.lower + rng.random((n, d)) * (ts.upper - ts.lower)
     elif isinstance(ts, Ball):
         first.append(np.asarray(ts.center, dtype=float))
-        z = norm.ppf(u[:, :d])
+        z = rng.normal(size=(n, d))
         z /= np.maximum(np.linalg.norm(z, axis=1, keepdims=True), 1e-300)
-        pts = ts.center + ts.radius * z * u[:, d:] ** (1.0 / d)
+        pts = ts.center + ts.radius * z * rng.random((n, 1)) ** (1.0 / d)
     else:
-        pts = problem.theta1 + norm.ppf(u[:, :d])
-    return np.vstack(first + [pts]) if len(pts) else np.vstack(first)
+        pts = problem.theta1 + rng.normal(size=(n, d))
+    return np.vstack(first + [pts]) if n > 0 else np.vstack(first)
 
 
 @dataclass
 class FixedPointSearch:
     """The fixed points found and how the search was done (``regretlab check``'s ``fixed_point_search``).
 
-    ``starts`` points were tried (θ₁, the centre of Θ and quasi-random points); from each start
+    ``starts`` points were tried (θ₁, the centre of Θ and random points); from each start
     deflated Newton is rerun, with every root found so far deflated, until it fails or repeats a root
     (``newton_runs`` runs in all). ``evaluations`` counts evaluations of F and of J_F; the search stops
     early (``budget_exhausted``) past its evaluation budget. Finding no further point is not a proof
@@ -464,7 +456,7 @@ class FixedPointSearch:
     newton_runs: int
     evaluations: int
     budget_exhausted: bool
-    quasi_random: int = 0
+    random_starts: int = 0
     seconds: float = 0.0
 
     def to_dict(self) -> dict:
@@ -474,8 +466,8 @@ class FixedPointSearch:
 
     def describe(self) -> str:
         """One sentence for the text report."""
-        named = "θ₁" if self.starts - self.quasi_random == 1 else "θ₁, the centre of Θ"
-        return (f"{self.method} from {self.starts} starts ({named}, {self.quasi_random} quasi-random "
+        named = "θ₁" if self.starts - self.random_starts == 1 else "θ₁, the centre of Θ"
+        return (f"{self.method} from {self.starts} starts ({named}, {self.random_starts} random "
                 f"points), {self.newton_runs} Newton runs, {self.evaluations} evaluations of F "
                 f"and J_F" + (", stopped by the evaluation budget" if self.budget_exhausted else "")
                 + f", {self.seconds:.2f} s")
@@ -486,7 +478,7 @@ def search_fixed_points(problem, n_starts: int | None = None, tol: float = 1e-10
                         max_evaluations: int | None = None) -> FixedPointSearch:
     """Fixed points of F found by multistart deflated Newton (plus a bracketing scan if Θ is an interval).
 
-    Starts (:func:`search_starts`): θ₁, the centre and ``n_starts`` quasi-random points of Θ
+    Starts (:func:`search_starts`): θ₁, the centre and ``n_starts`` random points of Θ
     (default :func:`default_starts`, 8 + 4d). From each start, deflated Newton (:func:`newton`) runs
     with every root found so far deflated; each new root sends the search back to the same start,
     so several roots can be reached from one start (Farrell, Birkisson & Funke 2015). Duplicates
