@@ -602,8 +602,8 @@ def aor_estimates(problem, result, c: TheoryConstants) -> list[TheoremCheck]:
     """Proposition 1's consequence for AOR (Section 9): λ̂_n = ‖θ*_n − θ*_{n−1}‖/‖θ_n − θ_{n−1}‖ never
     exceeds the certified λ, and β̂_n (Eq. regularity) never exceeds β.
 
-    The runner compares both losses at the current α_n, and α only shifts the Hessian, so the bound for
-    iteration n is β/(α − α₀ + α_n) with α₀ = the problem's ridge weight (α is a lower bound at α₀);
+    The runner (with its default ``lambda_reference="resolve"``) compares both losses at the current α_n,
+    and α only shifts the Hessian, so the bound for iteration n is β/(α − α₀ + α_n) with α₀ = the problem's ridge weight (α is a lower bound at α₀);
     iterations where that is ≤ 0 are skipped. Worst n of each; any algorithm, with or without AOR.
     """
     alpha0 = problem.alpha
