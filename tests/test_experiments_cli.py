@@ -113,4 +113,4 @@ def test_report_tables_and_empty_directory(tmp_path, capsys):
     assert report([str(tmp_path)]) == 0
     text = capsys.readouterr().out
     assert "hard-aor" in text and "dagger" in text
-    assert "force 0.5" in text and "paired by seed" in text and "p =" in text
+    assert "force 0.5" in text and "paired by seed" in text and ("p =" in text or "tied in all 2" in text)

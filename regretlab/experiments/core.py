@@ -286,7 +286,7 @@ def compute_run(spec_doc: dict, progress: bool = False, engine=None) -> dict:
     from ..runner import run
 
     spec = RunSpec.from_dict(spec_doc)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.thread_time()
     problem = build_problem(spec, engine)
     sup = supervisor_metric(spec, problem)
     problem.rollout_seconds = problem.label_seconds = 0.0
@@ -303,7 +303,7 @@ def compute_run(spec_doc: dict, progress: bool = False, engine=None) -> dict:
     run_seconds = time.perf_counter() - t0
     summary = summarize(spec, result, sup)
     summary["error"] = error
-    timing = {"total_seconds": time.perf_counter() - start, "run_seconds": run_seconds,
+    timing = {"total_seconds": time.perf_counter() - start, "cpu_seconds": time.thread_time() - cpu, "run_seconds": run_seconds,
               "rollout_seconds": problem.rollout_seconds, "label_seconds": problem.label_seconds,
               "analysis_seconds": run_seconds - problem.rollout_seconds - problem.label_seconds}
     summary["seconds"] = timing["total_seconds"]
@@ -438,7 +438,7 @@ def reuse_run(root, spec: RunSpec, source: Path, table: str = "parquet") -> None
     old = json.loads((source / "summary.json").read_text(encoding="utf-8"))
     summary = summarize(spec, result, {old["metric"]: old["supervisor_metric"]})
     summary.update(error=old.get("error"), seconds=0.0)
-    timing = {"total_seconds": 0.0, "run_seconds": 0.0, "rollout_seconds": 0.0, "label_seconds": 0.0,
+    timing = {"total_seconds": 0.0, "cpu_seconds": 0.0, "run_seconds": 0.0, "rollout_seconds": 0.0, "label_seconds": 0.0,
               "analysis_seconds": 0.0, "reused_from": str(source)}
     save_run(root, {"config": spec.to_dict(), "result": result.to_dict(), "summary": summary, "timing": timing}, table)
 

@@ -306,6 +306,8 @@ def run_experiment(name: str, out=None, options: Options | None = None, *, jobs:
     summary = {"experiment": name, "runs": len(specs), "figures": figures, "table": "table.csv",
                "wall_seconds_this_invocation": wall,
                "compute_seconds_all_runs": float(sum(t["total_seconds"] for t in timings)),
+               # CPU of each run's thread; in lockstep the shared batch counts to the thread that ran it
+               "cpu_seconds_all_runs": float(sum(t.get("cpu_seconds", 0.0) for t in timings)),
                "rollout_seconds": float(sum(t["rollout_seconds"] + t["label_seconds"] for t in timings)),
                "analysis_seconds": float(sum(t["analysis_seconds"] for t in timings)),
                "rows": summaries}

@@ -112,7 +112,8 @@ def finish_log_regret(ax, medians: list[tuple[np.ndarray, Curves, str]]):
     else:  # every configuration diverged: show where they started from
         starts = [float(m[np.isfinite(m)][0]) for m, _, _ in medians if np.isfinite(m).any()]
         top = max(starts + [10 * REGRET_FLOOR]) * 1e3
-    ax.set_ylim(REGRET_FLOOR / 3, top)
+    lows = [float(np.min(m[m > 0])) for m, _, _ in medians if np.isfinite(m).any() and (m > 0).any()]
+    ax.set_ylim(max(REGRET_FLOOR / 3, min(lows + [top]) / 5), top)  # the floor only when a curve reaches it
     notes = []
     diverged = 0
     for med, curves, color in medians:

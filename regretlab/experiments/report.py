@@ -56,6 +56,8 @@ def _test_cell(t: dict) -> str:
         return "—"
     if t["pairs"] == 1:
         return f"{t['lower']}/1"
+    if t["lower"] + t["higher"] == 0:
+        return f"tied in all {t['pairs']}"
     return f"{t['lower']}/{t['pairs']} (p = {t['sign_p']:.2g} / {t['wilcoxon_p']:.2g})"
 
 
@@ -138,7 +140,7 @@ def locomotion(root: Path) -> str:
                      "regret first 10 (α̂_n)": _mi(g["regret_first10_mean"]), "regret last 10 (α̂_n)": _mi(g["regret_last10_mean"]),
                      "regret last 10 (α₁)": _mi(g["regret_alpha1_last10_mean"]), "final α̂": _mi(g["alpha_final"]),
                      "aborted": _aborted(g)})
-    out = [f"**{root.name}** — supervisor's distance {_mi(t['supervisor_metric'])} m (T = {int(t['iterations'].max())} iterations)",
+    out = [f"**{root.name}** — supervisor's distance {_mi(t['supervisor_metric'])} m (N = {int(t['planned_iterations'].max())} iterations)",
            "", _markdown(pd.DataFrame(rows)), "", "without → with AOR, paired by seed (one-sided sign / Wilcoxon p)", "",
            _markdown(_aor_tests(t, lambda g: ~g["aor"], lambda g: g["aor"]))]
     return "\n".join(out)

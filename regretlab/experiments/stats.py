@@ -41,7 +41,8 @@ def median_band(curves) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     full = np.isfinite(V).all(axis=0)
     if V.shape[0] >= 2 and full.any():
         sub = V[:, full]
-        lo, hi = (np.where(np.ptp(sub, axis=0) == 0, sub[0], b) for b in _bootstrap_median(sub, axis=0))
+        with np.errstate(over="ignore", invalid="ignore"):
+            lo, hi = (np.where(np.ptp(sub, axis=0) == 0, sub[0], b) for b in _bootstrap_median(sub, axis=0))
         low[full], high[full] = lo, hi
     return med, low, high
 
@@ -55,7 +56,8 @@ def median_interval(values) -> tuple[float, float, float]:
     med = float(np.median(v))
     if v.size < 2 or np.ptp(v) == 0:
         return (med, med, med)
-    lo, hi = _bootstrap_median(v)
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverged run's 1e300s
+        lo, hi = _bootstrap_median(v)
     return (med, float(lo), float(hi))
 
 
