@@ -126,8 +126,8 @@ def finish_log_regret(ax, medians: list[tuple[np.ndarray, Curves, str]]):
             i = int(over[0]) if over.size else int(np.nanargmax(med))
             ax.plot([i + 1], [top], marker="^", color=color, ms=6, clip_on=False)
             stop = f", stopped by n = {max(curves.stopped)}" if curves.stopped else ""
-            ax.annotate(f"diverges ({len(curves.stopped)}/{curves.runs} runs{stop})", (i + 1, top),
-                        xytext=(4, -10 - 10 * diverged), textcoords="offset points", fontsize=7, color=color)
+            ax.text(0.04, 0.95 - 0.08 * diverged, f"diverges ({len(curves.stopped)}/{curves.runs} runs{stop})",
+                    transform=ax.transAxes, va="top", fontsize=7, color=color)
             diverged += 1
     if notes:
         ax.text(0.99, 0.02, notes[0], transform=ax.transAxes, ha="right", va="bottom", fontsize=7)
@@ -303,6 +303,15 @@ def figure_alpha(root, specs, summaries, opt):
     return names
 
 
+#: a run whose last-10 regret exceeds this (or that stopped) diverged
+DIVERGED_REGRET = 1e6
+
+
+def _diverged(row) -> bool:
+    r = row.get("regret_last10_mean")
+    return bool(row.get("error")) or r is None or not r < DIVERGED_REGRET
+
+
 def figure_force(root, specs, summaries, opt):
     """Mean λ̂, average dynamic regret R_D/N and the tail Σ|angle| against force: medians over seeds
     with 95 % bootstrap intervals (λ̂ = 0, θ* never moving, is left off the log axis and counted)."""
@@ -311,24 +320,36 @@ def figure_force(root, specs, summaries, opt):
     plt = _plt()
     fig, axes = plt.subplots(1, 3, figsize=(10.5, 3.2), squeeze=False)
     styles = {"dagger": ("tab:blue", "-", "o"), "ig": ("tab:orange", "--", "s"), "mig": ("tab:green", ":", "^")}
-    dropped = 0
+    dropped, diverged = 0, {}
     for alg in opt.algorithms:
         color, ls, marker = styles[alg]
         forces = sorted({r["force_mag"] for r in summaries if r["algorithm"] == alg})
         for k, (key, ax) in enumerate((("lambda_hat_mean", axes[0, 0]), ("average_dynamic_regret", axes[0, 1]),
                                        ("metric_tail_mean", axes[0, 2]))):
-            stats = []
+            stats, xs = [], []
             for f in forces:
-                vals = [r[key] for r in summaries if r["algorithm"] == alg and r["force_mag"] == f]
-                vals = [v for v in vals if v is not None and np.isfinite(v)]
+                rows = [r for r in summaries if r["algorithm"] == alg and r["force_mag"] == f]
+                if k < 2:  # a diverged run's λ̂ and regret say nothing about λ: counted, not drawn
+                    ok = [r for r in rows if not _diverged(r)]
+                    if k == 0:
+                        diverged[alg] = diverged.get(alg, 0) + len(rows) - len(ok)
+                    rows = ok
+                vals = [r[key] for r in rows if r[key] is not None and np.isfinite(r[key])]
                 if k == 0:
                     dropped += sum(1 for v in vals if v <= 0)
                     vals = [v for v in vals if v > 0]
-                stats.append(median_interval(vals))
+                if vals:
+                    stats.append(median_interval(vals))
+                    xs.append(f)
+            if not xs:
+                continue
             med = np.array([s[0] for s in stats])
             err = np.array([[m - s[1] for m, s in zip(med, stats)], [s[2] - m for m, s in zip(med, stats)]])
-            ax.errorbar(forces, med, yerr=np.nan_to_num(err), color=color, ls=ls, marker=marker, ms=4, lw=1.2,
+            ax.errorbar(xs, med, yerr=np.nan_to_num(err), color=color, ls=ls, marker=marker, ms=4, lw=1.2,
                         capsize=2, label=ALGO_LABEL[alg])
+    notes = [f"{ALGO_LABEL[a]}: {n} diverged runs not shown" for a, n in diverged.items() if n]
+    if dropped:
+        notes.append(f"{dropped} runs with λ̂ = 0 not shown")
     axes[0, 0].set_ylabel("mean λ̂ over a run")
     axes[0, 1].set_ylabel("average dynamic regret R_D / N")
     axes[0, 2].set_ylabel("Σ|θ_pole| over the last 50 iterations (rad)")
@@ -336,13 +357,12 @@ def figure_force(root, specs, summaries, opt):
         ax.set_xscale("log", base=2)
         ax.set_yscale("log")
         ax.set_xlabel("cart-pole force magnitude (N)")
-    if dropped:
-        axes[0, 0].text(0.02, 0.02, f"{dropped} runs with λ̂ = 0 not shown", transform=axes[0, 0].transAxes, fontsize=7)
-    axes[0, 0].legend()
+    axes[0, 0].legend(loc="upper right")
     n = max(len([r for r in summaries if r["algorithm"] == a and r["force_mag"] == summaries[0]["force_mag"]])
             for a in opt.algorithms)
     fig.suptitle("λ̂ against cart-pole force, without AOR" + (" — original settings" if opt.original else "")
-                 + (f" (median and 95 % bootstrap interval over {n} seeds)" if n > 1 else " (one trial)"))
+                 + (f" (median and 95 % bootstrap interval over {n} seeds)" if n > 1 else " (one trial)")
+                 + ("\nleft and middle: " + "; ".join(notes) if notes else ""))
     fig.tight_layout()
     names = save_figure(fig, root, formats=opt.formats)
     plt.close(fig)
