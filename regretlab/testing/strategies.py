@@ -121,3 +121,19 @@ def linear_systems(max_dim: int = 6, kinds=KINDS, set_kinds=("box",), max_steps:
 def scalar_systems(kinds=KINDS, **kwargs):
     """Strategy of scalar systems (m = p = 1)."""
     return linear_systems(max_dim=1, kinds=kinds, **kwargs)
+
+
+def points_in(theta_set, n: int):
+    """Strategy of ``n`` points of a box or ball Θ as an (n, d) array, drawn with
+    ``hypothesis.extra.numpy`` (coordinates in the unit cube mapped onto Θ), so that shrinking works."""
+    from hypothesis import strategies as st
+    from hypothesis.extra import numpy as hnp
+
+    d = theta_set.dim
+    unit = hnp.arrays(np.float64, (n, d), elements=st.floats(0.0, 1.0, allow_nan=False, allow_infinity=False))
+    if isinstance(theta_set, Box):
+        return unit.map(lambda u: theta_set.lower + u * (theta_set.upper - theta_set.lower))
+    if isinstance(theta_set, Ball):
+        # the cube [−1, 1]^d scaled into the ball of the same centre: θ = c + r u/√d, u ∈ [−1, 1]^d
+        return unit.map(lambda u: theta_set.center + theta_set.radius * (2 * u - 1) / np.sqrt(d))
+    raise TypeError(f"points_in needs a box or a ball, got {type(theta_set).__name__}")
