@@ -5,13 +5,14 @@ import itertools
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from regretlab.config import load_system
 from regretlab.demo import bundled_system_path
 from regretlab.errors import InputError
 from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Ball, Box
-from regretlab.testing.strategies import linear_systems
+from regretlab.testing.strategies import linear_systems, points_in
 from regretlab.theory.certified import certified_constants
 from regretlab.theory.fixedpoint import (anderson, banach, best_response, best_response_jacobian,
                                          contraction_modulus, describe_fixed_point, find_fixed_points,
@@ -72,16 +73,14 @@ def test_implicit_jacobian_matches_finite_differences_interior_active_and_ball()
 
 
 @settings(max_examples=6, deadline=None)
-@given(linear_systems(max_dim=2, max_steps=8, kinds=("stable", "regularized")))
-def test_F_is_a_contraction_wherever_certified_lambda_below_one(system):
+@given(linear_systems(max_dim=2, max_steps=8, kinds=("stable", "regularized")), st.data())
+def test_F_is_a_contraction_wherever_certified_lambda_below_one(system, data):
     cert = certified_constants(system, rel_tol=0.1, budget=FAST)
     assume(cert["alpha"].certified and cert["beta"].certified)
     lam = cert["beta"].bound / cert["alpha"].bound
     assume(lam < 1)
-    rng = np.random.default_rng(0)
-    lo, hi = system.theta_set.lower, system.theta_set.upper
-    for _ in range(5):
-        a, b = lo + rng.random(system.dim) * (hi - lo), lo + rng.random(system.dim) * (hi - lo)
+    P = data.draw(points_in(system.theta_set, 10))
+    for a, b in zip(P[::2], P[1::2]):
         assert np.linalg.norm(best_response(system, a) - best_response(system, b)) <= lam * np.linalg.norm(a - b) + 1e-12
     ref = newton(system, tol=1e-13)
     run = banach(system, q=lam, tol=1e-11)

@@ -6,13 +6,14 @@ import math
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from regretlab.algorithms import AOR, DAgger, ImitationGradient, MultipleImitationGradient
 from regretlab.errors import InputError
 from regretlab.problems.linear import LinearSystem
 from regretlab.runner import run as run_fn
 from regretlab.sets import Box
-from regretlab.testing.strategies import linear_systems, random_system
+from regretlab.testing.strategies import linear_systems, points_in, random_system
 from regretlab.theory import theorems as T
 from regretlab.theory.certified import certified_constants
 from regretlab.theory.fixedpoint import newton
@@ -55,14 +56,12 @@ def exact_constants(system):
 
 
 @settings(max_examples=8, deadline=None)
-@given(linear_systems(max_dim=3, max_steps=8))
-def test_proposition_1_on_random_systems(system):
+@given(linear_systems(max_dim=3, max_steps=8), st.data())
+def test_proposition_1_on_random_systems(system, data):
     c = certified(system)
     assume(c is not None)
-    rng = np.random.default_rng(1)
-    lo, hi = system.theta_set.lower, system.theta_set.upper
-    for _ in range(4):
-        a, b = lo + rng.random(system.dim) * (hi - lo), lo + rng.random(system.dim) * (hi - lo)
+    P = data.draw(points_in(system.theta_set, 8))
+    for a, b in zip(P[::2], P[1::2]):
         chk = T.proposition_1(system, a, b, c)
         assert chk.holds, (chk.measured, chk.bound)
 
