@@ -27,7 +27,7 @@ from regretlab.theory import theorems as T
 #: (number of random systems, (m, p) shapes, max N, certified time budget per constant in seconds)
 MODES = {
     "quick": (9, [(1, 1), (2, 1), (1, 2), (1, 1), (2, 1), (1, 1)], 12, 0.4),
-    "full": (60, [(1, 1), (2, 1), (1, 2), (3, 1), (2, 2), (4, 1), (3, 2), (6, 1), (2, 3)], 30, 3.0),
+    "full": (60, [(1, 1), (2, 1), (1, 2), (3, 1), (2, 2), (4, 1), (3, 2), (6, 1), (2, 3)], 30, 1.0),
 }
 #: the large systems of ``full``: (m, p) of the scaling generator, d = m·p
 LARGE = {"quick": [], "full": [(4, 2), (6, 2), (8, 4)]}
