@@ -180,3 +180,17 @@ def test_theta_set_must_be_a_set():
         LinearSystem([[0.5]], [[1.0]], [[-0.1]], [1.0], 5, theta_set="box")
     as_dict = LinearSystem([[0.5]], [[1.0]], [[-0.1]], [1.0], 5, theta_set={"kind": "box", "lower": [-1.0], "upper": [1.0]})
     assert as_dict.theta_set.to_dict() == {"kind": "box", "lower": [-1.0], "upper": [1.0]}
+
+
+def test_aor_needs_a_positive_alpha(capsys, tmp_path):
+    """AOR multiplies α: with α = 0 it can never move, which is bad input (exit 2), not an overflow."""
+    from regretlab.algorithms import AOR, ImitationGradient
+    from regretlab.cli import main
+
+    zero = LinearSystem([[0.5]], [[1.0]], [[-0.1]], [1.0], 5, alpha=0.0)
+    with pytest.raises(InputError, match="AOR needs α̂_1 > 0"):
+        run(zero, ImitationGradient(0.1), 3, aor=AOR())
+    assert run(zero, ImitationGradient(0.1), 3, aor=AOR(alpha1=0.2)).alphas[0] == 0.2
+    path = write(tmp_path, EXAMPLE_TOML.replace("alpha = 0.1", "alpha = 0.0"))
+    assert main(["run", str(path), "-a", "ig", "--eta", "0.1", "--aor"]) == 2
+    assert "--aor-alpha1" in capsys.readouterr().err

@@ -67,8 +67,16 @@ class AOR:
             raise InputError(f"alpha1 must be a finite positive number, got {self.alpha1}")
 
     def start(self, alpha: float) -> "AORState":
-        """A fresh tuner starting from α̂_1 (``alpha1`` if set, else ``alpha``)."""
-        return AORState(self, self.alpha1 if self.alpha1 is not None else float(alpha))
+        """A fresh tuner starting from α̂_1 (``alpha1`` if set, else ``alpha``).
+
+        Tune multiplies α̂ (α̂_{n+1} = (tλ̄_n + 1 − t)α̂_n), so α̂_1 must be > 0: :class:`InputError` otherwise.
+        """
+        alpha1 = self.alpha1 if self.alpha1 is not None else float(alpha)
+        if not (np.isfinite(alpha1) and alpha1 > 0):
+            raise InputError(f"AOR needs α̂_1 > 0: Tune multiplies α (α̂_{{n+1}} = (tλ̄ + 1 − t)α̂_n), so it would stay "
+                             f"{alpha1:g} forever; give the problem alpha > 0, or AOR(alpha1=...) "
+                             "(--aor-alpha1 on the command line)")
+        return AORState(self, alpha1)
 
     def params(self) -> dict:
         """The parameters as a JSON-ready dict (for result files)."""
