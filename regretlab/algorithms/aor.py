@@ -30,6 +30,10 @@ import numpy as np
 from ..errors import InputError
 
 
+#: the largest ``prior_ones``: Estimate averages a list of that many ones at every iteration (beyond it, λ̄ ≈ 1)
+MAX_PRIOR_ONES = 10_000
+
+
 @dataclass(frozen=True)
 class AOR:
     """Parameters of Algorithm 4. ``alpha1`` is α̂_1 (default: the problem's α)."""
@@ -51,8 +55,9 @@ class AOR:
             value = getattr(self, name)
             if int(value) != value or value < 1:
                 raise InputError(f"AOR's {name} must be a positive integer, got {value!r}")
-        if int(self.prior_ones) != self.prior_ones or self.prior_ones < 0:
-            raise InputError(f"AOR's prior_ones must be a non-negative integer, got {self.prior_ones!r}")
+        if int(self.prior_ones) != self.prior_ones or not 0 <= self.prior_ones <= MAX_PRIOR_ONES:
+            raise InputError(f"AOR's prior_ones must be an integer in [0, {MAX_PRIOR_ONES}] (the authors' code uses "
+                             f"10; Estimate averages that many ones each iteration), got {self.prior_ones!r}")
         if self.gate is not None:
             gate_window, threshold = self.gate
             if int(gate_window) != gate_window or gate_window < 1 or not np.isfinite(threshold):
