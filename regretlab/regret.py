@@ -54,14 +54,21 @@ def step_is_informative(theta_prev, theta, step_tol: float = DEFAULT_STEP_TOL, s
     return step > max(step_tol * scale, 100.0 * solver_error * scale)
 
 
+def _norm(v) -> float:
+    """‖v‖ without overflow for entries beyond 1e154 (whose squares overflow): scaled by max |v_i|."""
+    v = np.asarray(v, dtype=float)
+    top = float(np.max(np.abs(v))) if v.size else 0.0
+    return top * float(np.linalg.norm(v / top)) if 0.0 < top < np.inf else float(np.linalg.norm(v))
+
+
 def lambda_hat(theta_star_prev, theta_star, theta_prev, theta) -> float:
     """λ̂_n = ‖θ*_n − θ*_{n−1}‖ / ‖θ_n − θ_{n−1}‖ (Section 9; a lower estimate of λ by Proposition 1)."""
-    return float(np.linalg.norm(np.asarray(theta_star) - theta_star_prev) / np.linalg.norm(np.asarray(theta) - theta_prev))
+    return _norm(np.asarray(theta_star) - theta_star_prev) / _norm(np.asarray(theta) - theta_prev)
 
 
 def beta_hat(grad_prev_at_theta, grad_at_theta, theta_prev, theta) -> float:
     """β̂_n = ‖∇f_{n−1}(θ_n) − ∇f_n(θ_n)‖ / ‖θ_n − θ_{n−1}‖ (a lower estimate of β, Eq. regularity)."""
-    return float(np.linalg.norm(np.asarray(grad_prev_at_theta) - grad_at_theta) / np.linalg.norm(np.asarray(theta) - theta_prev))
+    return _norm(np.asarray(grad_prev_at_theta) - grad_at_theta) / _norm(np.asarray(theta) - theta_prev)
 
 
 def merit(problem, theta, alpha: float | None = None) -> float:

@@ -194,3 +194,46 @@ def test_aor_needs_a_positive_alpha(capsys, tmp_path):
     path = write(tmp_path, EXAMPLE_TOML.replace("alpha = 0.1", "alpha = 0.0"))
     assert main(["run", str(path), "-a", "ig", "--eta", "0.1", "--aor"]) == 2
     assert "--aor-alpha1" in capsys.readouterr().err
+
+
+# -- extreme but finite magnitudes: losses are sums of squares, never negative ---------------------------
+def test_extreme_scale_losses_are_not_negative(capsys, tmp_path):
+    """s1 = [1e140, 0.5] gave f_n(θ*_n) = −1.1e265 (cancellation in κ − ½bᵀθ*) and Infinity in --json."""
+    import json
+
+    from regretlab.cli import main
+
+    path = write(tmp_path, EXAMPLE_TOML.replace("s1 = [1.0, 0.0]", "s1 = [1e140, 0.5]"))
+    assert main(["run", str(path), "-n", "8", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out, parse_constant=lambda name: pytest.fail(name))
+    for it in doc["iterations"]:
+        assert it["loss_star"] >= 0 and it["loss"] >= 0 and it["regret"] >= 0  # at the rounding floor ~1e250
+    assert doc["completed"] and doc["error"] is None
+
+
+def test_square_root_values_match_the_data():
+    """f from the QR factor equals c Σ‖θᵀs_t − u_t‖² + (α/2)‖θ‖² summed from the data; sums of losses too."""
+    from regretlab.losses.ridge import RidgeLoss
+
+    rng = np.random.default_rng(3)
+    S, U = rng.normal(size=(40, 3)), rng.normal(size=(40, 2))
+    theta = rng.normal(size=6)
+    direct = 0.25 * np.sum((S @ theta.reshape(3, 2) - U) ** 2) + 0.5 * 0.3 * theta @ theta
+    loss = RidgeLoss.from_data(S, U, 0.3, weight=0.25)
+    assert loss.value(theta) == pytest.approx(direct, rel=1e-13)
+    expanded = 0.5 * theta @ loss.H @ theta - loss.b @ theta + loss.stats.const
+    assert loss.value(theta) == pytest.approx(expanded, rel=1e-12)
+    other = RidgeLoss.from_data(S[::2] * 3, U[::2], 0.1)
+    assert (loss + other).value(theta) == pytest.approx(loss.value(theta) + other.value(theta), rel=1e-13)
+
+
+def test_noisy_square_root_matches_the_moments():
+    """The moment root R (RᵀR = c Σ E[s; u*][s; u*]ᵀ) gives the same f as G, C, κ at ordinary scales."""
+    sys = LinearSystem([[0.9, 0.2], [0.0, 0.7]], [[0.0], [0.5]], [[-0.3, -0.4]], [1.0, -0.5], 15, k=[0.2],
+                       alpha=0.1, W=[[0.02, 0.0], [0.0, 0.01]], s1_cov=[[0.1, 0.0], [0.0, 0.2]])
+    loss = sys.loss_at([-0.2, -0.1])
+    assert loss.stats.root is not None
+    for theta in ([0.0, 0.0], [-0.3, -0.4], [1.0, 2.0]):
+        x = np.array(theta)
+        expanded = 0.5 * x @ loss.H @ x - loss.b @ x + loss.stats.const
+        assert loss.value(x) == pytest.approx(expanded, rel=1e-10)

@@ -8,6 +8,11 @@ For a policy u = θᵀs with θ ∈ R^{m×p} (flattened row-major, index i·p + 
 with G = c Σ s_t s_tᵀ (Gram matrix), C = c Σ s_t u*_tᵀ (cross term) and κ = c Σ ‖u*_t‖². In the
 flattened variable x = vec(θ): f(x) = ½xᵀHx − bᵀx + κ with H = 2(G ⊗ I_p) + αI and b = 2 vec(C).
 Sums of losses (DAgger's Σ_{m≤n} f_m) add G, C, κ and α, so memory is O(d²), not all past data.
+
+Values are computed from a square root R of the joint second moment, RᵀR = c Σ [s_t; u*_t][s_t; u*_t]ᵀ
+(the R of a QR factorization of the data): f(θ) = ‖R [θ; −I]‖²_F + (α/2)‖θ‖²_F, a sum of squares that
+cannot go negative. The expanded form κ − 2tr(θᵀC) + tr(θᵀGθ) cancels catastrophically when the data are
+large and the fit is good (s_1 = 1e140 gave f(θ*) = −1.1e265); with R the error is relative to f itself.
 """
 
 from __future__ import annotations
@@ -32,6 +37,8 @@ class RidgeStats:
     cross: np.ndarray
     const: float
     n_samples: int = 0
+    #: R with RᵀR = [[G, C], [Cᵀ, c Σ u*u*ᵀ]] (the data's QR factor), or ``None`` (values then use G, C, κ)
+    root: np.ndarray | None = None
 
     @classmethod
     def from_data(cls, states, labels, weight: float = 1.0) -> "RidgeStats":
@@ -44,11 +51,18 @@ class RidgeStats:
             raise InputError(f"states (n × m) and labels (n × p) must have the same n rows; got {S.shape} and {U.shape}")
         if not (np.all(np.isfinite(S)) and np.all(np.isfinite(U))):
             raise InputError("states and labels must be finite")
-        return cls(weight * (S.T @ S), weight * (S.T @ U), float(weight * np.sum(U * U)), S.shape[0])
+        root = _triangular(np.sqrt(weight) * np.hstack([S, U]))
+        return cls(weight * (S.T @ S), weight * (S.T @ U), float(weight * np.sum(U * U)), S.shape[0], root)
 
     def __add__(self, other: "RidgeStats") -> "RidgeStats":
+        root = None if self.root is None or other.root is None else _triangular(np.vstack([self.root, other.root]))
         return RidgeStats(self.gram + other.gram, self.cross + other.cross, self.const + other.const,
-                          self.n_samples + other.n_samples)
+                          self.n_samples + other.n_samples, root)
+
+
+def _triangular(X: np.ndarray) -> np.ndarray:
+    """The triangular factor R of X = QR (RᵀR = XᵀX), computed from X itself: no squaring of X."""
+    return np.linalg.qr(X, mode="r") if X.shape[0] else np.zeros((0, X.shape[1]))
 
 
 class RidgeLoss(Loss):
@@ -95,9 +109,12 @@ class RidgeLoss(Loss):
         return x
 
     def value(self, theta) -> float:
-        """f(θ) = ½xᵀHx − bᵀx + κ."""
+        """f(θ) = ‖R [θ; −I]‖²_F + (α/2)‖θ‖²_F ≥ 0 (= ½xᵀHx − bᵀx + κ, without its cancellation)."""
         x = self._theta(theta)
-        return float(0.5 * x @ (self.H @ x) - self.b @ x + self.stats.const)
+        if self.stats.root is None:
+            return float(0.5 * x @ (self.H @ x) - self.b @ x + self.stats.const)
+        residual = self.stats.root @ np.vstack([x.reshape(self.m, self.p), -np.eye(self.p)])
+        return float(np.sum(residual * residual) + 0.5 * self.alpha * (x @ x))
 
     def grad(self, theta) -> np.ndarray:
         """∇f(θ) = Hx − b = vec(2Gθ − 2C + αθ)."""
@@ -115,8 +132,9 @@ class RidgeLoss(Loss):
             raise InputError(f"Θ has dimension {theta_set.dim} but the loss has {self.dim}")
         x, method, iterations = minimize_quadratic(self.H, self.b, theta_set)
         H, b = self.H, self.b
-        # at the unconstrained minimizer Hx = b, so f(x) = κ − ½bᵀx
-        value = float(self.stats.const - 0.5 * (b @ x)) if method == "cholesky" else self.value(x)
+        # at the unconstrained minimizer Hx = b, so f(x) = κ − ½bᵀx; that cancels, the square-root form does not
+        value = float(self.stats.const - 0.5 * (b @ x)) if method == "cholesky" and self.stats.root is None \
+            else self.value(x)
 
         def certify() -> Certificate:
             residual = projected_gradient_residual(x, H @ x - b, theta_set, self._lipschitz_bound)
@@ -125,10 +143,18 @@ class RidgeLoss(Loss):
         return Solution(x, value, certify)
 
     def excess(self, theta, solution: Solution) -> float:
-        """f(θ) − f(θ*) = ½ΔᵀHΔ + ∇f(θ*)ᵀΔ with Δ = θ − θ*: no cancellation against κ."""
+        """f(θ) − f(θ*) = ½ΔᵀHΔ + ∇f(θ*)ᵀΔ with Δ = θ − θ*: no cancellation against κ.
+
+        ½ΔᵀHΔ = ‖R_s Δ‖²_F + (α/2)‖Δ‖² (R_s: the state columns of the square root) is a sum of squares, and
+        ∇f(θ*)ᵀΔ ≥ 0 for θ ∈ Θ by optimality (KKT), so a negative value of that term is rounding and counts as 0.
+        """
         delta = self._theta(theta) - solution.theta
         g_star = self.H @ solution.theta - self.b
-        return float(0.5 * delta @ (self.H @ delta) + g_star @ delta)
+        first = float(g_star @ delta)
+        if self.stats.root is None:
+            return float(0.5 * delta @ (self.H @ delta) + first)
+        step = self.stats.root[:, :self.m] @ delta.reshape(self.m, self.p)
+        return float(np.sum(step * step) + 0.5 * self.alpha * (delta @ delta) + max(first, 0.0))
 
     # -- declared assumptions ------------------------------------------------------------------
     @cached_property

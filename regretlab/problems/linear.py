@@ -223,7 +223,16 @@ class LinearSystem:
         sum_mu, sum_P = moment_sums(self.closed_loop(theta_gen), self.s1, self.noise, self.steps)
         self._check_moments(sum_P, theta_gen)
         G, C, const = expected_statistics(sum_mu, sum_P, self.K, self.k, self.steps, self.weight)
-        return RidgeStats(G, C, const, self.steps)
+        return RidgeStats(G, C, const, self.steps, self._moment_root(sum_mu, sum_P))
+
+    def _moment_root(self, sum_mu, sum_P) -> np.ndarray:
+        """R with RᵀR = c Σ_t E[s_t; u*_t][s_t; u*_t]ᵀ = T M Tᵀ, M = c Σ_t [[P_t, μ_t], [μ_tᵀ, 1]] (PSD) and
+        T = [[I, 0], [K, k]] since u* = Ks + k: from M = LLᵀ (eigenvalues clipped at 0), R = (TL)ᵀ."""
+        m = self.m
+        M = self.weight * np.block([[sum_P, sum_mu[:, None]], [sum_mu[None, :], np.array([[float(self.steps)]])]])
+        lam, Q = np.linalg.eigh(0.5 * (M + M.T))
+        T = np.block([[np.eye(m), np.zeros((m, 1))], [self.K, self.k[:, None]]])
+        return (T @ (Q * np.sqrt(np.clip(lam, 0.0, None)))).T
 
     def _check_moments(self, P, theta_gen) -> None:
         if not np.all(np.abs(P) < STATE_LIMIT ** 2 / self.steps):  # also catches inf and nan
@@ -260,7 +269,8 @@ class LinearSystem:
             U = self.labels(X)
             c = self.weight / (hi - lo)
             losses.append(RidgeLoss(RidgeStats(c * gram(X), c * gram(X, U), float(c * np.einsum("ij,ij->", U, U)),
-                                               len(X)), alpha))
+                                               len(X), np.linalg.qr(np.sqrt(c) * np.hstack([X, U]), mode="r")),
+                                    alpha))
         return losses[0] if groups == 1 else losses
 
     def _overflow(self, theta_gen, what: str):
