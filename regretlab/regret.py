@@ -55,10 +55,13 @@ def step_is_informative(theta_prev, theta, step_tol: float = DEFAULT_STEP_TOL, s
 
 
 def _norm(v) -> float:
-    """‖v‖ without overflow for entries beyond 1e154 (whose squares overflow): scaled by max |v_i|."""
+    """‖v‖, also for entries beyond 1e150 or below 1e-150 (whose squares overflow or underflow): those are
+    scaled by max |v_i| first; ordinary vectors take ``np.linalg.norm`` itself, bit for bit."""
     v = np.asarray(v, dtype=float)
     top = float(np.max(np.abs(v))) if v.size else 0.0
-    return top * float(np.linalg.norm(v / top)) if 0.0 < top < np.inf else float(np.linalg.norm(v))
+    if top == 0.0 or not np.isfinite(top) or 1e-150 < top < 1e150:
+        return float(np.linalg.norm(v))
+    return top * float(np.linalg.norm(v / top))
 
 
 def lambda_hat(theta_star_prev, theta_star, theta_prev, theta) -> float:
