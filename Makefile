@@ -4,15 +4,24 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv demo test test-fast bench checks clean
+# the versions the suite passed with: `make venv` installs pyproject.toml's ranges through these pins, so a fresh
+# clone gets what was tested; `make lock` rewrites them from .venv after a green `make test` (commit the file).
+# `make venv CONSTRAINTS=` installs unpinned (the newest versions the ranges allow), e.g. to try an upgrade.
+CONSTRAINTS ?= constraints.txt
+PIN := $(if $(CONSTRAINTS),-c $(CONSTRAINTS))
+
+.PHONY: venv demo test test-fast bench checks lock clean
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml $(CONSTRAINTS)
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test,experiments]'
+	$(BIN)/python -m pip install --quiet --upgrade pip $(PIN)
+	$(BIN)/python -m pip install --quiet -e '.[test,experiments]' $(PIN)
 	touch $(STAMP)
+
+lock: venv
+	$(BIN)/python tools/lock.py constraints.txt
 
 demo: venv
 	MPLBACKEND=Agg $(BIN)/regretlab demo --out demo-output
