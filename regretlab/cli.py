@@ -10,10 +10,10 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .clitools import (EXIT_STATUS_HELP, finite_float, guard, nonnegative_int, positive_float, positive_int,
-                       print_json)
+from .clitools import (EXIT_STATUS_HELP, DeferredInterrupt, finite_float, guard, nonnegative_int, positive_float,
+                       positive_int, print_json)
 from .io import json_sanitize
-from .errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, RunAborted
+from .errors import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK, Interrupted, RunAborted
 
 EPILOG_RUN = """\
 examples:
@@ -189,6 +189,37 @@ def _plot_run(result, label, args) -> str | None:
     return None
 
 
+#: the file of completed iterations that ``run --out`` keeps up to date while it runs (atomically)
+CHECKPOINT = "progress.json"
+
+
+class _Checkpoint:
+    """Completed iterations written to ``path`` atomically while a run goes on, so that a run killed outright
+    (Ctrl-C saves the full result instead) still leaves them: at most every ``every`` seconds, and never
+    more than a tenth of the time (the wait grows with the cost of one write), starting with the first."""
+
+    def __init__(self, path: Path | None, every: float = 2.0):
+        import time
+
+        self.path, self.every, self.records, self._clock = path, every, [], time.monotonic
+        self._next = self._clock()  # the first iteration is written at once
+
+    def add(self, record: dict) -> None:
+        if self.path is None:
+            return
+        self.records.append({k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in record.items()})
+        if self._clock() >= self._next:
+            from .io import atomic_write_json
+
+            start = self._clock()
+            atomic_write_json(self.path, {"completed_iterations": len(self.records), "iterations": self.records})
+            self._next = self._clock() + max(self.every, 10 * (self._clock() - start))
+
+    def discard(self) -> None:
+        if self.path is not None and self.path.exists():
+            self.path.unlink()
+
+
 def cmd_run(args) -> int:
     """``regretlab run``: one algorithm on one system; prints a table or the docs/cli-json.md JSON.
 
@@ -210,11 +241,19 @@ def cmd_run(args) -> int:
         check_output_file(args.plot, "--plot", figure_formats())
     _announce("regretlab run", check_run_size(system, algorithm, args.iterations, json=args.json,
                                               max_hours=args.max_hours))
-    error = None
-    try:
-        result = run(system, algorithm, args.iterations, aor=aor, progress=_show_progress(args))
-    except RunAborted as exc:
-        error, result = str(exc), exc.result
+    error, interrupted = None, False
+    checkpoint = _Checkpoint(Path(args.out) / CHECKPOINT if args.out else None)
+    with DeferredInterrupt() as stop:
+        def after_each(record):
+            checkpoint.add(record)
+            stop.check()
+
+        try:
+            result = run(system, algorithm, args.iterations, aor=aor, progress=_show_progress(args),
+                         callback=after_each)
+        except RunAborted as exc:
+            error, result = str(exc), exc.result
+            interrupted = isinstance(exc.__cause__, Interrupted)
     problems = []
     if args.out:
         problems.append(_save_run(result, system, args))
@@ -233,6 +272,11 @@ def cmd_run(args) -> int:
             print(f"saved to {args.out}/")
     for text in problems:
         print(f"regretlab run: error: {text}", file=sys.stderr)
+    if args.out and not problems:
+        checkpoint.discard()  # result.json holds everything now
+    if interrupted:
+        kept = f"; they are saved in {args.out}/" if args.out and not problems else ""
+        raise Interrupted(f"stopped after {result.iterations} completed iterations{kept}")
     if error is not None:
         print(f"regretlab run: error: {error}", file=sys.stderr)
         if args.out and not problems:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 import traceback
 import warnings
@@ -28,7 +29,7 @@ exit status:
        or its results could not be saved (they are printed)
   2    bad input, refused before the work: a malformed file or option, an output path that cannot
        be written, a size that would not fit in memory or would take longer than --max-hours
-  130  interrupted by Ctrl-C
+  130  interrupted by Ctrl-C (run keeps the completed iterations: printed, and saved with --out)
   141  the reader of the output closed the pipe (e.g. `... --json | head`)
 """
 
@@ -168,3 +169,33 @@ def nonnegative_float(text: str) -> float:
     if not value >= 0:
         raise argparse.ArgumentTypeError(f"expected a finite number ≥ 0, got {text!r}")
     return value
+
+
+class DeferredInterrupt:
+    """Within ``with``: the first Ctrl-C only asks the work to stop at its next safe point, where
+    :meth:`check` raises :class:`~regretlab.errors.Interrupted` (so what was completed is consistent and
+    can be saved: the runner turns it into ``RunAborted`` with the completed iterations); a second
+    Ctrl-C interrupts at once. Outside the main thread it changes nothing."""
+
+    def __enter__(self) -> "DeferredInterrupt":
+        import threading
+
+        self.requested = False
+        self._previous = None
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def check(self, *args) -> None:
+        """Raise :class:`~regretlab.errors.Interrupted` if Ctrl-C was pressed (call it where stopping is safe)."""
+        if self.requested:
+            raise Interrupted("interrupted (Ctrl-C)")
+
+    def __exit__(self, *exc) -> None:
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)

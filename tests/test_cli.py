@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -267,8 +268,8 @@ def test_results_are_printed_when_saving_fails(capsys, tmp_path, monkeypatch, ex
         monkeypatch.setattr(RunResult, "save", fail)
     else:
         monkeypatch.setattr(regretlab.plotting, "plot_runs", fail)
-    argv = ["run", str(example_toml), "-n", "4", "--json", "--out", str(tmp_path / "out"), "--plot",
-            str(tmp_path / "fig.png")]
+    target = ["--out", str(tmp_path / "out")] if broken == "save" else ["--plot", str(tmp_path / "fig.png")]
+    argv = ["run", str(example_toml), "-n", "4", "--json", *target]
     assert main(argv) == 1
     captured = capsys.readouterr()
     doc = strict_loads(captured.out)
@@ -289,3 +290,28 @@ def test_absurd_sizes_are_refused_with_the_estimate(capsys, tmp_path, example_to
     argv = [str(example_toml) if a == "SYSTEM" else str(tmp_path / "out") if a == "OUT" else a for a in argv]
     assert main(argv) == 2
     assert re.search(message, capsys.readouterr().err)
+
+
+def test_ctrl_c_keeps_the_completed_iterations(tmp_path, example_toml):
+    """SIGINT during ``run --out --json``: exit 130 with one line, valid partial JSON, the same run saved."""
+    import signal
+
+    from regretlab.results import RunResult
+
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "regretlab.cli", "run", str(example_toml), "-n", "400000",
+                             "--json", "--out", str(out), "--max-hours", "100"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (out / "progress.json").exists() and time.monotonic() < deadline:  # written after iteration 1
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    lines = stderr.splitlines()  # the run's time estimate, then one line for the interrupt
+    assert "interrupted: stopped after" in lines[-1] and all("estimated" in line for line in lines[:-1])
+    doc = strict_loads(stdout)
+    assert doc["completed"] is False and "Ctrl-C" in doc["error"] and len(doc["iterations"]) >= 1
+    saved = RunResult.load(out)
+    assert saved.iterations == len(doc["iterations"]) and not saved.completed
+    assert not (out / "progress.json").exists()  # superseded by result.json
