@@ -82,13 +82,18 @@ def check_options_apply(args) -> None:
     """Refuse options that would be silently ignored (``--eta`` with DAgger, ``--K`` with IG, ``--aor-*`` alone)."""
     from .errors import InputError
 
+    import dataclasses
+
+    from .algorithms import ALGORITHMS
+
     given = lambda name: getattr(args, name, None) not in (None, False)  # noqa: E731
-    if args.algorithm == "dagger" and given("eta"):
-        raise InputError("--eta does not apply to dagger (DAgger solves Σ f_m exactly and takes no step size)")
-    if args.algorithm != "mig":
-        for name, flag in (("K", "--K"), ("divide_eta_by_K", "--divide-eta-by-K")):
-            if given(name):
-                raise InputError(f"{flag} applies to mig only (MIG's inner steps), not to {args.algorithm}")
+    cls = ALGORITHMS[args.algorithm]
+    takes = {f.name for f in dataclasses.fields(cls)}
+    for option, flag, parameter in (("eta", "--eta", "eta"), ("K", "--K", "inner_steps"),
+                                    ("divide_eta_by_K", "--divide-eta-by-K", "divide_eta_by_K")):
+        if given(option) and parameter not in takes:
+            raise InputError(f"{flag} does not apply to {args.algorithm} ({cls.__name__} takes "
+                             f"{', '.join(sorted(takes)) or 'no parameter of the command line'})")
     if not args.aor:
         stray = [f"--{name.replace('_', '-')}" for name in AOR_DEFAULTS if given(name)]
         if stray:
@@ -96,13 +101,11 @@ def check_options_apply(args) -> None:
 
 
 def _algorithm(args, system):
-    from .algorithms import DAgger, ImitationGradient, MultipleImitationGradient
+    from .algorithms import ALGORITHMS, make_algorithm
     from .errors import InputError, RegretlabError
 
-    if args.algorithm == "dagger":
-        return DAgger(), None
     eta, note = args.eta, None
-    if eta is None:
+    if ALGORITHMS[args.algorithm].uses_step_size and eta is None:
         try:
             gamma = system.loss_at(system.theta1).smoothness
         except (RegretlabError, FloatingPointError, ArithmeticError) as exc:
@@ -113,10 +116,16 @@ def _algorithm(args, system):
                 raise InputError(f"no --eta given and γ(f_1) = {gamma:g} gives no step size 1/γ; give --eta")
             eta = 1.0 / gamma
             note = f"η = 1/γ(f_1) = {eta:.6g} (no --eta given; `regretlab check` gives the theorems' η)"
-    if args.algorithm == "ig":
-        return ImitationGradient(eta), note
-    K = 20 if args.K is None else args.K
-    return MultipleImitationGradient(eta, K, divide_eta_by_K=args.divide_eta_by_K), note
+    options = {"eta": eta, "divide_eta_by_K": args.divide_eta_by_K}
+    if args.K is not None:
+        options["inner_steps"] = args.K
+    return make_algorithm(args.algorithm, **options), note
+
+
+def _algorithm_help() -> str:
+    from .algorithms import ALGORITHMS
+
+    return ", ".join(f"{name} = {cls.__name__} ({cls.paper})" for name, cls in ALGORITHMS.items())
 
 
 def run_document(result, error: str | None) -> dict:
@@ -318,8 +327,9 @@ def build_parser() -> argparse.ArgumentParser:
                                    "loss f_n is minimized exactly, so the regrets are exact.",
                        epilog=EPILOG_RUN, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("system", metavar="SYSTEM.toml", help="the system file")
-    p.add_argument("--algorithm", "-a", choices=["dagger", "ig", "mig"], default="dagger",
-                   help="dagger (Alg. 1), ig = Imitation Gradient (Alg. 2), mig = Multiple Imitation Gradient (Alg. 3)")
+    from .algorithms import ALGORITHMS
+
+    p.add_argument("--algorithm", "-a", choices=list(ALGORITHMS), default="dagger", help=_algorithm_help())
     p.add_argument("--iterations", "-n", type=positive_int, default=100,
                    help="N, the number of policies rolled out (default 100)")
     p.add_argument("--eta", type=positive_float, default=None,

@@ -1,5 +1,13 @@
 """The result of a run: per-iteration records and the totals R_D, R_S, V, S (Sections 1, 5).
 
+The record schema is declared once, in :data:`FIELDS` (one :class:`Field` per per-iteration quantity)
+and :data:`TOTALS` (one :class:`Total` per run-level number). Everything else is derived from those
+two tables: the runner's log, :class:`RunResult`'s array attributes (``thetas``, ``regrets`` …), the
+:class:`IterationRecord` rows, the ``regretlab run --json`` object (docs/cli-json.md: the fields and
+totals with ``contract=True``), the pandas table (:meth:`RunResult.to_frame`) and the result file. To
+record a new quantity, add one :class:`Field` (``optional=True`` if only some runs produce it) and
+have the runner put its value in the iteration's record.
+
 Stored as JSON (everything, exact floats via ``repr`` round-trip) plus a Parquet or CSV table of the
 records; both written atomically. Loading never unpickles anything.
 """
@@ -9,39 +17,89 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from .io import atomic_write_json, atomic_write_with
 from .regret import dynamic_regret, path_variation, squared_path_variation
 
-#: per-iteration arrays of a run, in record order
-ARRAY_FIELDS = ("thetas", "theta_stars", "losses", "loss_stars", "regrets", "alphas", "etas",
-                "lambda_hats", "beta_hats", "kkt_residuals")
+__all__ = ["Field", "Total", "FIELDS", "TOTALS", "IterationRecord", "RunResult", "RESULT_FORMAT"]
+
+#: the ``format`` tag of result files
+RESULT_FORMAT = "regretlab.run/1"
+
+VECTOR, SCALAR, LABEL = "vector", "scalar", "label"
 
 
 @dataclass(frozen=True)
-class IterationRecord:
-    """Iteration n: θ_n, θ*_n, f_n(θ_n), f_n(θ*_n), r_n, α_n, η_n, λ̂_n, β̂_n and the solve's certificate."""
+class Field:
+    """One per-iteration quantity of a run.
 
-    n: int
-    theta: np.ndarray
-    theta_star: np.ndarray
-    loss: float
-    loss_star: float
-    regret: float
-    alpha: float
-    eta: float | None
-    lambda_hat: float | None
-    beta_hat: float | None
-    kkt_residual: float
-    method: str
+    Parameters
+    ----------
+    name : str
+        Its name in an :class:`IterationRecord`, in the JSON objects and in the table (``theta``).
+    array : str
+        The :class:`RunResult` attribute holding it for all iterations (``thetas``).
+    shape : str
+        ``"vector"`` (length d, one row per iteration), ``"scalar"`` (a float) or ``"label"`` (a string).
+    contract : bool
+        Whether it belongs to the iteration object of ``regretlab run --json`` (docs/cli-json.md).
+    nullable : bool
+        Whether an iteration may lack it (NaN in the array, ``None`` in a record, ``null`` in JSON).
+    optional : bool
+        Whether only some runs record it (then absent from their records, JSON and table otherwise).
+    doc : str
+        What it is, in the paper's symbols.
+    """
 
-    def to_contract(self) -> dict:
-        """The iteration object of ``regretlab run --json`` (docs/cli-json.md)."""
-        return {"n": self.n, "theta": self.theta.tolist(), "theta_star": self.theta_star.tolist(),
-                "loss": self.loss, "loss_star": self.loss_star, "regret": self.regret, "alpha": self.alpha,
-                "lambda_hat": self.lambda_hat, "beta_hat": self.beta_hat}
+    name: str
+    array: str
+    shape: str
+    contract: bool
+    nullable: bool = False
+    optional: bool = False
+    doc: str = ""
+
+
+#: the per-iteration fields of a run, in record order
+FIELDS: tuple[Field, ...] = (
+    Field("theta", "thetas", VECTOR, True, doc="θ_n, the policy rolled out at iteration n"),
+    Field("theta_star", "theta_stars", VECTOR, True, doc="θ*_n = argmin_Θ f_n"),
+    Field("loss", "losses", SCALAR, True, doc="f_n(θ_n)"),
+    Field("loss_star", "loss_stars", SCALAR, True, doc="f_n(θ*_n)"),
+    Field("regret", "regrets", SCALAR, True, doc="instantaneous regret f_n(θ_n) − f_n(θ*_n)"),
+    Field("alpha", "alphas", SCALAR, True, doc="α_n, the regularization weight f_n was formed with"),
+    Field("eta", "etas", SCALAR, False, nullable=True, doc="η_n, the step size of the update (None: DAgger)"),
+    Field("lambda_hat", "lambda_hats", SCALAR, True, nullable=True,
+          doc="λ̂_n = ‖θ*_n − θ*_{n−1}‖/‖θ_n − θ_{n−1}‖ (None on the first or a too-small step)"),
+    Field("beta_hat", "beta_hats", SCALAR, True, nullable=True,
+          doc="β̂_n = ‖∇f_{n−1}(θ_n) − ∇f_n(θ_n)‖/‖θ_n − θ_{n−1}‖ (None as λ̂_n)"),
+    Field("kkt_residual", "kkt_residuals", SCALAR, False, doc="the KKT residual certifying θ*_n"),
+    Field("method", "methods", LABEL, False, doc="the solver that produced θ*_n"),
+)
+FIELD = {f.name: f for f in FIELDS}
+
+
+@dataclass(frozen=True)
+class Total:
+    """One run-level number: ``compute(result)`` (``None``: not defined for this run), in ``--json`` if ``contract``."""
+
+    name: str
+    contract: bool
+    compute: Callable[["RunResult"], float | None]
+    doc: str = ""
+
+
+#: the run-level numbers, in ``--json`` order
+TOTALS: tuple[Total, ...] = (
+    Total("dynamic_regret", True, lambda r: dynamic_regret(r.regrets), "R_D = Σ_n f_n(θ_n) − f_n(θ*_n)"),
+    Total("static_regret", True, lambda r: r.static_regret, "R_S = Σ_n f_n(θ_n) − min_Θ Σ_n f_n"),
+    Total("path_variation", True, lambda r: path_variation(r.theta_stars), "V(θ*_{1:N}) (Definition 1)"),
+    Total("squared_path_variation", True, lambda r: squared_path_variation(r.theta_stars),
+          "S(θ*_{1:N}) (Definition 1)"),
+)
 
 
 def _nan_to_none(x):
@@ -49,35 +107,98 @@ def _nan_to_none(x):
     return None if np.isnan(x) else x
 
 
-class RunResult:
-    """Everything a run produced. Learned values are attributes (``thetas``, ``regrets`` …)."""
+def _column(field: Field, values) -> np.ndarray | list:
+    """The run-length array of one field from its per-iteration values (``None`` → NaN)."""
+    if field.shape == LABEL:
+        return [str(v) for v in values]
+    if field.shape == SCALAR:
+        return np.array([np.nan if v is None else v for v in values], dtype=float)
+    array = np.asarray([np.asarray(v, dtype=float) for v in values], dtype=float)
+    return array.reshape(0, 0) if array.size == 0 and array.ndim != 2 else array
 
-    def __init__(self, *, algorithm: dict, aor: dict | None, problem: dict | None, thetas, theta_stars, losses,
-                 loss_stars, regrets, alphas, etas, lambda_hats, beta_hats, kkt_residuals, methods,
+
+@dataclass(frozen=True)
+class IterationRecord:
+    """Iteration n of a run: ``n`` and one value per :data:`FIELDS` entry the run recorded (``values``).
+
+    Fields are attributes (``record.theta``, ``record.regret`` …); ``None`` where a nullable field is missing.
+    """
+
+    n: int
+    values: dict
+
+    def __getattr__(self, name):
+        values = self.__dict__.get("values", {})
+        if name in values:
+            return values[name]
+        if name in FIELD:
+            raise AttributeError(f"this run did not record {name!r}")
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def to_contract(self) -> dict:
+        """The iteration object of ``regretlab run --json`` (docs/cli-json.md)."""
+        out = {"n": self.n}
+        for name, value in self.values.items():
+            if FIELD[name].contract:
+                out[name] = value.tolist() if isinstance(value, np.ndarray) else value
+        return out
+
+
+class RunResult:
+    """Everything a run produced; learned values are attributes (one array per :data:`FIELDS` entry).
+
+    Parameters
+    ----------
+    algorithm : dict
+        The algorithm's parameters (``params()``), with its ``name``.
+    aor : dict or None
+        AOR's parameters, or ``None`` for a run without AOR.
+    problem : dict or None
+        A JSON-ready description of the problem.
+    arrays : dict
+        ``{field name: per-iteration values}`` for every non-optional field of :data:`FIELDS` and any
+        optional one the run recorded.
+    static_regret : float
+        R_S, computed by the runner from the summed losses.
+    completed : bool
+        ``False`` for the partial result of an aborted run.
+    extras : dict, optional
+        Problem-specific per-iteration metrics (``{name: values}``, e.g. a gym rollout's return).
+    """
+
+    def __init__(self, *, algorithm: dict, aor: dict | None, problem: dict | None, arrays: dict,
                  static_regret: float, completed: bool = True, extras: dict | None = None):
+        unknown = set(arrays) - set(FIELD)
+        missing = {f.name for f in FIELDS if not f.optional} - set(arrays)
+        if unknown or missing:
+            raise ValueError(f"run arrays: unknown fields {sorted(unknown)}, missing fields {sorted(missing)}")
         self.algorithm = algorithm
         self.aor = aor
         self.problem = problem
-        self.thetas = np.asarray(thetas, dtype=float)
-        self.theta_stars = np.asarray(theta_stars, dtype=float)
-        self.losses = np.asarray(losses, dtype=float)
-        self.loss_stars = np.asarray(loss_stars, dtype=float)
-        self.regrets = np.asarray(regrets, dtype=float)
-        self.alphas = np.asarray(alphas, dtype=float)
-        self.etas = np.asarray(etas, dtype=float)
-        self.lambda_hats = np.asarray(lambda_hats, dtype=float)
-        self.beta_hats = np.asarray(beta_hats, dtype=float)
-        self.kkt_residuals = np.asarray(kkt_residuals, dtype=float)
-        self.methods = list(methods)
+        self.fields = tuple(f for f in FIELDS if f.name in arrays)
+        self._arrays = {f.name: _column(f, arrays[f.name]) for f in self.fields}
         self.static_regret = float(static_regret)
         self.completed = completed
-        self.extras = extras or {}
+        self.extras = {k: np.asarray(v, dtype=float) for k, v in (extras or {}).items()}
+
+    def __getattr__(self, name):
+        arrays = self.__dict__.get("_arrays")
+        if arrays is not None:
+            for f in FIELDS:
+                if f.array == name:
+                    if f.name in arrays:
+                        return arrays[f.name]
+                    raise AttributeError(f"this run did not record {f.name!r}")
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | {f.array for f in self.fields})
 
     # -- totals -----------------------------------------------------------------------------------
     @property
     def iterations(self) -> int:
         """N, the number of policies rolled out."""
-        return len(self.losses)
+        return len(self._arrays["loss"])
 
     @property
     def dynamic_regret(self) -> float:
@@ -104,41 +225,47 @@ class RunResult:
         """θ_N, the last policy rolled out."""
         return self.thetas[-1]
 
+    def totals(self, contract_only: bool = False) -> dict:
+        """``{name: value}`` of :data:`TOTALS` (those defined for this run; only the contract's if asked)."""
+        out = {}
+        for total in TOTALS:
+            if contract_only and not total.contract:
+                continue
+            value = total.compute(self)
+            if value is not None:
+                out[total.name] = value
+        return out
+
     # -- records ------------------------------------------------------------------------------------
+    def _value(self, field: Field, n: int):
+        value = self._arrays[field.name][n]
+        if field.shape == SCALAR:
+            return _nan_to_none(value) if field.nullable else float(value)
+        return value
+
     @property
     def records(self) -> list[IterationRecord]:
         """One :class:`IterationRecord` per iteration n = 1..N."""
-        return [
-            IterationRecord(n + 1, self.thetas[n], self.theta_stars[n], float(self.losses[n]),
-                            float(self.loss_stars[n]), float(self.regrets[n]), float(self.alphas[n]),
-                            _nan_to_none(self.etas[n]), _nan_to_none(self.lambda_hats[n]),
-                            _nan_to_none(self.beta_hats[n]), float(self.kkt_residuals[n]), self.methods[n])
-            for n in range(self.iterations)
-        ]
+        return [IterationRecord(n + 1, {f.name: self._value(f, n) for f in self.fields})
+                for n in range(self.iterations)]
 
     def to_contract(self) -> dict:
         """Exactly the JSON object of ``regretlab run --json`` (docs/cli-json.md)."""
-        return {
-            "algorithm": self.algorithm["name"],
-            "iterations": [r.to_contract() for r in self.records],
-            "dynamic_regret": self.dynamic_regret,
-            "static_regret": self.static_regret,
-            "path_variation": self.path_variation,
-            "squared_path_variation": self.squared_path_variation,
-        }
+        return {"algorithm": self.algorithm["name"], "iterations": [r.to_contract() for r in self.records],
+                **self.totals(contract_only=True)}
 
     def to_frame(self):
         """The records as a pandas DataFrame, one row per iteration (θ coordinates as theta_0..)."""
         import pandas as pd
 
         columns = {"n": np.arange(1, self.iterations + 1)}
-        for i in range(self.thetas.shape[1]):
-            columns[f"theta_{i}"] = self.thetas[:, i]
-        for i in range(self.theta_stars.shape[1]):
-            columns[f"theta_star_{i}"] = self.theta_stars[:, i]
-        columns.update(loss=self.losses, loss_star=self.loss_stars, regret=self.regrets, alpha=self.alphas,
-                       eta=self.etas, lambda_hat=self.lambda_hats, beta_hat=self.beta_hats,
-                       kkt_residual=self.kkt_residuals, method=self.methods)
+        for f in self.fields:
+            values = self._arrays[f.name]
+            if f.shape == VECTOR:
+                width = values.shape[1] if values.ndim == 2 else 0
+                columns.update({f"{f.name}_{i}": values[:, i] for i in range(width)})
+            else:
+                columns[f.name] = values
         for key, values in self.extras.items():
             if len(values) == self.iterations:
                 columns[key] = values
@@ -147,43 +274,45 @@ class RunResult:
     # -- persistence -----------------------------------------------------------------------------
     def to_dict(self) -> dict:
         """Everything, JSON-ready (NaN → null)."""
-        def arr(a):
+        def arr(f: Field):
+            a = self._arrays[f.name]
+            if f.shape == LABEL:
+                return list(a)
             return [[_nan_to_none(v) for v in row] for row in a] if a.ndim == 2 else [_nan_to_none(v) for v in a]
 
         return {
-            "format": "regretlab.run/1",
+            "format": RESULT_FORMAT,
             "algorithm": self.algorithm, "aor": self.aor, "problem": self.problem, "completed": self.completed,
             "static_regret": self.static_regret,
-            "totals": {"dynamic_regret": self.dynamic_regret, "path_variation": self.path_variation,
-                       "squared_path_variation": self.squared_path_variation},
-            "arrays": {name: arr(getattr(self, name)) for name in ARRAY_FIELDS},
-            "methods": self.methods,
+            "totals": {k: v for k, v in self.totals().items() if k != "static_regret"},
+            "arrays": {f.array: arr(f) for f in self.fields if f.shape != LABEL},
+            **{f.array: arr(f) for f in self.fields if f.shape == LABEL},
             "extras": {k: [_nan_to_none(v) for v in vals] for k, vals in self.extras.items()},
         }
 
     @classmethod
     def from_dict(cls, doc: dict) -> "RunResult":
         """Rebuild a result from :meth:`to_dict`'s output (refuses anything but ``regretlab.run/1``)."""
-        if doc.get("format") != "regretlab.run/1":
+        if doc.get("format") != RESULT_FORMAT:
             raise ValueError(f"not a regretlab run file (format = {doc.get('format')!r})")
-        arrays = {name: np.array([[np.nan if v is None else v for v in row] for row in vals], dtype=float)
-                  if vals and isinstance(vals[0], list) else np.array([np.nan if v is None else v for v in vals], dtype=float)
-                  for name, vals in doc["arrays"].items()}
-        extras = {k: np.array([np.nan if v is None else v for v in vals], dtype=float) for k, vals in doc.get("extras", {}).items()}
-        return cls(algorithm=doc["algorithm"], aor=doc["aor"], problem=doc["problem"], methods=doc["methods"],
-                   static_regret=doc["static_regret"], completed=doc["completed"], extras=extras, **arrays)
+        by_array = {f.array: f for f in FIELDS}
+        arrays = {by_array[name].name: vals for name, vals in doc["arrays"].items()}
+        arrays.update({f.name: doc[f.array] for f in FIELDS if f.shape == LABEL and f.array in doc})
+        extras = {k: [np.nan if v is None else v for v in vals] for k, vals in doc.get("extras", {}).items()}
+        return cls(algorithm=doc["algorithm"], aor=doc["aor"], problem=doc["problem"], arrays=arrays,
+                   static_regret=doc["static_regret"], completed=doc["completed"], extras=extras)
 
     def save(self, directory, table: str = "parquet") -> Path:
         """Write ``result.json`` and ``records.parquet`` (or ``records.csv``) into ``directory``, atomically."""
+        if table not in ("parquet", "csv"):
+            raise ValueError(f"table must be 'parquet' or 'csv', got {table!r}")
         directory = Path(directory)
         atomic_write_json(directory / "result.json", self.to_dict())
         frame = self.to_frame()
         if table == "parquet":
             atomic_write_with(directory / "records.parquet", lambda tmp: frame.to_parquet(tmp, index=False))
-        elif table == "csv":
-            atomic_write_with(directory / "records.csv", lambda tmp: frame.to_csv(tmp, index=False))
         else:
-            raise ValueError(f"table must be 'parquet' or 'csv', got {table!r}")
+            atomic_write_with(directory / "records.csv", lambda tmp: frame.to_csv(tmp, index=False))
         return directory
 
     @classmethod

@@ -16,7 +16,7 @@ from .algorithms.aor import AOR
 from .algorithms.base import OnPolicyAlgorithm
 from .errors import InputError, RegretlabError, RunAborted
 from .regret import DEFAULT_STEP_TOL, beta_hat, lambda_hat, static_regret, step_is_informative
-from .results import RunResult
+from .results import FIELDS, RunResult
 
 #: which θ*_{n−1} λ̂_n compares with θ*_n after AOR changed α (see :func:`run`)
 LAMBDA_REFERENCES = ("resolve", "stored")
@@ -48,8 +48,7 @@ def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, 
     alpha = tuner.alpha if tuner is not None else float(problem.alpha)
     state = algorithm.init_state()
 
-    log = {name: [] for name in ("thetas", "theta_stars", "losses", "loss_stars", "regrets", "alphas", "etas",
-                                 "lambda_hats", "beta_hats", "kkt_residuals", "methods")}
+    log: dict[str, list] = {f.name: [] for f in FIELDS if not f.optional}
     extras: dict[str, list] = {}
     total = None
     prev = None  # (θ, loss, solution, KKT residual) of iteration n − 1
@@ -61,14 +60,14 @@ def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, 
         bar = tqdm(total=iterations, desc=algorithm.name + ("+aor" if aor else ""), unit="it", leave=False)
 
     def result(completed: bool) -> RunResult:
-        static = static_regret(log["losses"], total, theta_set) if total is not None else 0.0
-        arrays = {k: np.asarray(v, dtype=float) for k, v in log.items() if k != "methods"}
-        for key in ("thetas", "theta_stars"):  # N × d, also when no iteration completed (N = 0)
-            arrays[key] = arrays[key].reshape(len(log[key]), problem.dim)
+        static = static_regret(log["loss"], total, theta_set) if total is not None else 0.0
+        arrays = dict(log)
+        for f in FIELDS:  # N × d, also when no iteration completed (N = 0)
+            if f.shape == "vector" and f.name in arrays:
+                arrays[f.name] = np.asarray(log[f.name], dtype=float).reshape(len(log[f.name]), problem.dim)
         return RunResult(algorithm=algorithm.params(), aor=aor.params() if aor else None,
-                         problem=_describe(problem), methods=log["methods"], static_regret=static,
-                         completed=completed, extras={k: np.asarray(v, dtype=float) for k, v in extras.items()},
-                         **arrays)
+                         problem=_describe(problem), arrays=arrays, static_regret=static, completed=completed,
+                         extras=extras)
 
     n = 0
     try:
@@ -90,26 +89,20 @@ def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, 
                             prev_solution = prev_loss.argmin(theta_set)
                     lam = lambda_hat(prev_solution.theta, solution.theta, prev_theta, theta)
                     bet = beta_hat(prev_loss.grad(theta), loss.grad(theta), prev_theta, theta)
-            eta = tuner.step_size(algorithm.eta) if tuner is not None else algorithm.eta
+            configured = getattr(algorithm, "eta", None)
+            eta = tuner.step_size(configured) if tuner is not None else configured
 
-            log["thetas"].append(theta)
-            log["theta_stars"].append(solution.theta)
-            log["losses"].append(value)
-            log["loss_stars"].append(solution.value)
-            log["regrets"].append(regret)
-            log["alphas"].append(alpha)
-            log["etas"].append(np.nan if eta is None else eta)
-            log["lambda_hats"].append(np.nan if lam is None else lam)
-            log["beta_hats"].append(np.nan if bet is None else bet)
-            log["kkt_residuals"].append(certificate.kkt_residual)
-            log["methods"].append(certificate.method)
+            record = {"theta": theta, "theta_star": solution.theta, "loss": value, "loss_star": solution.value,
+                      "regret": regret, "alpha": alpha, "eta": eta, "lambda_hat": lam, "beta_hat": bet,
+                      "kkt_residual": certificate.kkt_residual, "method": certificate.method}
+            for name, val in record.items():
+                log.setdefault(name, []).append(val)
             for key, val in getattr(problem, "last_rollout_metrics", {}).items():
                 extras.setdefault(key, []).append(val)
             # static regret uses each f_n with the α_n it was formed with
             total = loss if total is None else total + loss
             if callback is not None:
-                callback({"n": n, "theta": theta, "theta_star": solution.theta, "loss": value, "regret": regret,
-                          "alpha": alpha, "lambda_hat": lam, "beta_hat": bet})
+                callback({"n": n, **record})
             if bar is not None:
                 bar.update(1)
             if n == iterations:

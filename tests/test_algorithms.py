@@ -117,6 +117,6 @@ def test_bad_algorithm_parameters():
     with pytest.raises(InputError):
         ImitationGradient(float("nan"))
     with pytest.raises(InputError):
-        MultipleImitationGradient(0.1, K=0)
+        MultipleImitationGradient(0.1, inner_steps=0)
     with pytest.raises(InputError):
         DAgger(aggregate_alpha="sometimes")

@@ -143,8 +143,8 @@ def test_version(capsys):
 
 @pytest.mark.parametrize("argv,message", [
     (["-a", "dagger", "--eta", "0.1"], "--eta does not apply to dagger"),
-    (["-a", "ig", "--eta", "0.1", "--K", "3"], "--K applies to mig only"),
-    (["-a", "ig", "--eta", "0.1", "--divide-eta-by-K"], "--divide-eta-by-K applies to mig only"),
+    (["-a", "ig", "--eta", "0.1", "--K", "3"], "--K does not apply to ig"),
+    (["-a", "ig", "--eta", "0.1", "--divide-eta-by-K"], "--divide-eta-by-K does not apply to ig"),
     (["--aor-t", "0.3", "--aor-window", "4"], "--aor-t, --aor-window have no effect without --aor"),
 ])
 def test_options_that_do_not_apply_are_refused(capsys, example_toml, argv, message):

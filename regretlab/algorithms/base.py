@@ -1,12 +1,21 @@
-"""Common interface of the on-policy algorithms of Section 4 (Algorithms 1–3).
+"""Common interface of the on-policy algorithms of Section 4 (Algorithms 1–3) and their registry.
 
-Following scikit-learn, constructors only store parameters. An algorithm turns the loss f_n observed
-after rolling out θ_n into the next policy θ_{n+1} through ``update``; anything it must remember
-between iterations (DAgger's aggregate Σ f_m) lives in a state object from ``init_state`` that the
-runner owns, so one algorithm object can drive many runs.
+Following scikit-learn, an algorithm is a small frozen dataclass: its constructor only stores (and
+checks) public parameters, and its ``repr`` shows them. It turns the loss f_n observed after rolling out
+θ_n into the next policy θ_{n+1} through ``update``; anything it must remember between iterations
+(DAgger's aggregate Σ f_m) lives in a state object from ``init_state`` that the runner owns, so one
+algorithm object can drive many runs.
+
+Every built-in algorithm is listed in :data:`ALGORITHMS` under its ``name`` by the :func:`register`
+decorator; the CLI's ``--algorithm`` choices, the experiments and the docs read that one registry, and
+:func:`make_algorithm` builds any of them from the common options (η, inner steps, …).
 """
 
 from __future__ import annotations
+
+import dataclasses
+from abc import ABC, abstractmethod
+from typing import ClassVar
 
 import numpy as np
 
@@ -14,32 +23,86 @@ from ..errors import InputError
 from ..losses.base import Loss
 from ..sets import ThetaSet
 
+__all__ = ["OnPolicyAlgorithm", "ALGORITHMS", "register", "make_algorithm", "check_step_size"]
 
-class OnPolicyAlgorithm:
-    """Base class: ``update(state, theta, loss, theta_set, eta, alpha) -> θ_{n+1}``."""
+
+class OnPolicyAlgorithm(ABC):
+    """Base class: ``update(state, theta, loss, theta_set, eta, alpha) -> θ_{n+1}``.
+
+    Subclasses are frozen dataclasses whose fields are their parameters; they set the class variables
+    ``name`` (the CLI and result-file name), ``paper`` (where the paper defines it) and
+    ``uses_step_size`` (those that take a step size have a field ``eta``, the configured η), and
+    implement :meth:`update`. Instantiating a class that does not implement
+    :meth:`update` raises ``TypeError``.
+    """
 
     #: short name used by the CLI and in result files
-    name = "algorithm"
-    #: whether the algorithm takes a step size η (IG, MIG) or not (DAgger)
-    uses_step_size = False
+    name: ClassVar[str] = "algorithm"
+    #: where the paper defines it
+    paper: ClassVar[str] = ""
+    #: whether the algorithm takes a step size η (IG, MIG): then it has a field ``eta``
+    uses_step_size: ClassVar[bool] = False
 
     def init_state(self) -> dict:
         """Fresh per-run state."""
         return {}
 
+    @abstractmethod
     def update(self, state: dict, theta: np.ndarray, loss: Loss, theta_set: ThetaSet,
-               eta: float | None, alpha: float) -> np.ndarray:  # pragma: no cover - interface
-        """θ_{n+1} from θ_n and f_n (formed with regularization weight α_n = ``alpha``)."""
-        raise NotImplementedError
+               eta: float | None, alpha: float) -> np.ndarray:
+        """θ_{n+1} from θ_n and f_n.
 
-    @property
-    def eta(self) -> float | None:
-        """The configured step size η, or ``None`` for step-free algorithms."""
-        return None
+        Parameters
+        ----------
+        state : dict
+            The run's state from :meth:`init_state` (updated in place).
+        theta : numpy.ndarray
+            θ_n, the policy just rolled out (flat, length d).
+        loss : Loss
+            f_n = f_{θ_n}, formed with regularization weight α_n.
+        theta_set : ThetaSet
+            Θ.
+        eta : float or None
+            The step size for this iteration (AOR's step rule may change it); ``None`` means the
+            configured one.
+        alpha : float
+            α_n, the regularization weight of ``loss``.
+        """
 
     def params(self) -> dict:
-        """Constructor parameters, for result files."""
-        return {"name": self.name}
+        """The name and constructor parameters, JSON-ready, for result files."""
+        return {"name": self.name, **{f.name: getattr(self, f.name) for f in dataclasses.fields(self)}}
+
+
+#: every registered algorithm class, by ``name``
+ALGORITHMS: dict[str, type[OnPolicyAlgorithm]] = {}
+
+
+def register(cls: type[OnPolicyAlgorithm]) -> type[OnPolicyAlgorithm]:
+    """Class decorator: list an algorithm in :data:`ALGORITHMS` under its ``name``."""
+    if cls.name in ALGORITHMS and ALGORITHMS[cls.name] is not cls:
+        raise ValueError(f"an algorithm named {cls.name!r} is already registered ({ALGORITHMS[cls.name].__name__})")
+    ALGORITHMS[cls.name] = cls
+    return cls
+
+
+def make_algorithm(name: str, **options) -> OnPolicyAlgorithm:
+    """The registered algorithm ``name`` built from common options.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`ALGORITHMS` (``"dagger"``, ``"ig"``, ``"mig"``, ``"mirror-ig"``).
+    **options
+        Constructor parameters (``eta``, ``inner_steps``, ``divide_eta_by_K`` …); those the algorithm
+        does not take are ignored (IG has no inner steps), so one set of options serves every name.
+    """
+    try:
+        cls = ALGORITHMS[name]
+    except KeyError:
+        raise InputError(f"unknown algorithm {name!r}; choose from {', '.join(ALGORITHMS)}") from None
+    accepted = {f.name for f in dataclasses.fields(cls) if f.init}
+    return cls(**{k: v for k, v in options.items() if k in accepted})
 
 
 def check_step_size(eta, name="eta") -> float:

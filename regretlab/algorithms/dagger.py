@@ -8,29 +8,39 @@ ridge-regression), i.e. a batch ridge fit on the pooled data, in O(d²) memory.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from ..errors import InputError
-from .base import OnPolicyAlgorithm
+from .base import OnPolicyAlgorithm, register
 
 AGGREGATE_ALPHA = ("current", "each")
 
 
+@register
+@dataclass(frozen=True)
 class DAgger(OnPolicyAlgorithm):
     """DAgger / follow-the-leader (Algorithm 1).
 
-    ``aggregate_alpha`` decides how the regularizer enters Σ_{m≤n} f_m when α changes during a run
-    (AOR): ``"current"`` (default; Algorithm 4's Update(θ_n, α̂_n)) regularizes the pooled data with
-    n·α_n, as a ridge refit with the current α; ``"each"`` keeps every f_m with the α_m it was formed
-    with. Without AOR both are the same.
+    Parameters
+    ----------
+    aggregate_alpha : {"current", "each"}
+        How the regularizer enters Σ_{m≤n} f_m when α changes during a run (AOR): ``"current"``
+        (default; Algorithm 4's Update(θ_n, α̂_n)) regularizes the pooled data with n·α_n, as a ridge
+        refit with the current α; ``"each"`` keeps every f_m with the α_m it was formed with. Without
+        AOR both are the same.
     """
 
     name = "dagger"
+    paper = "Algorithm 1"
 
-    def __init__(self, aggregate_alpha: str = "current"):
-        if aggregate_alpha not in AGGREGATE_ALPHA:
-            raise InputError(f"aggregate_alpha must be one of {AGGREGATE_ALPHA}, got {aggregate_alpha!r}")
-        self.aggregate_alpha = aggregate_alpha
+    aggregate_alpha: str = "current"
+
+    def __post_init__(self):
+        if self.aggregate_alpha not in AGGREGATE_ALPHA:
+            raise InputError(f"aggregate_alpha must be one of {AGGREGATE_ALPHA}, got {self.aggregate_alpha!r}")
 
     def init_state(self):
+        """The running aggregate Σ_{m≤n} f_m and the count n."""
         return {"aggregate": None, "count": 0}
 
     def update(self, state, theta, loss, theta_set, eta, alpha):
@@ -41,6 +51,3 @@ class DAgger(OnPolicyAlgorithm):
         if self.aggregate_alpha == "current":
             aggregate = aggregate.with_alpha(state["count"] * alpha)
         return aggregate.argmin(theta_set).theta
-
-    def params(self):
-        return {"name": self.name, "aggregate_alpha": self.aggregate_alpha}

@@ -7,57 +7,73 @@ MIG: K projected steps of size η on the same f_n: θ_n^{k+1} = P_Θ(θ_n^k − 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from ..errors import InputError
-from .base import OnPolicyAlgorithm, check_step_size
+from .base import OnPolicyAlgorithm, check_step_size, register
 
 
+@register
+@dataclass(frozen=True)
 class ImitationGradient(OnPolicyAlgorithm):
-    """Projected online gradient descent on the on-policy losses (Algorithm 2), step size η."""
+    """Projected online gradient descent on the on-policy losses (Algorithm 2).
+
+    Parameters
+    ----------
+    eta : float
+        The step size η > 0.
+    """
 
     name = "ig"
+    paper = "Algorithm 2"
     uses_step_size = True
 
-    def __init__(self, eta: float):
-        self._eta = check_step_size(eta)
+    eta: float
 
-    @property
-    def eta(self):
-        return self._eta
+    def __post_init__(self):
+        object.__setattr__(self, "eta", check_step_size(self.eta))
 
     def update(self, state, theta, loss, theta_set, eta, alpha):
         """θ_{n+1} = P_Θ(θ_n − η∇f_n(θ_n)); ``eta`` overrides the configured η (AOR's step rule)."""
-        step = self._eta if eta is None else eta
+        step = self.eta if eta is None else eta
         return theta_set.project(theta - step * loss.grad(theta))
 
-    def params(self):
-        return {"name": self.name, "eta": self._eta}
 
-
+@register
+@dataclass(frozen=True)
 class MultipleImitationGradient(OnPolicyAlgorithm):
-    """K projected gradient steps per iteration on f_n (Algorithm 3); K = 1 is Imitation Gradient."""
+    """K projected gradient steps per iteration on f_n (Algorithm 3); K = 1 is Imitation Gradient.
+
+    Parameters
+    ----------
+    eta : float
+        The step size η > 0 of each inner step.
+    inner_steps : int
+        K ≥ 1, the number of projected gradient steps per iteration (the CLI's ``--K``).
+    divide_eta_by_K : bool
+        Take inner steps of η/K, as the authors' code did (the paper uses η).
+    """
 
     name = "mig"
+    paper = "Algorithm 3"
     uses_step_size = True
 
-    def __init__(self, eta: float, K: int = 20, divide_eta_by_K: bool = False):
-        self._eta = check_step_size(eta)
-        if int(K) != K or K < 1:
-            raise InputError(f"K (inner steps) must be a positive integer, got {K!r}")
-        self.K = int(K)
-        self.divide_eta_by_K = bool(divide_eta_by_K)
+    eta: float
+    inner_steps: int = 20
+    divide_eta_by_K: bool = False
 
-    @property
-    def eta(self):
-        return self._eta
+    def __post_init__(self):
+        object.__setattr__(self, "eta", check_step_size(self.eta))
+        if int(self.inner_steps) != self.inner_steps or self.inner_steps < 1:
+            raise InputError(f"K (inner steps) must be a positive integer, got {self.inner_steps!r}")
+        object.__setattr__(self, "inner_steps", int(self.inner_steps))
+        object.__setattr__(self, "divide_eta_by_K", bool(self.divide_eta_by_K))
 
     def update(self, state, theta, loss, theta_set, eta, alpha):
         """θ_{n+1} = θ_n^{K+1}, each inner step P_Θ(θ − η'∇f_n(θ)) with η' = η (or η/K)."""
-        step = self._eta if eta is None else eta
-        for _ in range(self.K):
+        step = self.eta if eta is None else eta
+        for _ in range(self.inner_steps):
             g = loss.grad(theta)
             # η·∇f/K evaluated as the authors' code wrote it (w − η·grad/K), bit for bit
-            theta = theta_set.project(theta - step * g / self.K if self.divide_eta_by_K else theta - step * g)
+            theta = theta_set.project(theta - step * g / self.inner_steps if self.divide_eta_by_K else theta - step * g)
         return theta
-
-    def params(self):
-        return {"name": self.name, "eta": self._eta, "K": self.K, "divide_eta_by_K": self.divide_eta_by_K}

@@ -9,42 +9,61 @@ linear term (DPP) and re-solved each iteration. h = ½‖·‖² recovers Imitat
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
-from ..errors import SolverFailure
-from .base import OnPolicyAlgorithm, check_step_size
+from ..errors import InputError, SolverFailure
+from .base import OnPolicyAlgorithm, check_step_size, register
 
 
-def _half_squared_norm(var):
+def half_squared_norm(var):
+    """h(θ) = ½‖θ‖² as a cvxpy expression (the default mirror map: mirror descent is then IG)."""
     import cvxpy as cp
 
     return 0.5 * cp.sum_squares(var)
 
 
-class MirrorDescentIG(OnPolicyAlgorithm):
-    """Mirror-descent IG with mirror map h (a cvxpy-expressible strictly convex function).
+def identity(theta):
+    """∇h(θ) = θ for h = ½‖θ‖²."""
+    return np.asarray(theta, dtype=float)
 
-    ``h(var)`` builds the cvxpy expression of h and ``grad_h(theta)`` evaluates ∇h in numpy. The
-    default h = ½‖θ‖², ∇h = θ gives exactly IG's projected step.
+
+@register
+@dataclass(frozen=True)
+class MirrorDescentIG(OnPolicyAlgorithm):
+    """Mirror-descent IG with mirror map h, a cvxpy-expressible strictly convex function (Section 4.2).
+
+    Parameters
+    ----------
+    eta : float
+        The step size η > 0.
+    h : callable, optional
+        ``h(var)`` builds the cvxpy expression of h for a cvxpy variable (default ½‖θ‖²).
+    grad_h : callable, optional
+        ``grad_h(theta)`` evaluates ∇h in numpy (default θ). Give both h and grad_h, or neither; the
+        default pair gives exactly IG's projected step.
     """
 
     name = "mirror-ig"
+    paper = "Section 4.2"
     uses_step_size = True
 
-    def __init__(self, eta: float, h: Callable | None = None, grad_h: Callable | None = None):
-        self._eta = check_step_size(eta)
-        if (h is None) != (grad_h is None):
-            raise ValueError("give both h and grad_h, or neither (for h = ½‖θ‖²)")
-        self.h = h or _half_squared_norm
-        self.grad_h = grad_h or (lambda theta: np.asarray(theta, dtype=float))
+    eta: float
+    h: Callable | None = None
+    grad_h: Callable | None = None
 
-    @property
-    def eta(self):
-        return self._eta
+    def __post_init__(self):
+        object.__setattr__(self, "eta", check_step_size(self.eta))
+        if (self.h is None) != (self.grad_h is None):
+            raise InputError("give both h and grad_h, or neither (for h = ½‖θ‖²)")
+        if self.h is None:
+            object.__setattr__(self, "h", half_squared_norm)
+            object.__setattr__(self, "grad_h", identity)
 
     def init_state(self):
+        """The compiled cvxpy problem of the mirror step (built at the first update)."""
         return {"problem": None}
 
     def _build(self, theta_set):
@@ -62,7 +81,7 @@ class MirrorDescentIG(OnPolicyAlgorithm):
         if state["problem"] is None:
             state["problem"] = self._build(theta_set)
         problem, var, linear = state["problem"]
-        step = self._eta if eta is None else eta
+        step = self.eta if eta is None else eta
         linear.value = step * loss.grad(theta) - self.grad_h(theta)
         try:
             problem.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
@@ -76,4 +95,5 @@ class MirrorDescentIG(OnPolicyAlgorithm):
         return np.asarray(var.value, dtype=float)
 
     def params(self):
-        return {"name": self.name, "eta": self._eta, "h": getattr(self.h, "__name__", "custom")}
+        """Name, η and the mirror map's name, JSON-ready."""
+        return {"name": self.name, "eta": self.eta, "h": getattr(self.h, "__name__", "custom")}

@@ -97,10 +97,12 @@ _ints = _list(nonnegative_int, "seeds (integers ≥ 0)")
 
 
 def _algorithms(text):
+    from ..algorithms import ALGORITHMS
+
     names = tuple(x.strip() for x in text.split(",") if x.strip())
-    bad = [n for n in names if n not in ("dagger", "ig", "mig")]
+    bad = [n for n in names if n not in ALGORITHMS]
     if bad:
-        raise argparse.ArgumentTypeError(f"unknown algorithm(s) {bad}; choose from dagger, ig, mig")
+        raise argparse.ArgumentTypeError(f"unknown algorithm(s) {bad}; choose from {', '.join(ALGORITHMS)}")
     return names
 
 

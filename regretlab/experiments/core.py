@@ -36,9 +36,11 @@ from typing import Any, Iterable
 import numpy as np
 
 from ..errors import RegretlabError
+from ..algorithms import ALGORITHMS, make_algorithm
 from ..io import atomic_write_json
 from .envs import CARTPOLE_RESET, HORIZON, EnvFactory
 
+#: the algorithms of the paper's experiments (Section 10); any name of ``ALGORITHMS`` may be run
 ALGORITHM_NAMES = ("dagger", "ig", "mig")
 #: per-setting metric logged each iteration and whether lower is better
 METRICS = {"cartpole": ("angle_sum", "lower"), "walker": ("distance", "higher"), "hopper": ("distance", "higher")}
@@ -86,9 +88,9 @@ class RunSpec:
     def __post_init__(self):
         if self.env not in METRICS:
             raise ValueError(f"env must be one of {sorted(METRICS)}, got {self.env!r}")
-        if self.algorithm not in ALGORITHM_NAMES:
-            raise ValueError(f"algorithm must be one of {ALGORITHM_NAMES}, got {self.algorithm!r}")
-        if self.algorithm != "dagger" and self.eta is None:
+        if self.algorithm not in ALGORITHMS:
+            raise ValueError(f"algorithm must be one of {tuple(ALGORITHMS)}, got {self.algorithm!r}")
+        if ALGORITHMS[self.algorithm].uses_step_size and self.eta is None:
             raise ValueError(f"{self.algorithm} needs a step size eta")
         if self.seed is not None and (isinstance(self.seed, bool) or int(self.seed) != self.seed or self.seed < 0):
             raise ValueError(f"seed must be a non-negative integer or None, got {self.seed!r}")
@@ -125,14 +127,9 @@ class RunSpec:
         return EnvFactory(self.env, **kwargs)
 
     def algorithm_object(self):
-        """DAgger, IG or MIG with the spec's step size η and MIG's inner steps K (``inner_steps``)."""
-        from ..algorithms import DAgger, ImitationGradient, MultipleImitationGradient
-
-        if self.algorithm == "dagger":
-            return DAgger()
-        if self.algorithm == "ig":
-            return ImitationGradient(self.eta)
-        return MultipleImitationGradient(self.eta, K=self.inner_steps, divide_eta_by_K=self.divide_eta_by_K)
+        """The registered algorithm of the spec, with its step size η and MIG's inner steps K (``inner_steps``)."""
+        return make_algorithm(self.algorithm, eta=self.eta, inner_steps=self.inner_steps,
+                              divide_eta_by_K=self.divide_eta_by_K)
 
     def runner_options(self) -> dict:
         """Keyword options of :func:`regretlab.runner.run` for this spec: the tiny-step guard on λ̂ and

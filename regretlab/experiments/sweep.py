@@ -23,6 +23,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..io import atomic_write_json, atomic_write_with
+from ..algorithms import ALGORITHMS
 from .core import ALGORITHM_NAMES, execute
 from .definitions import Options, check_config, make_spec
 from .stats import median_interval
@@ -51,8 +52,8 @@ class Grid:
         if self.env != "cartpole" and any(a is not None for a in self.angles):
             raise InputError("initial angles only vary cart-pole; use seeds for MuJoCo (its reset noise)")
         for alg in self.algorithms:
-            if alg not in ALGORITHM_NAMES:
-                raise InputError(f"unknown algorithm {alg!r}; choose from {ALGORITHM_NAMES}")
+            if alg not in ALGORITHMS:
+                raise InputError(f"unknown algorithm {alg!r}; choose from {tuple(ALGORITHMS)}")
         for f in self.forces:
             if not (isinstance(f, (int, float)) and f == f and 0 < f < float("inf")):
                 raise InputError(f"force magnitudes must be finite and positive, got {f!r}")
