@@ -65,7 +65,7 @@ def iteration_seconds(problem, algorithm) -> float | None:
             return None  # the run fails at its first iteration and reports why
         timings.append(time.perf_counter() - start)
     solve = min(timings[1:])
-    inner = int(getattr(algorithm, "K", 1))
+    inner = int(getattr(algorithm, "inner_steps", 1))
     repeats = 20
     start = time.perf_counter()
     for _ in range(repeats):
@@ -98,7 +98,7 @@ def check_run_size(problem, algorithm, iterations: int, *, json: bool = False, r
         return None
     total = runs * iterations * per
     if total > max_hours * 3600:
-        inner = getattr(algorithm, "K", None)
+        inner = getattr(algorithm, "inner_steps", None)
         detail = f" × K = {inner} inner steps" if inner and inner > 1 else ""
         raise ResourceError(
             f"{runs * iterations} iterations{detail} would take about {format_seconds(total)} "
