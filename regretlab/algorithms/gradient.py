@@ -69,6 +69,10 @@ class MultipleImitationGradient(OnPolicyAlgorithm):
         object.__setattr__(self, "inner_steps", int(self.inner_steps))
         object.__setattr__(self, "divide_eta_by_K", bool(self.divide_eta_by_K))
 
+    def params(self):
+        """Name, η, K and divide_eta_by_K, JSON-ready (result files keep the paper's K)."""
+        return {"name": self.name, "eta": self.eta, "K": self.inner_steps, "divide_eta_by_K": self.divide_eta_by_K}
+
     def update(self, state, theta, loss, theta_set, eta, alpha):
         """θ_{n+1} = θ_n^{K+1}, each inner step P_Θ(θ − η'∇f_n(θ)) with η' = η (or η/K)."""
         step = self.eta if eta is None else eta
