@@ -38,47 +38,27 @@ from regretlab.sets import Box
 OUTLIER_EVERY, OUTLIER_SHIFT = 7, 3.0
 
 
-class ImitationProblem:
-    """A :class:`~regretlab.problems.base.Problem` with any loss: roll out θ' on ``system``, label, fit.
-
-    ``kind``: "logistic" / "hinge" (labels y = sign(Ks + k)), "huber" / "ridge" (labels u* = Ks + k with
-    every 7th one shifted by +3). f_{θ'}(θ) = (1/N) Σ_t ℓ(θᵀs_t, label_t) + (α/2)‖θ‖².
-    """
-
-    def __init__(self, system: LinearSystem, kind: str, alpha: float = 0.1):
-        self.system, self.kind = system, kind
-        self.dim, self.theta_set, self.alpha = system.dim, system.theta_set, alpha
-        self.theta1 = np.zeros(system.dim)
-
-    def data(self, theta_gen):
-        """States s_1..s_N of θ' and their labels for this loss."""
-        S = self.system.states(theta_gen)
-        u = self.system.labels(S)[:, 0]
-        if self.kind in ("logistic", "hinge"):
-            return S, np.where(u >= 0, 1.0, -1.0)
-        u = u.copy()
-        u[::OUTLIER_EVERY] += OUTLIER_SHIFT
-        return S, u
-
-    def loss_at(self, theta_gen, alpha=None):
-        """f_{θ'} for θ' = ``theta_gen``."""
-        a = self.alpha if alpha is None else alpha
-        S, y = self.data(theta_gen)
-        c = 1.0 / len(S)
-        if self.kind == "logistic":
-            return LogisticLoss(S, y, a, c)
-        if self.kind == "hinge":
-            return HingeLoss(S, y, a, c)
-        if self.kind == "huber":
-            return HuberLoss(S, y, a, c, delta=0.5)
-        return RidgeLoss.from_data(S, y[:, None], a, c)
+def corrupted(labels):
+    """The supervisor labels u* with every 7th one shifted by +3 (outliers for the regression losses)."""
+    u = np.array(labels, dtype=float)
+    u[::OUTLIER_EVERY] += OUTLIER_SHIFT
+    return u
 
 
-def the_system() -> LinearSystem:
-    """A damped rotation (the states oscillate, so sign(u*) changes) with Θ = [−1, 1]²."""
+#: the per-step loss of each kind, as LinearSystem's ``loss=``: (states, labels u*, alpha, weight) -> Loss
+LOSSES = {
+    "logistic": LogisticLoss.on_signs,
+    "huber": lambda S, u, alpha, c: HuberLoss(S, corrupted(u), alpha, c, delta=0.5),
+    "ridge": lambda S, u, alpha, c: RidgeLoss.from_data(S, corrupted(u), alpha, c),
+    "hinge": HingeLoss.on_signs,
+}
+
+
+def the_system(loss=None) -> LinearSystem:
+    """A damped rotation (the states oscillate, so sign(u*) changes) with Θ = [−1, 1]², f_{θ'} = ``loss``."""
     A = 0.97 * np.array([[0.95, 0.3], [-0.3, 0.95]])
     return LinearSystem(A, [[0.0], [0.3]], [[-0.5, -0.6]], [1.0, 0.0], 20, k=[0.05],
-                        theta_set=Box([-1.0, -1.0], [1.0, 1.0]))
+                        theta_set=Box([-1.0, -1.0], [1.0, 1.0]), loss=loss)
 
 
 def difference_quotients(loss, theta, direction, eps):
@@ -95,9 +75,9 @@ def main(argv=None) -> int:
     N = 12 if args.quick else 40
     eta = 0.5
 
-    system = the_system()
+    system = the_system()  # the ridge loss, for the printed description
     kinds = ("logistic", "huber", "ridge", "hinge")
-    problems = {kind: ImitationProblem(system, kind) for kind in kinds}
+    problems = {kind: the_system(LOSSES[kind]) for kind in kinds}
     runs = {}
     print(f"2-state damped rotation, N = {system.steps} steps per rollout, α = 0.1, Θ = [−1, 1]², "
           f"{N} iterations; IG η = {eta}\n")
@@ -124,7 +104,7 @@ def main(argv=None) -> int:
     eps = np.geomspace(1e-1, 1e-6, 11)
     theta_ref = runs[("hinge", "dagger")].final_theta
     hinge = problems["hinge"].loss_at(theta_ref)
-    S, y = problems["hinge"].data(theta_ref)
+    S, y = hinge.states, hinge.labels
     t = int(np.argmin(np.abs(1 - y * (S @ theta_ref))))  # the sample closest to its kink
     v = y[t] * S[t] / np.linalg.norm(S[t])
     theta_kink = theta_ref + (1 - y[t] * S[t] @ theta_ref) / np.linalg.norm(S[t]) * v  # y_t s_tᵀθ = 1 exactly

@@ -7,6 +7,7 @@ bounds, a membership test, and the cvxpy constraint for convex programs over Θ.
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,31 +19,56 @@ from .errors import EmptySetError, InputError
 MEMBERSHIP_TOL = 1e-9
 
 
-class ThetaSet:
-    """Common interface of Θ: ``dim``, ``project``, ``diameter``, ``contains``, ``cvxpy_constraints``."""
+def _freeze(value):
+    """A hashable copy of a JSON-like value (lists → tuples, dicts → sorted item tuples)."""
+    if isinstance(value, dict):
+        return tuple(sorted((k, _freeze(v)) for k, v in value.items()))
+    if isinstance(value, (list, tuple)):
+        return tuple(_freeze(v) for v in value)
+    return value
+
+
+class ThetaSet(ABC):
+    """Common interface of Θ: ``dim``, ``project``, ``diameter``, ``contains``, ``cvxpy_constraints``.
+
+    An abstract base class: a subclass that does not implement every abstract method cannot be
+    instantiated. Sets compare equal (and hash) by their kind and parameters.
+    """
 
     dim: int
 
-    def project(self, theta: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+    @abstractmethod
+    def project(self, theta: np.ndarray) -> np.ndarray:
         """P_Θ(θ), the Euclidean projection onto Θ."""
-        raise NotImplementedError
 
     @property
-    def diameter(self) -> float:  # pragma: no cover - interface
+    @abstractmethod
+    def diameter(self) -> float:
         """D = max_{θ₁,θ₂∈Θ} ‖θ₁ − θ₂‖ (``inf`` for an unbounded Θ)."""
-        raise NotImplementedError
 
-    def contains(self, theta: np.ndarray, tol: float = MEMBERSHIP_TOL) -> bool:  # pragma: no cover
+    @abstractmethod
+    def contains(self, theta: np.ndarray, tol: float = MEMBERSHIP_TOL) -> bool:
         """Whether θ ∈ Θ up to ``tol`` (relative to the set's scale)."""
-        raise NotImplementedError
 
-    def cvxpy_constraints(self, var) -> list:  # pragma: no cover - interface
+    @abstractmethod
+    def cvxpy_constraints(self, var) -> list:
         """The constraints ``var ∈ Θ`` as a list of cvxpy constraints."""
-        raise NotImplementedError
 
-    def to_dict(self) -> dict:  # pragma: no cover - interface
+    @abstractmethod
+    def to_dict(self) -> dict:
         """The TOML/JSON form of ``theta_set`` (docs/system-format.md)."""
-        raise NotImplementedError
+
+    def _key(self) -> tuple:
+        """What identifies the set: its kind and parameters (for ``==`` and ``hash``)."""
+        return (type(self).__name__, _freeze(self.to_dict()))
+
+    def __eq__(self, other):
+        if not isinstance(other, ThetaSet):
+            return NotImplemented
+        return type(self) is type(other) and self._key() == other._key()
+
+    def __hash__(self):
+        return hash(self._key())
 
     def _check_dim(self, theta) -> np.ndarray:
         x = np.asarray(theta, dtype=float)
@@ -51,7 +77,7 @@ class ThetaSet:
         return x
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Box(ThetaSet):
     """Θ = {θ : lower ≤ θ ≤ upper} (coordinate-wise), a convex compact box."""
 
@@ -104,7 +130,7 @@ class Box(ThetaSet):
         return {"kind": "box", "lower": self.lower.tolist(), "upper": self.upper.tolist()}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Ball(ThetaSet):
     """Θ = {θ : ‖θ − center‖ ≤ radius}, a Euclidean ball."""
 
@@ -149,7 +175,7 @@ class Ball(ThetaSet):
         return {"kind": "ball", "center": self.center.tolist(), "radius": self.radius}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Free(ThetaSet):
     """Θ = R^d. Not compact: D = ∞, so the theorems that need D (or a compact Θ) do not apply."""
 
@@ -175,6 +201,9 @@ class Free(ThetaSet):
 
     def to_dict(self):
         return {"kind": "free"}
+
+    def _key(self):
+        return ("Free", self.dim)
 
 
 def theta_set_from_dict(spec: dict, dim: int) -> ThetaSet:

@@ -7,6 +7,7 @@ and returns from :meth:`Loss.argmin` a :class:`Solution` carrying a certificate 
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Callable
@@ -63,48 +64,52 @@ class Solution:
         return f"Solution(theta={self.theta!r}, value={self.value!r})"
 
 
-class Loss:
+class Loss(ABC):
     """Interface of a strongly convex per-iteration loss f(θ) = data term + (α/2)‖θ‖².
 
-    Subclasses provide ``value``, ``grad``, ``hessian``, ``argmin``, ``with_alpha`` and ``__add__``
-    (the sum Σ f_m that DAgger minimizes: data terms and regularization weights add).
+    An abstract base class: a subclass must provide ``value``, ``grad``, ``hessian``, ``argmin``,
+    ``with_alpha``, ``__add__`` (the sum Σ f_m that DAgger minimizes: data terms and regularization
+    weights add) and the declared assumptions ``strong_convexity`` and ``smoothness``, or it cannot be
+    instantiated. :func:`regretlab.testing.check_loss` checks a loss against finite differences, its
+    Hessian's eigenvalues and an independent solver.
     """
 
     dim: int
     alpha: float
 
-    def value(self, theta: np.ndarray) -> float:  # pragma: no cover - interface
+    @abstractmethod
+    def value(self, theta: np.ndarray) -> float:
         """f(θ)."""
-        raise NotImplementedError
 
-    def grad(self, theta: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+    @abstractmethod
+    def grad(self, theta: np.ndarray) -> np.ndarray:
         """∇f(θ) (a subgradient for a non-smooth loss)."""
-        raise NotImplementedError
 
-    def hessian(self, theta: np.ndarray) -> np.ndarray:  # pragma: no cover - interface
+    @abstractmethod
+    def hessian(self, theta: np.ndarray) -> np.ndarray:
         """∇²f(θ) as a dense d × d matrix."""
-        raise NotImplementedError
 
-    def argmin(self, theta_set: ThetaSet) -> Solution:  # pragma: no cover - interface
+    @abstractmethod
+    def argmin(self, theta_set: ThetaSet) -> Solution:
         """θ* = argmin_{θ∈Θ} f(θ), exact, with a certificate."""
-        raise NotImplementedError
 
-    def with_alpha(self, alpha: float) -> "Loss":  # pragma: no cover - interface
+    @abstractmethod
+    def with_alpha(self, alpha: float) -> "Loss":
         """The same data term with regularization weight ``alpha`` (AOR's Tune changes α)."""
-        raise NotImplementedError
 
-    def __add__(self, other: "Loss") -> "Loss":  # pragma: no cover - interface
-        raise NotImplementedError
+    @abstractmethod
+    def __add__(self, other: "Loss") -> "Loss":
+        """Σ f: data terms and regularization weights add."""
 
     @property
-    def strong_convexity(self) -> float:  # pragma: no cover - interface
+    @abstractmethod
+    def strong_convexity(self) -> float:
         """A modulus α_f > 0 with f α_f-strongly convex (Assumption 1)."""
-        raise NotImplementedError
 
     @property
-    def smoothness(self) -> float | None:  # pragma: no cover - interface
+    @abstractmethod
+    def smoothness(self) -> float | None:
         """γ_f with ∇f γ_f-Lipschitz (Assumption 2), or ``None`` if f is not smooth."""
-        raise NotImplementedError
 
     @property
     def is_smooth(self) -> bool:

@@ -301,6 +301,18 @@ class ConvexDataLoss(Loss):
         self.alpha = a
         self.n_samples, self.dim = n, m
 
+    @classmethod
+    def on_signs(cls, states, labels, alpha: float, weight: float = 1.0, **kwargs):
+        """The loss of the classification y_t = sign(u*_t) (+1 where u*_t ≥ 0) of scalar labels u*_t.
+
+        The ``loss=`` of a :class:`~regretlab.problems.linear.LinearSystem` whose supervisor's sign is what
+        a logistic or hinge learner imitates: ``LinearSystem(..., loss=LogisticLoss.on_signs)``.
+        """
+        u = np.asarray(labels, dtype=float).reshape(len(states), -1)
+        if u.shape[1] != 1:
+            raise InputError(f"{cls.__name__}.on_signs needs one label per state (p = 1), got {u.shape[1]}")
+        return cls(states, np.where(u[:, 0] >= 0, 1.0, -1.0), alpha, weight, **kwargs)
+
     # -- hooks --------------------------------------------------------------------------------
     def _check_labels(self, y: np.ndarray) -> None:
         pass

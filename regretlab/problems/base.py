@@ -11,8 +11,30 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from ..errors import InputError
 from ..losses.base import Loss
 from ..sets import ThetaSet
+
+__all__ = ["Problem", "STATE_LIMIT", "theta_matrix"]
+
+#: states (and labels) beyond this magnitude are refused: their squares would overflow the loss' sums
+STATE_LIMIT = 1e150
+
+
+def theta_matrix(theta, m: int, p: int) -> np.ndarray:
+    """θ as the m × p matrix of the policy u = θᵀs (row-major unflattening: entry i·p + j is θ[i, j]).
+
+    Parameters
+    ----------
+    theta : array_like
+        The flat parameter, length m·p.
+    m, p : int
+        The state and input dimensions.
+    """
+    x = np.asarray(theta, dtype=float)
+    if x.shape != (m * p,):
+        raise InputError(f"θ must be a flat vector of length m·p = {m * p}, got shape {x.shape}")
+    return x.reshape(m, p)
 
 
 @runtime_checkable

@@ -46,9 +46,8 @@ from .._validate import as_finite_array
 from ..errors import InputError, RolloutOverflowError
 from ..losses.ridge import RidgeLoss, RidgeStats
 from ..sets import Free, ThetaSet
+from .base import STATE_LIMIT, theta_matrix
 
-#: states beyond this magnitude are refused (their squares would overflow the loss' sums)
-STATE_LIMIT = 1e150
 
 
 @dataclass
@@ -172,11 +171,8 @@ class GymProblem:
 
     # -- the rollout --------------------------------------------------------------------------------
     def theta_matrix(self, theta) -> np.ndarray:
-        """θ as the m × p matrix (row-major unflattening)."""
-        x = np.asarray(theta, dtype=float)
-        if x.shape != (self.dim,):
-            raise InputError(f"θ must be a flat vector of length m·p = {self.dim}, got shape {x.shape}")
-        return x.reshape(self.m, self.p)
+        """θ as the m × p matrix (row-major unflattening, :func:`~regretlab.problems.base.theta_matrix`)."""
+        return theta_matrix(theta, self.m, self.p)
 
     def reset_seeds(self, draw: int) -> list[int]:
         """The M env reset seeds of draw k: child k of ``SeedSequence(seed)`` (see the module docstring)."""

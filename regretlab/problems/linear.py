@@ -21,21 +21,29 @@ import numpy as np
 
 from .._validate import as_count, as_finite_array, check_memory
 from ..errors import InputError, RolloutOverflowError
+from ..losses.base import Loss
 from ..losses.ridge import RidgeLoss, RidgeStats
 from ..sets import Free, ThetaSet
+from .base import STATE_LIMIT, theta_matrix
 from .noise import GaussianNoise, expected_statistics, gram, moment_sequence, moment_sums, sample_states
 
-#: states beyond this magnitude make the squared-state sums overflow: the rollout is refused
-STATE_LIMIT = 1e150
 
 REDUCTIONS = ("mean", "sum")
 
 
 class LinearSystem:
-    """The bifunction f_{θ'}(θ) of a linear dynamical system (Section 8.1); implements :class:`Problem`."""
+    """The bifunction f_{θ'}(θ) of a linear dynamical system (Section 8.1); implements :class:`Problem`.
+
+    ``loss`` replaces the ridge loss by any strongly convex per-step loss: a callable
+    ``loss(states, labels, alpha, weight) -> Loss`` given the N × m states s_1..s_N of the rollout, the
+    N × p supervisor labels u*_t = K s_t + k, α and c; e.g. ``functools.partial(HuberLoss, delta=0.5)``,
+    or ``LogisticLoss.on_signs`` to classify the sign of u*. Only for deterministic systems (the exact
+    expected loss of a noisy system is known for the ridge loss), and the certified constants of
+    ``regretlab check`` are the ridge loss's: they refuse a custom loss.
+    """
 
     def __init__(self, A, B, K, s1, steps: int, k=None, alpha: float = 0.1, reduction: str = "mean",
-                 theta_set: ThetaSet | None = None, theta1=None, W=None, s1_cov=None, sampling=None):
+                 theta_set: ThetaSet | None = None, theta1=None, W=None, s1_cov=None, sampling=None, loss=None):
         A = as_finite_array(A, "A", ndim=2)
         m = A.shape[0]
         if A.shape != (m, m):
@@ -93,6 +101,12 @@ class LinearSystem:
         self.theta1 = theta1
         self.noise = GaussianNoise.from_values(m, W, s1_cov)
         self.sampling = None if sampling is None else _sampling(sampling, self)
+        if loss is not None and not callable(loss):
+            raise InputError(f"loss must be a callable (states, labels, alpha, weight) -> Loss, got {loss!r}")
+        if loss is not None and (self.noisy or self.sampling is not None):
+            raise InputError("a custom loss needs a deterministic system: the exact expected loss of a noisy "
+                             "system is only known for the ridge loss")
+        self.loss = loss
 
     # -- construction from python-control --------------------------------------------------------
     @classmethod
@@ -131,11 +145,8 @@ class LinearSystem:
 
     # -- the rollout --------------------------------------------------------------------------------
     def theta_matrix(self, theta) -> np.ndarray:
-        """θ as the m × p matrix (row-major unflattening)."""
-        x = np.asarray(theta, dtype=float)
-        if x.shape != (self.dim,):
-            raise InputError(f"θ must be a flat vector of length m·p = {self.dim}, got shape {x.shape}")
-        return x.reshape(self.m, self.p)
+        """θ as the m × p matrix (row-major unflattening, :func:`~regretlab.problems.base.theta_matrix`)."""
+        return theta_matrix(theta, self.m, self.p)
 
     def closed_loop(self, theta) -> np.ndarray:
         """A + Bθᵀ, the closed-loop matrix of policy θ."""
@@ -188,9 +199,17 @@ class LinearSystem:
     def loss_at(self, theta_gen, alpha: float | None = None) -> RidgeLoss:
         """f_{θ'} of Section 8.1 for θ' = ``theta_gen``, with regularization ``alpha`` (default: self.alpha).
 
-        With noise, the exact expectation E_{p(τ;θ')} J_τ (:meth:`expected_stats`); without, the one rollout.
+        With noise, the exact expectation E_{p(τ;θ')} J_τ (:meth:`expected_stats`); without, the one rollout;
+        with a custom ``loss``, ``loss(states, labels, alpha, weight)`` of the one rollout.
         """
         alpha = self.alpha if alpha is None else alpha
+        if self.loss is not None:
+            S = self.states(theta_gen)
+            loss = self.loss(S, self.labels(S), alpha, self.weight)
+            if not isinstance(loss, Loss) or loss.dim != self.dim:
+                raise InputError(f"loss(states, labels, alpha, weight) must return a Loss of dimension {self.dim}, "
+                                 f"got {loss!r}")
+            return loss
         if self.noisy:
             return RidgeLoss(self._representable(self.expected_stats(theta_gen), theta_gen), alpha)
         S = self.states(theta_gen)

@@ -1,1 +1,7 @@
-"""Testing helpers users can import: hypothesis strategies and seeded generators of random systems."""
+"""Testing helpers users can import: the conformance suite (:func:`check_loss`, :func:`check_algorithm`,
+:func:`check_problem`, in :mod:`regretlab.testing.checks`) and hypothesis strategies of random systems
+(:mod:`regretlab.testing.strategies`)."""
+
+from .checks import check_algorithm, check_loss, check_problem
+
+__all__ = ["check_loss", "check_algorithm", "check_problem"]

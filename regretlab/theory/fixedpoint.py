@@ -79,7 +79,7 @@ def gradient_jacobian(problem, theta_gen, theta, rel_step: float = 1e-6) -> np.n
     """
     g = np.asarray(theta_gen, dtype=float)
     x = np.asarray(theta, dtype=float)
-    if isinstance(problem, LinearSystem) and not problem.noisy:
+    if isinstance(problem, LinearSystem) and not problem.noisy and problem.loss is None:
         R = rollout_derivatives(problem, g)
         if not R.finite[0]:
             raise RolloutOverflowError(f"rollout of θ' = {g.tolist()} overflows", theta=g)

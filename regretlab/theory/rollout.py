@@ -26,6 +26,9 @@ def refuse_noise(system: LinearSystem) -> None:
     if getattr(system, "noisy", False):
         raise InputError("the constants α, γ, β, G of a system with [noise] are not implemented yet "
                          "(the derivative recursions cover the deterministic rollout only)")
+    if getattr(system, "loss", None) is not None:
+        raise InputError("the certified constants α, γ, β, G are those of the ridge loss; this LinearSystem has a "
+                         "custom loss= (use the empirical check of any problem instead)")
 
 
 def check_batch(system: LinearSystem, thetas) -> np.ndarray:
