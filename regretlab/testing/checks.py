@@ -137,7 +137,7 @@ def check_loss(loss: Loss, theta_set: ThetaSet | None = None, *, seed: int = 0, 
         _fail("argmin", f"certificate KKT residual must be finite and ≥ 0, got {cert.kkt_residual}")
     ran.append("argmin")
 
-    x = thetas[0]
+    x = _points_in(theta_set, rng, 1, scale=1.0 + np.linalg.norm(star))[0]  # excess is defined for θ ∈ Θ
     if not np.isclose(loss.excess(x, solution), loss.value(x) - f_star, rtol=1e-7, atol=1e-9 * (1 + abs(f_star))):
         _fail("excess", f"excess(θ, θ*) = {loss.excess(x, solution)} but f(θ) − f(θ*) = {loss.value(x) - f_star}")
     other = loss.with_alpha(2 * loss.alpha + 1.0)
