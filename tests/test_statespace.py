@@ -30,3 +30,21 @@ def test_statespace_with_dlqr_supervisor_matches_raw_matrices():
     # DAgger step recovers it from any visited data
     tiny = LinearSystem.from_statespace(sys, K, [1.0, 0.0], 40, alpha=1e-10, theta1=[-1.0, -1.0])
     assert np.allclose(run(tiny, DAgger(), 2).thetas[1], K.ravel(), atol=1e-6)
+
+
+def test_lqr_supervisor_is_the_limit_of_the_riccati_recursion_and_refuses_unstabilizable_systems():
+    """K against an independent route: the finite-horizon Riccati recursion run to its fixed point."""
+    import pytest
+
+    from regretlab.errors import InputError
+
+    rng = np.random.default_rng(5)
+    A, B = rng.normal(size=(3, 3)), rng.normal(size=(3, 2))
+    Q, R = np.diag([1.0, 2.0, 0.5]), np.diag([0.3, 1.0])
+    P = Q.copy()
+    for _ in range(5000):
+        P = Q + A.T @ P @ A - A.T @ P @ B @ np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+    gain = -np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+    np.testing.assert_allclose(lqr_supervisor(A, B, Q, R), gain, rtol=1e-9, atol=1e-12)
+    with pytest.raises(InputError, match="no LQR gain"):
+        lqr_supervisor([[2.0]], [[0.0]])  # unstable and uncontrollable: no stabilizing solution

@@ -19,9 +19,9 @@ from functools import cached_property
 import numpy as np
 
 from regretlab.errors import RegretlabError
-from regretlab.problems.linear import LinearSystem
+from regretlab.problems.linear import LinearSystem, lqr_supervisor
 from regretlab.sets import Box
-from regretlab.testing.strategies import lqr_gain, matrix_with_radius, random_system
+from regretlab.testing.strategies import matrix_with_radius, random_system
 from regretlab.theory import theorems as T
 
 #: (number of random systems, (m, p) shapes, max N, certified time budget per constant in seconds)
@@ -42,7 +42,7 @@ def scaling_system(m: int, p: int, seed: int = 0, steps: int = 60, alpha: float 
     rng = np.random.default_rng(seed)
     A = matrix_with_radius(rng, m, 1.02)
     B = rng.normal(size=(m, p))
-    K = lqr_gain(A, B)
+    K = lqr_supervisor(A, B)
     theta_sup = K.T.ravel()
     s1 = rng.normal(size=m)
     return LinearSystem(A, B, K, s1, steps, alpha=alpha, theta_set=Box(theta_sup - half_width, theta_sup + half_width),

@@ -2,7 +2,7 @@
 
 :func:`random_system` draws (A, B, K) and a :class:`LinearSystem` deterministically from a numpy
 ``Generator``: A with a prescribed spectral radius (stable < 1 or unstable > 1), B generic, and an LQR
-supervisor K = −(R + BᵀPB)⁻¹BᵀPA (stabilizing, from scipy's discrete Riccati solver), Θ a box (or a
+supervisor K = −(R + BᵀPB)⁻¹BᵀPA (stabilizing; :func:`~regretlab.problems.linear.lqr_supervisor`), Θ a box (or a
 ball) around the supervisor's gain θ_sup = Kᵀ. The hypothesis strategies wrap it (hypothesis draws
 the sizes, the kind and a seed), so users can test their own claims the same way:
 
@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..problems.linear import LinearSystem
+from ..errors import InputError
+from ..problems.linear import LinearSystem, lqr_supervisor
 from ..sets import Ball, Box
 
 KINDS = ("stable", "unstable", "regularized")
@@ -33,17 +34,6 @@ def matrix_with_radius(rng, m: int, radius: float) -> np.ndarray:
     return A * (radius / rho) if rho > 0 else np.eye(m) * radius
 
 
-def lqr_gain(A, B, Q=None, R=None) -> np.ndarray:
-    """Supervisor gain K (u* = Ks) of the discrete LQR, via scipy.linalg.solve_discrete_are."""
-    from scipy.linalg import solve_discrete_are
-
-    m, p = B.shape
-    Q = np.eye(m) if Q is None else Q
-    R = np.eye(p) if R is None else R
-    P = solve_discrete_are(A, B, Q, R)
-    return -np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
-
-
 def random_abk(rng, m: int, p: int, kind: str = "stable") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(A, B, K): ρ(A) ∈ [0.3, 0.95] ("stable", "regularized") or [1.02, 1.25] ("unstable"), LQR K."""
     if kind not in KINDS:
@@ -52,8 +42,8 @@ def random_abk(rng, m: int, p: int, kind: str = "stable") -> tuple[np.ndarray, n
     A = matrix_with_radius(rng, m, radius)
     B = rng.normal(size=(m, p)) * 0.5
     try:
-        K = lqr_gain(A, B)
-    except (np.linalg.LinAlgError, ValueError):
+        K = lqr_supervisor(A, B)
+    except InputError:
         K = -0.1 * rng.normal(size=(p, m))
     return A, B, K
 
