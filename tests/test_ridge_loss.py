@@ -89,3 +89,23 @@ def test_bad_inputs():
     loss = RidgeLoss.from_data(np.ones((3, 2)), np.ones((3, 1)), 1.0)
     with pytest.raises(InputError, match="length"):
         loss.value(np.ones(3))
+
+
+def test_ridge_hessian_of_a_stack_is_the_entrywise_second_derivative_of_each_loss():
+    """H = 2(G ⊗ I_p) + αI for a stack of Gram matrices and weights, entry by entry from its definition
+    ∂²f/∂θ_ij∂θ_kl = 2 G_ik δ_jl + α δ_ik δ_jl (row-major index i·p + j), and the loss's own H."""
+    from regretlab.losses.ridge import ridge_hessian
+
+    rng = np.random.default_rng(2)
+    m, p = 3, 2
+    S = rng.standard_normal((4, 10, m))
+    grams = np.einsum("kna,knb->kab", S, S)
+    alphas = np.array([0.0, 0.5, 1.0, 7.0])
+    H = ridge_hessian(grams, p, alphas)
+    assert H.shape == (4, m * p, m * p)
+    for G, a, Hk in zip(grams, alphas, H):
+        expected = np.array([[2 * G[i, k] * (j == l) + a * (i == k and j == l) for k in range(m) for l in range(p)]
+                             for i in range(m) for j in range(p)])
+        np.testing.assert_array_equal(Hk, expected)
+    loss = RidgeLoss.from_data(S[1], rng.standard_normal((10, p)), alpha=0.5)
+    np.testing.assert_array_equal(loss.H, ridge_hessian(loss.stats.gram, p, 0.5))

@@ -60,6 +60,32 @@ class RidgeStats:
                           self.n_samples + other.n_samples, root)
 
 
+def ridge_hessian(gram, p: int, alpha) -> np.ndarray:
+    """H = 2(G ⊗ I_p) + αI, the Hessian of the ridge loss in the flattened variable x = vec(θ).
+
+    The one construction of this matrix (the loss, the problems and the examples use it). With θ ∈ R^{m×p}
+    flattened row-major (index i·p + j), ∂²/∂θ_ij∂θ_kl tr(θᵀGθ) = 2 G_ik δ_jl.
+
+    Parameters
+    ----------
+    gram : array_like
+        G = c Σ_t s_t s_tᵀ, shape (m, m), or a stack of them, shape (..., m, m).
+    p : int
+        The number of controls (columns of θ).
+    alpha : float or array_like
+        The ridge weight α (broadcast against the leading dimensions of a stack).
+
+    Returns
+    -------
+    numpy.ndarray
+        H, shape (m·p, m·p) (or (..., m·p, m·p) for a stack).
+    """
+    G = np.asarray(gram, dtype=float)
+    m = G.shape[-1]
+    blocks = np.einsum("...ab,qr->...aqbr", G, np.eye(p)).reshape(*G.shape[:-2], m * p, m * p)
+    return 2.0 * blocks + np.asarray(alpha, dtype=float)[..., None, None] * np.eye(m * p)
+
+
 def _triangular(X: np.ndarray) -> np.ndarray:
     """The triangular factor R of X = QR (RᵀR = XᵀX), computed from X itself: no squaring of X."""
     return np.linalg.qr(X, mode="r") if X.shape[0] else np.zeros((0, X.shape[1]))
@@ -93,9 +119,8 @@ class RidgeLoss(Loss):
     # -- the quadratic form -------------------------------------------------------------------
     @cached_property
     def H(self) -> np.ndarray:
-        """H = 2(G ⊗ I_p) + αI, the (constant) Hessian in the flattened variable."""
-        H = 2.0 * (np.kron(self.stats.gram, np.eye(self.p)) if self.p > 1 else self.stats.gram)
-        return H + self.alpha * np.eye(self.dim)
+        """H = 2(G ⊗ I_p) + αI, the (constant) Hessian in the flattened variable (:func:`ridge_hessian`)."""
+        return ridge_hessian(self.stats.gram, self.p, self.alpha)
 
     @cached_property
     def b(self) -> np.ndarray:
