@@ -28,6 +28,10 @@ documented in docs/system-format.md. With --json the output is one JSON object:
 "squared_path_variation", "completed", "error"}; a run that stopped early has "completed": false, the
 reason in "error" and every completed iteration (docs/cli-json.md).
 
+A system with [noise] and [sampling] (M rollouts per iteration) feeds the learner the sampled loss f̂_n;
+the keys above are what it saw, and each iteration adds the exact "expected_loss", "expected_theta_star",
+"expected_regret", the object "expected_dynamic_regret" (docs/cli-json.md).
+
 """ + EXIT_STATUS_HELP
 
 
@@ -152,6 +156,14 @@ def _print_table(result, system, label, args, note) -> None:
     print(f"path variation V        {fmt(result.path_variation)}")
     print(f"squared path var. S     {fmt(result.squared_path_variation)}")
     print(f"max KKT residual        {fmt(float(result.kkt_residuals.max()), 3)}")
+    if result.sampling is not None:
+        s = result.sampling
+        print(f"\nsampled: f̂_n from M = {s['trajectories']} rollouts per iteration (seed {s['seed']}, "
+              f"λ̂ by {s['lambda_estimate']}); the rows above are what the learner saw. The exact expectation:")
+        print(f"expected dynamic regret {fmt(result.expected_dynamic_regret)}")
+        errors, gaps = result.estimation_errors, result.loss_errors
+        print(f"‖θ̂*_n − θ*_n‖          mean {fmt(float(errors.mean()), 4)}, last {fmt(float(errors[-1]), 4)}   "
+              f"|f̂_n(θ_n) − f_n(θ_n)| mean {fmt(float(abs(gaps).mean()), 4)}")
 
 
 def figure_formats() -> set[str]:
@@ -259,7 +271,7 @@ def cmd_run(args) -> int:
 
         try:
             result = run(system, algorithm, args.iterations, aor=aor, progress=_show_progress(args),
-                         callback=after_each)
+                         callback=after_each, lambda_estimate=args.lambda_estimate)
         except RunAborted as exc:
             error, result = str(exc), exc.result
             interrupted = isinstance(exc.__cause__, Interrupted)
@@ -338,6 +350,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--divide-eta-by-K", action="store_true",
                    help="MIG steps of η/K, as the authors' code (the paper uses η)")
     add_aor_arguments(p)
+    p.add_argument("--lambda-estimate", choices=["crn", "plain", "split", "floor"], default="crn",
+                   help="how λ̂ is estimated from sampled losses ([sampling] in the system file): crn = θ_{n−1} "
+                        "re-rolled with iteration n's noise (default), plain = Section 9's formula, split = "
+                        "split-sample, floor = noise-floor correction; all equal without [sampling]")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object (for scripts)")
     p.add_argument("--plot", metavar="FILE", help="write a figure of the run (PNG or PDF)")
     p.add_argument("--out", metavar="DIR", help="save result.json, records.parquet and system.json in DIR")

@@ -78,6 +78,17 @@ FIELDS: tuple[Field, ...] = (
           doc="β̂_n = ‖∇f_{n−1}(θ_n) − ∇f_n(θ_n)‖/‖θ_n − θ_{n−1}‖ (None as λ̂_n)"),
     Field("kkt_residual", "kkt_residuals", SCALAR, False, doc="the KKT residual certifying θ*_n"),
     Field("method", "methods", LABEL, False, doc="the solver that produced θ*_n"),
+    # sampled runs (regretlab.sampled): the learner saw f̂_n; these are the exact expected f_n at the same θ_n, α_n
+    Field("expected_loss", "expected_losses", SCALAR, True, optional=True,
+          doc="f_n(θ_n) of the exact expected loss f_n = E J_τ (sampled runs)"),
+    Field("expected_theta_star", "expected_theta_stars", VECTOR, True, optional=True,
+          doc="argmin_Θ f_n of the exact expected loss (sampled runs)"),
+    Field("expected_regret", "expected_regrets", SCALAR, True, optional=True,
+          doc="f_n(θ_n) − min_Θ f_n of the exact expected loss (sampled runs)"),
+    Field("loss_error", "loss_errors", SCALAR, False, optional=True,
+          doc="f̂_n(θ_n) − f_n(θ_n), the estimation error of the loss (sampled runs)"),
+    Field("estimation_error", "estimation_errors", SCALAR, False, optional=True,
+          doc="‖θ̂*_n − θ*_n‖, the estimation error of the argmin (sampled runs)"),
 )
 FIELD = {f.name: f for f in FIELDS}
 
@@ -99,6 +110,9 @@ TOTALS: tuple[Total, ...] = (
     Total("path_variation", True, lambda r: path_variation(r.theta_stars), "V(θ*_{1:N}) (Definition 1)"),
     Total("squared_path_variation", True, lambda r: squared_path_variation(r.theta_stars),
           "S(θ*_{1:N}) (Definition 1)"),
+    Total("expected_dynamic_regret", True,
+          lambda r: dynamic_regret(r.expected_regrets) if r.recorded("expected_regret") else None,
+          "Σ_n f_n(θ_n) − min_Θ f_n of the exact expected losses (sampled runs)"),
 )
 
 
@@ -164,10 +178,14 @@ class RunResult:
         ``False`` for the partial result of an aborted run.
     extras : dict, optional
         Problem-specific per-iteration metrics (``{name: values}``, e.g. a gym rollout's return).
+    sampling : dict, optional
+        How a sampled run drew its losses (``trajectories``, ``seed``, ``lambda_estimate``); ``None`` for
+        exact losses.
     """
 
     def __init__(self, *, algorithm: dict, aor: dict | None, problem: dict | None, arrays: dict,
-                 static_regret: float, completed: bool = True, extras: dict | None = None):
+                 static_regret: float, completed: bool = True, extras: dict | None = None,
+                 sampling: dict | None = None):
         unknown = set(arrays) - set(FIELD)
         missing = {f.name for f in FIELDS if not f.optional} - set(arrays)
         if unknown or missing:
@@ -180,6 +198,7 @@ class RunResult:
         self.static_regret = float(static_regret)
         self.completed = completed
         self.extras = {k: np.asarray(v, dtype=float) for k, v in (extras or {}).items()}
+        self.sampling = sampling
 
     def __getattr__(self, name):
         arrays = self.__dict__.get("_arrays")
@@ -190,6 +209,10 @@ class RunResult:
                         return arrays[f.name]
                     raise AttributeError(f"this run did not record {f.name!r}")
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def recorded(self, name: str) -> bool:
+        """Whether this run recorded the field ``name`` (optional fields exist only in some runs)."""
+        return any(f.name == name for f in self.fields)
 
     def __dir__(self):
         return sorted(set(super().__dir__()) | {f.array for f in self.fields})
@@ -219,6 +242,11 @@ class RunResult:
     def squared_path_variation(self) -> float:
         """S(θ*_{1:N}) (Definition 1)."""
         return squared_path_variation(self.theta_stars)
+
+    @property
+    def expected_dynamic_regret(self) -> float | None:
+        """Σ_n f_n(θ_n) − min_Θ f_n for the exact expected losses of a sampled run (``None`` otherwise)."""
+        return dynamic_regret(self.expected_regrets) if self.recorded("expected_regret") else None
 
     @property
     def final_theta(self) -> np.ndarray:
@@ -288,6 +316,7 @@ class RunResult:
             "arrays": {f.array: arr(f) for f in self.fields if f.shape != LABEL},
             **{f.array: arr(f) for f in self.fields if f.shape == LABEL},
             "extras": {k: [_nan_to_none(v) for v in vals] for k, vals in self.extras.items()},
+            **({"sampling": self.sampling} if self.sampling is not None else {}),
         }
 
     @classmethod
@@ -300,7 +329,8 @@ class RunResult:
         arrays.update({f.name: doc[f.array] for f in FIELDS if f.shape == LABEL and f.array in doc})
         extras = {k: [np.nan if v is None else v for v in vals] for k, vals in doc.get("extras", {}).items()}
         return cls(algorithm=doc["algorithm"], aor=doc["aor"], problem=doc["problem"], arrays=arrays,
-                   static_regret=doc["static_regret"], completed=doc["completed"], extras=extras)
+                   static_regret=doc["static_regret"], completed=doc["completed"], extras=extras,
+                   sampling=doc.get("sampling"))
 
     def save(self, directory, table: str = "parquet") -> Path:
         """Write ``result.json`` and ``records.parquet`` (or ``records.csv``) into ``directory``, atomically."""

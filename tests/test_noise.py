@@ -132,10 +132,13 @@ def test_sampled_losses_reproducible_by_seed_and_different_across_seeds(system):
     c = system.sample_loss(theta, trajectories=7, rng=np.random.default_rng(2))
     assert np.array_equal(a.H, b.H) and np.array_equal(a.b, b.b) and a.stats.const == b.stats.const
     assert not np.allclose(a.H, c.H)
-    parts = system.sample_loss(theta, trajectories=7, rng=np.random.default_rng(1), groups=2)
+    whole, parts = system.sample_loss_groups(theta, trajectories=7, rng=np.random.default_rng(1), groups=2)
+    assert np.array_equal(whole.H, a.H) and whole.stats.const == a.stats.const
     sizes = [3, 4]
     pooled = sum(n * p.stats.gram for n, p in zip(sizes, parts)) / 7
     np.testing.assert_allclose(pooled, a.stats.gram, rtol=1e-12)
+    with pytest.raises(InputError, match="groups"):
+        system.sample_loss_groups(theta, trajectories=3, rng=0, groups=4)
 
 
 def test_the_noise_draws_do_not_depend_on_theta_common_random_numbers(system):

@@ -267,30 +267,37 @@ class LinearSystem:
             self._overflow(theta_gen, "sampled states")
         return S
 
-    def sample_loss(self, theta_gen, alpha: float | None = None, trajectories: int = 1, rng=None,
-                    groups: int = 1) -> RidgeLoss | list[RidgeLoss]:
+    def sample_loss(self, theta_gen, alpha: float | None = None, trajectories: int = 1, rng=None) -> RidgeLoss:
         """f̂_{θ'}: the loss averaged over M = ``trajectories`` sampled rollouts of θ' (Section 10).
 
         f̂_{θ'}(θ) = (1/M) Σ_i c Σ_t ‖θᵀ s_t^i − u*_t^i‖² + (α/2)‖θ‖², an unbiased estimate of f_{θ'}(θ).
-        ``rng`` is a numpy ``Generator`` (or a seed). With ``groups`` = g > 1 the M trajectories are split
-        into g consecutive groups of (nearly) equal size and the g group averages are returned instead.
+        ``rng`` is a numpy ``Generator`` (or a seed); the same generator state gives the same noise draws
+        for any θ' (common random numbers).
         """
-        alpha = self.alpha if alpha is None else alpha
-        rng = np.random.default_rng(rng)
+        S = self.sample_states(theta_gen, int(trajectories), np.random.default_rng(rng))
+        return self._average_loss(S, self.alpha if alpha is None else alpha)
+
+    def sample_loss_groups(self, theta_gen, alpha: float | None = None, trajectories: int = 2, rng=None,
+                           groups: int = 2) -> tuple[RidgeLoss, list[RidgeLoss]]:
+        """(f̂_{θ'}, [f̂ of each group]): :meth:`sample_loss` (bit-identical for the same ``rng`` state) and the
+        averages over ``groups`` consecutive groups of (nearly) equal size of the same M trajectories."""
         trajectories = int(trajectories)
-        if int(groups) != groups or not 1 <= groups <= trajectories:
+        if isinstance(groups, bool) or int(groups) != groups or not 1 <= groups <= trajectories:
             raise InputError(f"groups must be an integer in [1, trajectories = {trajectories}], got {groups!r}")
-        S = self.sample_states(theta_gen, trajectories, rng)
+        alpha = self.alpha if alpha is None else alpha
+        S = self.sample_states(theta_gen, trajectories, np.random.default_rng(rng))
         bounds = (np.arange(int(groups) + 1) * trajectories) // int(groups)
-        losses = []
-        for lo, hi in zip(bounds[:-1], bounds[1:]):
-            X = S[:, lo:hi].reshape(-1, self.m)
-            U = self.labels(X)
-            c = self.weight / (hi - lo)
-            losses.append(RidgeLoss(RidgeStats(c * gram(X), c * gram(X, U), float(c * np.einsum("ij,ij->", U, U)),
-                                               len(X), np.linalg.qr(np.sqrt(c) * np.hstack([X, U]), mode="r")),
-                                    alpha))
-        return losses[0] if groups == 1 else losses
+        return self._average_loss(S, alpha), [self._average_loss(S[:, lo:hi], alpha)
+                                              for lo, hi in zip(bounds[:-1], bounds[1:])]
+
+    def _average_loss(self, S: np.ndarray, alpha: float) -> RidgeLoss:
+        """The ridge loss averaged over the trajectories (axis 1) of sampled states S (N, M, m)."""
+        X = S.reshape(-1, self.m)
+        U = self.labels(X)
+        c = self.weight / S.shape[1]
+        root = np.linalg.qr(np.sqrt(c) * np.hstack([X, U]), mode="r")  # RᵀR = c Σ [s; u*][s; u*]ᵀ
+        return RidgeLoss(RidgeStats(c * gram(X), c * gram(X, U), float(c * np.einsum("ij,ij->", U, U)), len(X),
+                                    root), alpha)
 
     def _overflow(self, theta_gen, what: str):
         radius = float(np.max(np.abs(np.linalg.eigvals(self.closed_loop(theta_gen)))))

@@ -1,0 +1,127 @@
+"""Runs on sampled losses: f̂_n from M rollouts of θ_n, and λ̂ under sampling noise (Sections 9, 10).
+
+With ``[sampling]`` (docs/system-format.md) the learner does not see f_n = E J_τ but its estimate f̂_n from
+M sampled rollouts of θ_n (:meth:`~regretlab.problems.linear.LinearSystem.sample_loss`), iteration n
+drawing from the n-th stream of :class:`~regretlab.sampling.Sampling`. Then AOR's estimate
+
+    λ̂_n = ‖θ̂*_n − θ̂*_{n−1}‖ / ‖θ_n − θ_{n−1}‖
+
+carries the sampling noise of both θ̂* — independent noises that do not cancel, so E‖θ̂*_n − θ̂*_{n−1}‖ ≥ the
+noise floor however small the step, and λ̂ is biased upward (and AOR over-regularizes). The estimators
+(``lambda_estimate``):
+
+* ``"plain"`` — the formula above, Section 9 as written;
+* ``"crn"`` — common random numbers: θ_{n−1} is rolled out again with iteration n's noise draws (M more
+  rollouts), and λ̂_n = ‖θ̂*_n − θ̂*'_{n−1}‖ / ‖θ_n − θ_{n−1}‖ compares two argmins that share their noise,
+  so the noise cancels to first order (β̂_n uses the same pair of losses);
+* ``"split"`` — split sample: with θ̂*_{n,A}, θ̂*_{n,B} the argmins of two halves of the M trajectories,
+  X_g = θ̂*_{n,g} − θ̂*_{n−1,g} are independent given the iterates, so X_A·X_B estimates ‖Δθ*‖² without the
+  noise term: λ̂_n = √max(X_A·X_B, 0) / ‖θ_n − θ_{n−1}‖ (needs M ≥ 2);
+* ``"floor"`` — noise-floor correction: λ̂_n = √max(‖θ̂*_n − θ̂*_{n−1}‖² − v_n − v_{n−1}, 0) / ‖θ_n − θ_{n−1}‖
+  with v_n = ‖θ̂*_{n,A} − θ̂*_{n,B}‖²/4 the split-half estimate of E‖θ̂*_n − θ*_n‖² (needs M ≥ 2).
+
+All four equal Section 9's λ̂ when the losses are exact. ``"crn"`` is the default: measured over 20 seeds
+on noisy systems it removes the bias (benchmarks/bench_stochastic.py, examples/09_sampling_noise_and_aor.py),
+where the split-sample and noise-floor estimates do not.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+from .losses.base import Loss, Solution
+from .regret import beta_hat, lambda_hat
+from .sampling import Sampling
+from .sets import ThetaSet
+
+LAMBDA_ESTIMATES = ("crn", "plain", "split", "floor")
+DEFAULT_LAMBDA_ESTIMATE = "crn"
+
+
+@dataclass
+class Observed:
+    """What iteration n of a sampled run saw: θ_n, f̂_n, θ̂*_n, the half-sample losses (split, floor)."""
+
+    n: int
+    theta: np.ndarray
+    loss: Loss
+    solution: Solution
+    parts: list | None = None
+
+
+def resolve_sampling(problem, sampling) -> Sampling | None:
+    """The run's :class:`Sampling`: ``None`` = the problem's own (its ``[sampling]``), ``False`` = exact losses."""
+    if sampling is False:
+        return None
+    if sampling is None:
+        sampling = getattr(problem, "sampling", None)
+        if sampling is None:
+            return None
+    if isinstance(sampling, dict):
+        sampling = Sampling(**sampling)
+    if not isinstance(sampling, Sampling):
+        raise InputError(f"sampling must be a Sampling, a dict {{trajectories, seed}}, None or False; got {sampling!r}")
+    if not callable(getattr(problem, "sample_loss", None)):
+        raise InputError(f"{type(problem).__name__} cannot sample losses: a sampled run needs "
+                         "problem.sample_loss(theta_gen, alpha, trajectories, rng) (docs/system-format.md)")
+    return sampling
+
+
+class Sampler:
+    """Draws f̂_n for a run and estimates λ̂_n, β̂_n with the chosen ``lambda_estimate``."""
+
+    def __init__(self, problem, sampling: Sampling, theta_set: ThetaSet, lambda_estimate: str = DEFAULT_LAMBDA_ESTIMATE):
+        if lambda_estimate not in LAMBDA_ESTIMATES:
+            raise InputError(f"lambda_estimate must be one of {LAMBDA_ESTIMATES}, got {lambda_estimate!r}")
+        if lambda_estimate in ("split", "floor") and sampling.trajectories < 2:
+            raise InputError(f"lambda_estimate={lambda_estimate!r} splits the M trajectories in two halves: "
+                             f"it needs trajectories ≥ 2, got {sampling.trajectories}")
+        self.problem = problem
+        self.sampling = sampling
+        self.theta_set = theta_set
+        self.method = lambda_estimate
+        self.extra_rollouts = 0  # rollouts made for λ̂ only (the CRN re-rollouts of θ_{n−1})
+
+    def observe(self, n: int, theta: np.ndarray, alpha: float) -> Observed:
+        """Roll out θ_n M times with iteration n's stream: f̂_n, θ̂*_n (and the halves for split/floor)."""
+        M, rng = self.sampling.trajectories, self.sampling.generator(n)
+        parts = None
+        if self.method in ("split", "floor"):
+            loss, parts = self.problem.sample_loss_groups(theta, alpha, M, rng, groups=2)
+        else:
+            loss = self.problem.sample_loss(theta, alpha, M, rng)
+        return Observed(n, theta, loss, loss.argmin(self.theta_set), parts)
+
+    def estimates(self, prev: Observed, cur: Observed) -> tuple[float, float]:
+        """(λ̂_n, β̂_n) from iterations n − 1 and n, both losses at the current α_n."""
+        alpha = cur.loss.alpha
+        step_gen = self.sampling.generator(cur.n)
+        if self.method == "crn":  # θ_{n−1} again, with iteration n's noise draws
+            prev_loss = self.problem.sample_loss(prev.theta, alpha, self.sampling.trajectories, step_gen)
+            self.extra_rollouts += self.sampling.trajectories
+            prev_star = prev_loss.argmin(self.theta_set).theta
+        else:
+            prev_loss = prev.loss if prev.loss.alpha == alpha else prev.loss.with_alpha(alpha)
+            prev_star = prev.solution.theta if prev.loss.alpha == alpha else prev_loss.argmin(self.theta_set).theta
+        bet = beta_hat(prev_loss.grad(cur.theta), cur.loss.grad(cur.theta), prev.theta, cur.theta)
+        step = float(np.linalg.norm(cur.theta - prev.theta))
+        if self.method in ("crn", "plain"):
+            return lambda_hat(prev_star, cur.solution.theta, prev.theta, cur.theta), bet
+        halves = [self._star(c, alpha) for c in cur.parts]
+        prev_halves = [self._star(p, alpha) for p in prev.parts]
+        if self.method == "split":
+            inner = float((halves[0] - prev_halves[0]) @ (halves[1] - prev_halves[1]))
+            return float(np.sqrt(max(inner, 0.0)) / step), bet
+        diff = cur.solution.theta - prev_star
+        floor = 0.25 * (float(np.sum((halves[0] - halves[1]) ** 2)) + float(np.sum((prev_halves[0] - prev_halves[1]) ** 2)))
+        return float(np.sqrt(max(float(diff @ diff) - floor, 0.0)) / step), bet
+
+    def _star(self, loss: Loss, alpha: float) -> np.ndarray:
+        return (loss if loss.alpha == alpha else loss.with_alpha(alpha)).argmin(self.theta_set).theta
+
+    def params(self) -> dict:
+        """The sampling of the run, for result files."""
+        return {**self.sampling.to_dict(), "lambda_estimate": self.method}
