@@ -50,6 +50,7 @@ class Observed:
     loss: Loss
     solution: Solution
     parts: list | None = None
+    draws: np.ndarray | None = None  # the noise draws, kept for the CRN re-rollout of the next iteration
 
 
 def resolve_sampling(problem, sampling) -> Sampling | None:
@@ -88,19 +89,23 @@ class Sampler:
     def observe(self, n: int, theta: np.ndarray, alpha: float) -> Observed:
         """Roll out θ_n M times with iteration n's stream: f̂_n, θ̂*_n (and the halves for split/floor)."""
         M, rng = self.sampling.trajectories, self.sampling.generator(n)
-        parts = None
+        parts = draws = None
         if self.method in ("split", "floor"):
             loss, parts = self.problem.sample_loss_groups(theta, alpha, M, rng, groups=2)
+        elif self.method == "crn" and callable(getattr(self.problem, "draw_noise", None)):
+            draws = self.problem.draw_noise(M, rng)  # drawn once, reused for θ_n's re-rollout at n + 1
+            loss = self.problem.sample_loss(theta, alpha, M, draws=draws)
         else:
             loss = self.problem.sample_loss(theta, alpha, M, rng)
-        return Observed(n, theta, loss, loss.argmin(self.theta_set), parts)
+        return Observed(n, theta, loss, loss.argmin(self.theta_set), parts, draws)
 
     def estimates(self, prev: Observed, cur: Observed) -> tuple[float, float]:
         """(λ̂_n, β̂_n) from iterations n − 1 and n, both losses at the current α_n."""
         alpha = cur.loss.alpha
-        step_gen = self.sampling.generator(cur.n)
         if self.method == "crn":  # θ_{n−1} again, with iteration n's noise draws
-            prev_loss = self.problem.sample_loss(prev.theta, alpha, self.sampling.trajectories, step_gen)
+            M = self.sampling.trajectories
+            prev_loss = (self.problem.sample_loss(prev.theta, alpha, M, draws=cur.draws) if cur.draws is not None
+                         else self.problem.sample_loss(prev.theta, alpha, M, self.sampling.generator(cur.n)))
             self.extra_rollouts += self.sampling.trajectories
             prev_star = prev_loss.argmin(self.theta_set).theta
         else:

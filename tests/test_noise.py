@@ -153,6 +153,22 @@ def test_the_noise_draws_do_not_depend_on_theta_common_random_numbers(system):
     np.testing.assert_allclose(noise[0][1], noise[1][1], rtol=0, atol=1e-12)
 
 
+def test_the_batched_scan_equals_the_step_by_step_recursion(system):
+    """The Hillis–Steele scan over time gives s_{t+1} = M s_t + L_W z_{t+1}, s_1 = s̄_1 + L_1 z_1, to rounding."""
+    theta = system.theta1
+    draws = system.draw_noise(5, np.random.default_rng(4))
+    S = system.sample_states(theta, draws=draws)
+    M = system.closed_loop(theta)
+    s = system.s1 + draws[0] @ system.noise.s1_factor.T
+    for t in range(system.steps):
+        np.testing.assert_allclose(S[t], s, rtol=1e-11, atol=1e-13)
+        if t + 1 < system.steps:
+            s = s @ M.T + draws[t + 1] @ system.noise.W_factor.T
+    np.testing.assert_array_equal(S, system.sample_states(theta, 5, np.random.default_rng(4)))
+    with pytest.raises(InputError, match="shape"):
+        system.sample_states(theta, draws=draws[:, :, :1])
+
+
 def test_iteration_streams_are_seed_sequence_children():
     s = Sampling(5, seed=42)
     children = np.random.SeedSequence(42).spawn(3)

@@ -25,7 +25,8 @@ from ..losses.base import Loss
 from ..losses.ridge import RidgeLoss, RidgeStats
 from ..sets import Free, ThetaSet
 from .base import STATE_LIMIT, theta_matrix
-from .noise import GaussianNoise, expected_statistics, gram, moment_sequence, moment_sums, sample_states
+from .noise import (GaussianNoise, draw_noise, expected_statistics, gram, moment_sequence, moment_sums,
+                    sample_states)
 
 
 REDUCTIONS = ("mean", "sum")
@@ -257,35 +258,54 @@ class LinearSystem:
         if not np.all(np.abs(P) < STATE_LIMIT ** 2 / self.steps):  # also catches inf and nan
             self._overflow(theta_gen, "second moments E[s_t s_tᵀ]")
 
-    def sample_states(self, theta_gen, trajectories: int, rng) -> np.ndarray:
-        """States of M = ``trajectories`` sampled rollouts of θ', shape (N, M, m), from the generator ``rng``.
+    def draw_noise(self, trajectories: int, rng) -> np.ndarray:
+        """The standard normal draws of M = ``trajectories`` rollouts, shape (N, M, m), from the generator ``rng``.
 
-        The noise draws do not depend on θ': the same generator state gives the same noise for any θ'.
+        Refused (:class:`InputError`) before allocating when M × N × m states would not fit in memory.
         """
-        S = sample_states(self.closed_loop(theta_gen), self.s1, self.noise, self.steps, int(trajectories), rng)
-        if not np.all(np.abs(S) < STATE_LIMIT):
+        if isinstance(trajectories, bool) or int(trajectories) != trajectories or trajectories < 1:
+            raise InputError(f"trajectories (M) must be a positive integer, got {trajectories!r}")
+        return draw_noise(self.steps, int(trajectories), self.m, np.random.default_rng(rng))
+
+    def sample_states(self, theta_gen, trajectories: int = 1, rng=None, draws=None) -> np.ndarray:
+        """States of M = ``trajectories`` sampled rollouts of θ', shape (N, M, m).
+
+        The noise comes from ``draws`` (:meth:`draw_noise`) or is drawn from the generator ``rng``; it does
+        not depend on θ': the same draws (or generator state) give the same noise for any θ'.
+        """
+        draws = self.draw_noise(trajectories, rng) if draws is None else self._check_draws(draws)
+        S = sample_states(self.closed_loop(theta_gen), self.s1, self.noise, draws)
+        if not (S.max() < STATE_LIMIT and S.min() > -STATE_LIMIT):  # also catches nan
             self._overflow(theta_gen, "sampled states")
         return S
 
-    def sample_loss(self, theta_gen, alpha: float | None = None, trajectories: int = 1, rng=None) -> RidgeLoss:
+    def _check_draws(self, draws) -> np.ndarray:
+        draws = np.asarray(draws, dtype=float)
+        if draws.ndim != 3 or draws.shape[0] != self.steps or draws.shape[2] != self.m or draws.shape[1] < 1:
+            raise InputError(f"noise draws must have shape (N, M, m) = ({self.steps}, M, {self.m}), got {draws.shape}")
+        return draws
+
+    def sample_loss(self, theta_gen, alpha: float | None = None, trajectories: int = 1, rng=None,
+                    draws=None) -> RidgeLoss:
         """f̂_{θ'}: the loss averaged over M = ``trajectories`` sampled rollouts of θ' (Section 10).
 
         f̂_{θ'}(θ) = (1/M) Σ_i c Σ_t ‖θᵀ s_t^i − u*_t^i‖² + (α/2)‖θ‖², an unbiased estimate of f_{θ'}(θ).
-        ``rng`` is a numpy ``Generator`` (or a seed); the same generator state gives the same noise draws
-        for any θ' (common random numbers).
+        ``rng`` is a numpy ``Generator`` (or a seed), or ``draws`` the noise draws themselves
+        (:meth:`draw_noise`; then M is their second dimension): the same draws give the same noise for
+        any θ' (common random numbers).
         """
-        S = self.sample_states(theta_gen, int(trajectories), np.random.default_rng(rng))
+        S = self.sample_states(theta_gen, trajectories, rng, draws)
         return self._average_loss(S, self.alpha if alpha is None else alpha)
 
     def sample_loss_groups(self, theta_gen, alpha: float | None = None, trajectories: int = 2, rng=None,
                            groups: int = 2) -> tuple[RidgeLoss, list[RidgeLoss]]:
         """(f̂_{θ'}, [f̂ of each group]): :meth:`sample_loss` (bit-identical for the same ``rng`` state) and the
         averages over ``groups`` consecutive groups of (nearly) equal size of the same M trajectories."""
-        trajectories = int(trajectories)
+        S = self.sample_states(theta_gen, trajectories, rng)
+        trajectories = S.shape[1]
         if isinstance(groups, bool) or int(groups) != groups or not 1 <= groups <= trajectories:
             raise InputError(f"groups must be an integer in [1, trajectories = {trajectories}], got {groups!r}")
         alpha = self.alpha if alpha is None else alpha
-        S = self.sample_states(theta_gen, trajectories, np.random.default_rng(rng))
         bounds = (np.arange(int(groups) + 1) * trajectories) // int(groups)
         return self._average_loss(S, alpha), [self._average_loss(S[:, lo:hi], alpha)
                                               for lo, hi in zip(bounds[:-1], bounds[1:])]

@@ -175,18 +175,17 @@ def expected_statistics(sum_mu: np.ndarray, sum_P: np.ndarray, K: np.ndarray, k:
 def gram(X: np.ndarray, Y: np.ndarray | None = None) -> np.ndarray:
     """XᵀX (or XᵀY) for a tall X (n × m, n large).
 
-    One column goes through einsum: OpenBLAS multithreads the dot product behind a (1 × n)(n × 1) product,
-    which on a loaded machine costs milliseconds instead of microseconds.
+    XᵀX of one column goes through einsum: OpenBLAS multithreads the rank-1 update behind it, which on a
+    loaded machine costs milliseconds instead of microseconds.
     """
-    Y = X if Y is None else Y
-    if X.shape[1] == 1 or Y.shape[1] == 1:
-        return np.einsum("ti,tj->ij", X, Y)
+    if Y is None:
+        return np.einsum("ti,tj->ij", X, X) if X.shape[1] == 1 else X.T @ X
     return X.T @ Y
 
 
 def sample_bytes(trajectories: int, steps: int, m: int) -> int:
-    """Bytes of one batch of sampled trajectories: the states and the noise draws (float64)."""
-    return 8 * int(trajectories) * int(steps) * int(m) * 2
+    """Bytes of one batch of sampled trajectories: the noise draws, the states and a scan temporary (float64)."""
+    return 8 * int(trajectories) * int(steps) * int(m) * 3
 
 
 def check_sample_size(trajectories: int, steps: int, m: int, limit: int = MAX_SAMPLE_BYTES) -> None:
@@ -194,26 +193,39 @@ def check_sample_size(trajectories: int, steps: int, m: int, limit: int = MAX_SA
     need = sample_bytes(trajectories, steps, m)
     if need > limit:
         raise InputError(f"sampling M × N × m = {trajectories} × {steps} × {m} states needs about "
-                         f"{need / 1024 ** 3:.3g} GiB (states and noise draws), more than the limit of "
-                         f"{limit / 1024 ** 3:.3g} GiB; use fewer trajectories")
+                         f"{need / 1024 ** 3:.3g} GiB (noise draws, states and a temporary), more than the limit "
+                         f"of {limit / 1024 ** 3:.3g} GiB; use fewer trajectories")
 
 
-def sample_states(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, steps: int, trajectories: int,
-                  rng: np.random.Generator) -> np.ndarray:
-    """States of ``trajectories`` independent rollouts, shape (N, M_traj, m): all advance in one recursion.
+def draw_noise(steps: int, trajectories: int, m: int, rng: np.random.Generator) -> np.ndarray:
+    """The standard normal draws of ``trajectories`` rollouts, shape (N, M_traj, m): z_1 for s_1, z_t for w_{t−1}.
 
-    The draws are made first and in a fixed order — z_1 (M_traj, m) for s_1, then z_2..z_N (N − 1, M_traj, m)
-    for w_1..w_{N−1}, all standard normal — so they do not depend on the closed loop M: the same
-    generator state gives the same noise for any θ' (common random numbers).
+    Refused before allocating when the batch would not fit in memory (:func:`check_sample_size`).
     """
-    m = len(s1)
     check_sample_size(trajectories, steps, m)
-    S = rng.standard_normal((steps, trajectories, m))  # the draws z_t, overwritten by the states s_t
-    E = (S[1:].reshape(-1, m) @ noise.W_factor.T).reshape(steps - 1, trajectories, m)  # w_t = L_W z_{t+1}
-    S[0] = S[0] @ noise.s1_factor.T + s1
-    MT = M.T
-    with np.errstate(over="ignore", invalid="ignore"):
-        for t in range(steps - 1):
-            np.matmul(S[t], MT, out=S[t + 1])
-            S[t + 1] += E[t]
+    return rng.standard_normal((int(steps), int(trajectories), int(m)))
+
+
+def sample_states(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, draws: np.ndarray) -> np.ndarray:
+    """States of sampled rollouts from their draws z (:func:`draw_noise`), shape (N, M_traj, m).
+
+    s_1 = s̄_1 + L_1 z_1 and s_{t+1} = M s_t + L_W z_{t+1}, i.e. s_t = Σ_{j≤t} M^{t−j} e_j with e_1 = s_1 and
+    e_t = w_{t−1}: all M_traj trajectories advance together, by an inclusive scan over time (Hillis–Steele:
+    s_t ← s_t + M^{2^k} s_{t−2^k} for k = 0, 1, …, log₂N batched products instead of N steps). The draws do
+    not depend on M, so the same draws give the same noise for any θ' (common random numbers).
+    """
+    steps, _, m = draws.shape
+    S = np.empty_like(draws)
+    S[0] = draws[0] @ noise.s1_factor.T + s1
+    if steps > 1:
+        S[1:] = (draws[1:].reshape(-1, m) @ noise.W_factor.T).reshape(steps - 1, -1, m)
+    power_T = M.T  # (M^shift)ᵀ
+    shift = 1
+    with np.errstate(over="ignore", invalid="ignore"):  # an unstable loop overflows: the caller refuses it
+        while shift < steps:
+            # one 2-D product over all earlier rows (formed from the old values before the sum)
+            S[shift:] += (S[:-shift].reshape(-1, m) @ power_T).reshape(steps - shift, -1, m)
+            shift *= 2
+            if shift < steps:
+                power_T = power_T @ power_T
     return S
