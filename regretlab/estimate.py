@@ -51,7 +51,8 @@ def run_bytes(iterations: int, dim: int, json: bool = False, runs: int = 1) -> i
 def iteration_seconds(problem, algorithm) -> float | None:
     """Seconds one iteration of ``algorithm`` on ``problem`` takes, timed on θ_1; ``None`` if f_1 fails.
 
-    2 × (rollout + exact solve) + K × (projected gradient step), K = MIG's inner steps (1 otherwise);
+    2 × (rollout + exact solve) + K × (projected gradient step), K = MIG's inner steps (1 otherwise), plus
+    2 × (M sampled rollouts + solve) when the problem has ``sampling``;
     each piece is the fastest of a few repetitions after a warm-up, so the estimate is a lower one.
     """
     theta = np.asarray(problem.theta1, dtype=float)
@@ -65,6 +66,14 @@ def iteration_seconds(problem, algorithm) -> float | None:
             return None  # the run fails at its first iteration and reports why
         timings.append(time.perf_counter() - start)
     solve = min(timings[1:])
+    sampling = getattr(problem, "sampling", None)
+    if sampling is not None:  # a sampled run also draws M rollouts twice per iteration (f̂_n, and λ̂'s CRN pair)
+        draws = []
+        for seed in range(3):
+            start = time.perf_counter()
+            problem.sample_loss(theta, trajectories=sampling.trajectories, rng=seed).argmin(problem.theta_set)
+            draws.append(time.perf_counter() - start)
+        solve += min(draws[1:])
     inner = int(getattr(algorithm, "inner_steps", 1))
     repeats = 20
     start = time.perf_counter()
