@@ -91,10 +91,12 @@ def test_a_jump_of_F_is_detected_as_not_lipschitz():
     assert emp.lipschitz is False, emp.lipschitz_reason
     assert "not Lipschitz" in emp.lipschitz_reason
     assert all(v is False for v in emp.conditions.values())
-    # the quotient grows like 1/h while the difference stays at the jump 2·2/(2 + α) = 1.6
-    jumps = [row.max_difference for row in emp.sweep]
-    assert max(jumps) == pytest.approx(1.6)
-    assert emp.sweep[-1].max > 100 * emp.sweep[0].max or emp.sweep[-1].max == 0
+    # bisection keeps the jump 2·2/(2 + α) = 1.6 while the length halves 20 times
+    chain = emp.bisections[0]
+    assert chain.differences[-1] == pytest.approx(1.6) and chain.lengths[-1] == pytest.approx(chain.lengths[0] / 2 ** 20)
+    assert chain.growth == pytest.approx(2.0 ** 20, rel=1e-9)
+    assert abs(chain.start[0]) <= chain.lengths[-1]  # it found the jump at θ' = 0
+    assert max(row.max_difference for row in emp.sweep) == pytest.approx(1.6)
 
 
 #: the top-level and nested keys of `regretlab check --json` (docs/cli-json.md)
@@ -118,7 +120,9 @@ def test_json_has_the_check_keys_with_certified_false_and_a_method(systems):
     assert all(v is not True for v in emp["conditions"].values())
     assert {"theta", "modulus", "residual", "attracting"} <= set(emp["fixed_points"][0])
     assert set(emp["empirical"]) == {"region", "rollouts", "seconds", "lambda_hat", "pairs", "modulus_sweep",
-                                     "lipschitz", "lipschitz_reason", "reasons", "notes"}  # docs/cli-json.md
+                                     "bisections", "lipschitz", "lipschitz_reason", "reasons", "notes"}
+    assert set(emp["empirical"]["bisections"][0]) == {"start", "halvings", "length", "difference",
+                                                      "quotient_growth"}
     assert set(emp["empirical"]["lambda_hat"]) == {"count", "min", "median", "q90", "max"}
     assert set(emp["empirical"]["pairs"][0]) == {"distance", "lambda_hat", "beta"}
     assert set(emp["empirical"]["modulus_sweep"][0]) == {"h", "modulus_max", "modulus_median", "max_difference",

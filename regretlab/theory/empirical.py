@@ -10,7 +10,10 @@ every sampled θ' is rolled out, its loss f_θ' is exact, and so are its Hessian
 * the distribution of λ̂ = ‖F(θ'₁) − F(θ'₂)‖ / ‖θ'₁ − θ'₂‖ over the pairs (Section 9's estimate, Prop. 1);
 * F's local modulus by differences of the exact argmin, ‖F(θ' + hu) − F(θ')‖ / h, swept over step
   sizes h: for a Lipschitz F the quotient stays bounded as h shrinks; when it grows like 1/h (the
-  difference ‖F(θ' + hu) − F(θ')‖ does not shrink with h) F jumps there and Assumption 4 fails;
+  difference ‖F(θ' + hu) − F(θ')‖ does not shrink with h) F jumps there and Assumption 4 fails. The
+  verdict localizes the sweep: a step on which F changes is bisected, keeping the half where F changes
+  more (:class:`Bisection`); the quotient stays bounded for a Lipschitz F and doubles with every halving
+  across a jump;
 * fixed points θ* = F(θ*) by Anderson acceleration and Banach iteration, with residuals.
 
 Each bound is one-sided and attained (a witness), so every constant has ``certified: false`` and names
@@ -76,6 +79,7 @@ class EmpiricalFixedPoint:
     method: str
     converged: bool
     f_evals: int
+    history: list = field(default_factory=list, repr=False)  # ‖F(θ_k) − θ_k‖ per iteration k
 
     @property
     def attracting(self) -> bool:
@@ -104,6 +108,7 @@ class EmpiricalReport:
     lipschitz: bool | None
     lipschitz_reason: str
     sweep: list[SweepRow]
+    bisections: list
     lambda_hats: np.ndarray
     pair_distances: np.ndarray
     beta_quotients: np.ndarray
@@ -136,6 +141,7 @@ class EmpiricalReport:
                 "pairs": [{"distance": float(d), "lambda_hat": _num(l), "beta": _num(b)}
                           for d, l, b in zip(self.pair_distances, self.lambda_hats, self.beta_quotients)],
                 "modulus_sweep": [row.to_json() for row in self.sweep],
+                "bisections": [chain.to_json() for chain in self.bisections],
                 "lipschitz": self.lipschitz, "lipschitz_reason": self.lipschitz_reason,
                 "reasons": dict(self.reasons), "notes": list(self.notes),
             },
@@ -204,7 +210,7 @@ def _eval_points(region: ThetaSet, points: np.ndarray, limit: int = 64) -> np.nd
 
 def check_problem(problem, *, region: ThetaSet | None = None, radius: float | None = None, n_samples: int = 12,
                   n_sweep: int = 4, steps=DEFAULT_STEPS, seed: int = 0, fixed_points: bool = True,
-                  max_iter: int = 100, tol: float = 1e-10) -> EmpiricalReport:
+                  max_iter: int = 100, tol: float = 1e-10, n_bisect: int = 3, halvings: int = 20) -> EmpiricalReport:
     """Probe the constants, λ̂, F's modulus and the fixed points of any problem (see the module docstring).
 
     ``problem`` implements :class:`~regretlab.problems.base.Problem`; its losses must provide ``hessian``,
@@ -218,6 +224,8 @@ def check_problem(problem, *, region: ThetaSet | None = None, radius: float | No
         raise InputError(f"n_samples must be an integer ≥ 2, got {n_samples!r}")
     if int(n_sweep) != n_sweep or not 0 <= n_sweep < n_samples:
         raise InputError(f"n_sweep must be an integer in [0, n_samples − 1], got {n_sweep!r}")
+    if int(n_bisect) != n_bisect or n_bisect < 0 or int(halvings) != halvings or halvings < 2:
+        raise InputError(f"n_bisect must be an integer ≥ 0 and halvings ≥ 2, got {n_bisect!r}, {halvings!r}")
     steps = tuple(sorted((float(h) for h in steps), reverse=True))
     if not steps or not all(h > 0 and math.isfinite(h) for h in steps):
         raise InputError(f"steps must be finite positive step sizes, got {steps!r}")
@@ -248,9 +256,12 @@ def check_problem(problem, *, region: ThetaSet | None = None, radius: float | No
                        for a, b in zip(i, j)]) / dist
 
     # sweep from generic points: the uniform ones (the centre, often θ₁ = 0, can sit on a switching surface)
-    sweep, lipschitz, why = _modulus_sweep(probe, region, points[1:][: int(n_sweep)], steps, rng)
+    sweep, moved = _modulus_sweep(probe, region, points[1:][: int(n_sweep)], steps, rng)
+    chains = [_bisect(probe, a, b, int(halvings)) for a, b in moved[: int(n_bisect)]]
+    lipschitz, why = _verdict(chains, int(halvings))
     beta_lo = float(max(beta_q.max(), max((r.beta_max for r in sweep), default=0.0)))
-    mod_lo = float(max(lam_hat.max(), max((r.max for r in sweep), default=0.0)))
+    mod_lo = float(max(lam_hat.max(), max((r.max for r in sweep), default=0.0),
+                       max((c.differences[-1] / c.lengths[-1] for c in chains), default=0.0)))
 
     ridge_floor = _ridge_floor(losses)
     constants = {
@@ -271,7 +282,7 @@ def check_problem(problem, *, region: ThetaSet | None = None, radius: float | No
     if isinstance(problem.theta_set, Free):
         notes.append(f"Θ = R^d: θ' sampled in the region {region.to_dict()}; the sups over R^d may be larger")
     return EmpiricalReport(problem.dim, region, constants, float(problem.theta_set.diameter), lam, psi, modulus,
-                           lipschitz, why, sweep, lam_hat, dist, beta_q, fps, conditions, reasons, probe.rollouts,
+                           lipschitz, why, sweep, chains, lam_hat, dist, beta_q, fps, conditions, reasons, probe.rollouts,
                            time.perf_counter() - start, notes)
 
 
@@ -293,48 +304,82 @@ def _direction(rng, region: ThetaSet, x: np.ndarray, h_max: float) -> np.ndarray
     return u
 
 
-def _modulus_sweep(probe: _Probe, region, bases, steps, rng) -> tuple[list[SweepRow], bool | None, str]:
-    """Difference quotients of F and of ∇f in θ' over the step sizes, and the Lipschitz verdict."""
+def _modulus_sweep(probe: _Probe, region, bases, steps, rng) -> tuple[list[SweepRow], list[tuple]]:
+    """Difference quotients of F and of ∇f in θ' over the step sizes; the (x, x + h_max u) pairs where F moved."""
     if len(bases) == 0:
-        return [], None, "no sweep"
+        return [], []
     dirs = [_direction(rng, region, x, steps[0]) for x in bases]
     rows = []
-    diffs = np.empty((len(steps), len(bases)))
-    for k, h in enumerate(steps):
-        q, bq = [], []
-        for b, (x, u) in enumerate(zip(bases, dirs)):
+    for h in steps:
+        q, bq, diffs = [], [], []
+        for x, u in zip(bases, dirs):
             loss0, F0 = probe(x)
             loss1, F1 = probe(x + h * u)
-            diffs[k, b] = float(np.linalg.norm(F1 - F0))
-            q.append(diffs[k, b] / h)
+            diffs.append(float(np.linalg.norm(F1 - F0)))
+            q.append(diffs[-1] / h)
             bq.append(float(np.linalg.norm(loss1.grad(F0) - loss0.grad(F0))) / h)
-        rows.append(SweepRow(h, float(np.max(q)), float(np.median(q)), float(np.max(diffs[k])), float(np.max(bq))))
-    lipschitz, why = _verdict(steps, diffs)
-    return rows, lipschitz, why
+        rows.append(SweepRow(h, float(np.max(q)), float(np.median(q)), float(np.max(diffs)), float(np.max(bq))))
+    moved = [(x, x + steps[0] * u) for x, u in zip(bases, dirs)
+             if np.linalg.norm(probe(x + steps[0] * u)[1] - probe(x)[1]) > 0]
+    return rows, moved
 
 
-def _verdict(steps, diffs) -> tuple[bool | None, str]:
-    """Lipschitz iff ‖F(θ'+hu) − F(θ')‖ shrinks in proportion to h; a difference that stays put as h
-    shrinks 10-fold (over the last decade of steps with a nonzero difference) is a jump of F."""
-    h = np.asarray(steps)
-    growth = []
-    for b in range(diffs.shape[1]):
-        d = diffs[:, b]
-        for k in range(len(h)):
-            later = np.flatnonzero(h <= h[k] / 10 * (1 + 1e-9))
-            if later.size == 0 or d[k] == 0:
-                continue
-            kk = later[0]
-            if d[kk] > 0:  # the quotient's growth factor as h shrinks ten-fold
-                growth.append(((d[kk] / h[kk]) / (d[k] / h[k]), h[k], b))
-    if not growth:
-        return None, "no nonzero differences of F at the swept steps (F locally constant there?)"
-    worst = max(growth)
-    if worst[0] >= 5.0:
-        return False, (f"‖F(θ'+hu) − F(θ')‖/h grows {worst[0]:.3g}× as h shrinks ten-fold from {worst[1]:.1e} "
-                       f"(base point {worst[2]}): F jumps there, it is not Lipschitz (Assumption 4 fails)")
-    return True, (f"the quotients stay within a factor {worst[0]:.3g} as h shrinks ten-fold: consistent with a "
-                  "Lipschitz F at the probed points")
+@dataclass
+class Bisection:
+    """Bisection of a segment [a, b] on which F changes, always keeping the half where it changes more.
+
+    ``lengths`` and ``differences`` are ‖b − a‖ and ‖F(b) − F(a)‖ after each halving. For a Lipschitz F
+    the difference halves with the length, so the quotient stays bounded; across a jump of F it stays at
+    the jump, and the quotient doubles with every halving.
+    """
+
+    start: np.ndarray
+    lengths: list
+    differences: list
+
+    @property
+    def growth(self) -> float:
+        """Quotient at the end over quotient at the start (≈ 2^k after k halvings across a jump)."""
+        q0 = self.differences[0] / self.lengths[0]
+        q1 = self.differences[-1] / self.lengths[-1]
+        return q1 / q0 if q0 > 0 else (math.inf if q1 > 0 else 1.0)
+
+    def to_json(self) -> dict:
+        """The chain as a JSON-ready dict."""
+        return {"start": self.start.tolist(), "halvings": len(self.lengths) - 1, "length": self.lengths[-1],
+                "difference": self.differences[-1], "quotient_growth": _num(self.growth)}
+
+
+def _bisect(probe: _Probe, a: np.ndarray, b: np.ndarray, halvings: int) -> Bisection:
+    Fa, Fb = probe(a)[1], probe(b)[1]
+    lengths, diffs = [float(np.linalg.norm(b - a))], [float(np.linalg.norm(Fb - Fa))]
+    for _ in range(halvings):
+        m = 0.5 * (a + b)
+        Fm = probe(m)[1]
+        left, right = float(np.linalg.norm(Fm - Fa)), float(np.linalg.norm(Fb - Fm))
+        if left >= right:
+            b, Fb, d = m, Fm, left
+        else:
+            a, Fa, d = m, Fm, right
+        lengths.append(float(np.linalg.norm(b - a)))
+        diffs.append(d)
+    return Bisection(np.asarray(a, dtype=float), lengths, diffs)
+
+
+def _verdict(chains: list[Bisection], halvings: int) -> tuple[bool | None, str]:
+    """Not Lipschitz when a bisection's quotient grew like a jump's (by more than 2^{k/2} in k halvings);
+    consistent with Lipschitz when every chain's quotient stayed within a factor 4."""
+    if not chains:
+        return None, "F did not change over the largest swept step at any base point (F locally constant there?)"
+    worst = max(chains, key=lambda c: c.growth)
+    if worst.growth >= 2.0 ** (halvings / 2):
+        return False, (f"bisecting a step on which F changes, ‖F(b) − F(a)‖ stays at {worst.differences[-1]:.3g} while "
+                       f"‖b − a‖ shrinks to {worst.lengths[-1]:.2g}: the quotient grew {worst.growth:.3g}× in {halvings} "
+                       "halvings, F jumps there — it is not Lipschitz (Assumption 4 fails)")
+    if worst.growth <= 4.0:
+        return True, (f"bisecting {len(chains)} step(s) on which F changes, the quotient ‖F(b) − F(a)‖/‖b − a‖ stays "
+                      f"within a factor {worst.growth:.3g}: consistent with a Lipschitz F at the probed points")
+    return None, f"undecided: the bisection quotient grew {worst.growth:.3g}× in {halvings} halvings"
 
 
 def _fixed_points(problem, probe: _Probe, max_iter: int, tol: float) -> list[EmpiricalFixedPoint]:
@@ -355,7 +400,7 @@ def _fixed_points(problem, probe: _Probe, max_iter: int, tol: float) -> list[Emp
             J = _difference_jacobian(probe, run.theta)
             modulus, radius = float(np.linalg.norm(J, 2)), float(np.max(np.abs(np.linalg.eigvals(J))))
         found.append(EmpiricalFixedPoint(np.asarray(run.theta, dtype=float), float(run.residual), modulus, radius,
-                                         run.method, bool(run.converged), int(run.f_evals)))
+                                         run.method, bool(run.converged), int(run.f_evals), list(run.history)))
     return found
 
 
@@ -415,6 +460,9 @@ def format_empirical(report: EmpiricalReport) -> str:
     lines.append(f"{'h':>10}{'max':>14}{'median':>14}{'max ‖ΔF‖':>14}{'β quotient':>14}")
     for r in report.sweep:
         lines.append(f"{r.h:>10.1e}{r.max:>14.4g}{r.median:>14.4g}{r.max_difference:>14.4g}{r.beta_max:>14.4g}")
+    for c in report.bisections:
+        lines.append(f"bisection from {np.array2string(c.start, precision=4)}: after {len(c.lengths) - 1} halvings "
+                     f"‖b − a‖ = {c.lengths[-1]:.2g}, ‖F(b) − F(a)‖ = {c.differences[-1]:.3g} (quotient ×{c.growth:.3g})")
     lines.append(f"Lipschitz: {report.lipschitz} — {report.lipschitz_reason}")
     lines.append("")
     lines.append("Conditions:")
