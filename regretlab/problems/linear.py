@@ -193,6 +193,16 @@ class LinearSystem:
         return 1.0 / self.steps if self.reduction == "mean" else 1.0
 
     @property
+    def W(self) -> np.ndarray:
+        """The process-noise covariance W (m × m, zero for the deterministic system)."""
+        return self.noise.W
+
+    @property
+    def s1_cov(self) -> np.ndarray:
+        """The covariance Σ_1 of the initial state s_1 around ``s1`` (m × m, zero for a fixed s_1)."""
+        return self.noise.s1_cov
+
+    @property
     def noisy(self) -> bool:
         """Whether the system has noise (W ≠ 0 or s1_cov ≠ 0): then f_{θ'} is an expectation over trajectories."""
         return not self.noise.is_zero
