@@ -3,7 +3,8 @@
 For θ' (``gen``) and θ (``theta``) symbols, with the system's numbers as exact rationals
 (``nsimplify``: 0.1 → 1/10):
 
-* :func:`symbolic_loss` — f_{θ'}(θ) = c Σ_{t=1}^{N} ‖θᵀs_t − (Ks_t + k)‖² + (α/2)‖θ‖², s_t = (A + Bθ'ᵀ)^{t−1}s_1;
+* :func:`symbolic_loss` — f_{θ'}(θ) = c Σ_{t=1}^{N} ‖θᵀs_t − (Ks_t + k)‖² + (α/2)‖θ‖², s_t = (A + Bθ'ᵀ)^{t−1}s_1
+  (with ``[noise]``, the expectation through the moments μ_t = E s_t, P_t = E[s_t s_tᵀ]);
 * :func:`symbolic_derivatives` — ∇f_{θ'}(θ), the Hessian ∇²f_{θ'} and ∂_{θ'}∇f_{θ'}(θ) (β's matrix);
 * :func:`symbolic_best_response` — for a scalar system (m = p = 1) the exact map F(θ') = 2C(θ')/(2G(θ') + α)
   as a rational function (unconstrained; on a box it is clipped), with G, C geometric sums in closed
@@ -66,7 +67,8 @@ def check_limits(system: LinearSystem) -> None:
 
 
 def symbolic_loss(system: LinearSystem) -> SymbolicModel:
-    """f_{θ'}(θ) exactly (Section 8.1's display, with c = 1/N or 1)."""
+    """f_{θ'}(θ) exactly (Section 8.1's display, with c = 1/N or 1); for a system with noise the expected
+    loss E_{p(τ;θ')} J_τ(θ) from the moment recursion (scalar systems: in closed form)."""
     import sympy as sp
 
     check_limits(system)
@@ -81,6 +83,7 @@ def symbolic_loss(system: LinearSystem) -> SymbolicModel:
     M = A + B * Tg.T
     c = sp.Rational(1, system.steps) if system.reduction == "mean" else sp.Integer(1)
     alpha = _rat(system.alpha)
+    noisy = bool(getattr(system, "noisy", False))
     if m == 1 and p == 1:
         # geometric sums in closed form: s_t = μ^{t−1} s₁ with μ = a + bθ'
         mu = M[0, 0]
@@ -88,12 +91,32 @@ def symbolic_loss(system: LinearSystem) -> SymbolicModel:
         s1 = s[0, 0]
         S2 = sp.summation(mu ** (2 * t), (t, 0, system.steps - 1))
         S1 = sp.summation(mu ** t, (t, 0, system.steps - 1))
-        G = c * s1 ** 2 * S2
-        C = c * (K[0, 0] * s1 ** 2 * S2 + k[0, 0] * s1 * S1)
-        kappa = c * sum(((K[0, 0] * s1 * mu ** j + k[0, 0]) ** 2 for j in range(system.steps)), sp.Integer(0)) \
-            if system.steps <= 50 else sp.Symbol("kappa")
+        if noisy:
+            # E s_t² = μ^{2(t−1)}(σ₁² + s₁²) + w Σ_{j<t−1} μ^{2j}, so Σ_t E s_t² = (σ₁² + s₁²)S2 + w Σ_{j≤N−2}(N−1−j)μ^{2j}
+            w, v1 = _rat(system.noise.W[0, 0]), _rat(system.noise.s1_cov[0, 0])
+            T = sp.summation((system.steps - 1 - t) * mu ** (2 * t), (t, 0, system.steps - 2))
+            G = c * ((v1 + s1 ** 2) * S2 + w * T)
+            C = K[0, 0] * G + c * k[0, 0] * s1 * S1
+            kappa = K[0, 0] ** 2 * G + 2 * c * K[0, 0] * k[0, 0] * s1 * S1 + c * system.steps * k[0, 0] ** 2
+        else:
+            G = c * s1 ** 2 * S2
+            C = c * (K[0, 0] * s1 ** 2 * S2 + k[0, 0] * s1 * S1)
+            kappa = c * sum(((K[0, 0] * s1 * mu ** j + k[0, 0]) ** 2 for j in range(system.steps)), sp.Integer(0)) \
+                if system.steps <= 50 else sp.Symbol("kappa")
         loss = G * theta[0] ** 2 - 2 * C * theta[0] + kappa + alpha / 2 * theta[0] ** 2
         return SymbolicModel(theta, gen, loss)
+    if noisy:
+        # f = c Σ_t E‖Dᵀs_t − k‖² + (α/2)‖θ‖², D = θ − Kᵀ: E‖·‖² = tr(Dᵀ P_t D) − 2kᵀDᵀμ_t + ‖k‖², with the
+        # moment recursion μ_{t+1} = Mμ_t, P_{t+1} = M P_t Mᵀ + W (docs/system-format.md, [noise])
+        D = Th - K.T
+        W, P = _matrix(system.noise.W), _matrix(system.noise.s1_cov) + s * s.T
+        loss = sp.Integer(0)
+        for _ in range(system.steps):
+            loss += (D.T * P * D).trace() - 2 * (k.T * D.T * s)[0, 0] + (k.T * k)[0, 0]
+            s = sp.expand(M * s)
+            P = (M * P * M.T + W).applyfunc(sp.expand)
+        loss = c * loss + alpha / 2 * sum(x ** 2 for x in theta)
+        return SymbolicModel(theta, gen, sp.expand(loss))
     loss = sp.Integer(0)
     for _ in range(system.steps):
         r = Th.T * s - (K * s + k)
@@ -173,7 +196,13 @@ def describe_symbolic(system: LinearSystem) -> str:
         lines.append(f"  {label} = {text}")
 
     lines = ["Symbolic expressions (exact, sympy; θ = theta0.., θ' = thetap0..):"]
-    if system.m == 1 and system.p == 1:
+    if system.m == 1 and system.p == 1 and getattr(system, "noisy", False):
+        mu = _rat(system.A[0, 0]) + _rat(system.B[0, 0]) * model.gen[0]
+        lines.append(f"  μ(θ') = a + bθ' = {mu};  E s_t = μ^(t−1) s₁,  E s_t² = μ^(2(t−1))(σ₁² + s₁²) + w Σ_(j<t−1) μ^(2j)"
+                     f";  G(θ') = c ((σ₁² + s₁²) Σ_(t<N) μ^(2t) + w Σ_(j≤N−2) (N−1−j) μ^(2j)),  C(θ') = K G(θ') + "
+                     f"c k s₁ Σ μ^t,  N = {system.steps}, w = {_rat(system.noise.W[0, 0])}, "
+                     f"σ₁² = {_rat(system.noise.s1_cov[0, 0])}")
+    elif system.m == 1 and system.p == 1:
         mu = _rat(system.A[0, 0]) + _rat(system.B[0, 0]) * model.gen[0]
         lines.append(f"  μ(θ') = a + bθ' = {mu};  s_t = μ^(t−1) s₁;  G(θ') = c s₁² Σ_(t<N) μ^(2t) = "
                      f"c s₁² (1 − μ^(2N))/(1 − μ²),  C(θ') = c (K s₁² Σ μ^(2t) + k s₁ Σ μ^t),  N = {system.steps}")
