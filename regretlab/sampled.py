@@ -141,7 +141,7 @@ def exact_lambda(problem, result) -> np.ndarray:
     λ̂_n estimates, so mean(λ̂) / mean(λ) is its bias at the same iterates.
     """
     out = np.full(result.iterations, np.nan)
-    stars = result.expected["theta_stars"] if result.expected is not None else None
+    stars = result.expected_theta_stars if result.recorded("expected_theta_star") else None
     for n in range(1, result.iterations):
         if not np.isfinite(result.lambda_hats[n]):
             continue
