@@ -104,7 +104,9 @@ class Sampler:
         alpha = cur.loss.alpha
         if self.method == "crn":  # θ_{n−1} again, with iteration n's noise draws
             M = self.sampling.trajectories
-            prev_loss = (self.problem.sample_loss(prev.theta, alpha, M, draws=cur.draws) if cur.draws is not None
+            # only its argmin and gradient are needed: no square root of the data (exact_values=False)
+            prev_loss = (self.problem.sample_loss(prev.theta, alpha, M, draws=cur.draws, exact_values=False)
+                         if cur.draws is not None
                          else self.problem.sample_loss(prev.theta, alpha, M, self.sampling.generator(cur.n)))
             self.extra_rollouts += self.sampling.trajectories
             prev_star = prev_loss.argmin(self.theta_set).theta

@@ -296,16 +296,17 @@ class LinearSystem:
         return draws
 
     def sample_loss(self, theta_gen, alpha: float | None = None, trajectories: int = 1, rng=None,
-                    draws=None) -> RidgeLoss:
+                    draws=None, exact_values: bool = True) -> RidgeLoss:
         """f̂_{θ'}: the loss averaged over M = ``trajectories`` sampled rollouts of θ' (Section 10).
 
         f̂_{θ'}(θ) = (1/M) Σ_i c Σ_t ‖θᵀ s_t^i − u*_t^i‖² + (α/2)‖θ‖², an unbiased estimate of f_{θ'}(θ).
         ``rng`` is a numpy ``Generator`` (or a seed), or ``draws`` the noise draws themselves
         (:meth:`draw_noise`; then M is their second dimension): the same draws give the same noise for
-        any θ' (common random numbers).
+        any θ' (common random numbers). ``exact_values=False`` skips the square root of the data that keeps
+        values free of cancellation (they then come from G, C, κ): enough for the argmin and gradients.
         """
         S = self.sample_states(theta_gen, trajectories, rng, draws)
-        return self._average_loss(S, self.alpha if alpha is None else alpha)
+        return self._average_loss(S, self.alpha if alpha is None else alpha, exact_values)
 
     def sample_loss_groups(self, theta_gen, alpha: float | None = None, trajectories: int = 2, rng=None,
                            groups: int = 2) -> tuple[RidgeLoss, list[RidgeLoss]]:
@@ -320,12 +321,13 @@ class LinearSystem:
         return self._average_loss(S, alpha), [self._average_loss(S[:, lo:hi], alpha)
                                               for lo, hi in zip(bounds[:-1], bounds[1:])]
 
-    def _average_loss(self, S: np.ndarray, alpha: float) -> RidgeLoss:
+    def _average_loss(self, S: np.ndarray, alpha: float, exact_values: bool = True) -> RidgeLoss:
         """The ridge loss averaged over the trajectories (axis 1) of sampled states S (N, M, m)."""
         X = S.reshape(-1, self.m)
         U = self.labels(X)
         c = self.weight / S.shape[1]
-        root = np.linalg.qr(np.sqrt(c) * np.hstack([X, U]), mode="r")  # RᵀR = c Σ [s; u*][s; u*]ᵀ
+        # RᵀR = c Σ [s; u*][s; u*]ᵀ, for values without cancellation
+        root = np.linalg.qr(np.sqrt(c) * np.hstack([X, U]), mode="r") if exact_values else None
         return RidgeLoss(RidgeStats(c * gram(X), c * gram(X, U), float(c * np.einsum("ij,ij->", U, U)), len(X),
                                     root), alpha)
 

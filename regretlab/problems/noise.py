@@ -55,9 +55,18 @@ def covariance(value, name: str, m: int) -> np.ndarray:
 
 
 def psd_factor(X: np.ndarray) -> np.ndarray:
-    """L with L Lᵀ = X for a symmetric PSD X (eigenvalue square roots; singular X allowed)."""
+    """L with L Lᵀ = X for a symmetric PSD X: √X elementwise for a diagonal X, else Q√Λ (singular X allowed)."""
+    if not np.any(X - np.diag(np.diag(X))):
+        return np.diag(np.sqrt(np.clip(np.diag(X), 0.0, None)))
     lam, Q = np.linalg.eigh(X)
     return Q * np.sqrt(np.clip(lam, 0.0, None))
+
+
+def _apply_factor(Z: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """Rows z ↦ (L z)ᵀ for the rows of Z (n × m): an elementwise product when L is diagonal."""
+    if not np.any(L - np.diag(np.diag(L))):
+        return Z * np.diag(L)
+    return Z @ L.T
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,9 +225,9 @@ def sample_states(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, draws: np
     """
     steps, _, m = draws.shape
     S = np.empty_like(draws)
-    S[0] = draws[0] @ noise.s1_factor.T + s1
+    S[0] = _apply_factor(draws[0], noise.s1_factor) + s1
     if steps > 1:
-        S[1:] = (draws[1:].reshape(-1, m) @ noise.W_factor.T).reshape(steps - 1, -1, m)
+        S[1:] = _apply_factor(draws[1:].reshape(-1, m), noise.W_factor).reshape(steps - 1, -1, m)
     power_T = M.T  # (M^shift)ᵀ
     shift = 1
     with np.errstate(over="ignore", invalid="ignore"):  # an unstable loop overflows: the caller refuses it
