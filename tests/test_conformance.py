@@ -101,6 +101,8 @@ def test_algorithms_show_their_parameters_and_compare_by_value():
     assert repr(ImitationGradient(0.2)) == "ImitationGradient(eta=0.2)"
     assert ImitationGradient(0.2) == ImitationGradient(0.2) != ImitationGradient(0.3)
     assert set(ALGORITHMS) == {"dagger", "ig", "mig", "mirror-ig"}
+    labels = {cls.label for cls in ALGORITHMS.values()}  # the figures' names: one per algorithm, none the default
+    assert len(labels) == len(ALGORITHMS) and OnPolicyAlgorithm.label not in labels
 
 
 def test_sets_compare_and_hash_by_value():

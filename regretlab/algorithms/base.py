@@ -30,7 +30,7 @@ class OnPolicyAlgorithm(ABC):
     """Base class: ``update(state, theta, loss, theta_set, eta, alpha) -> θ_{n+1}``.
 
     Subclasses are frozen dataclasses whose fields are their parameters; they set the class variables
-    ``name`` (the CLI and result-file name), ``paper`` (where the paper defines it) and
+    ``name`` (the CLI and result-file name), ``label`` (the display name), ``paper`` (where the paper defines it) and
     ``uses_step_size`` (those that take a step size have a field ``eta``, the configured η), and
     implement :meth:`update`. Instantiating a class that does not implement
     :meth:`update` raises ``TypeError``.
@@ -38,6 +38,8 @@ class OnPolicyAlgorithm(ABC):
 
     #: short name used by the CLI and in result files
     name: ClassVar[str] = "algorithm"
+    #: display name in figures and tables (the paper's abbreviation)
+    label: ClassVar[str] = "algorithm"
     #: where the paper defines it
     paper: ClassVar[str] = ""
     #: whether the algorithm takes a step size η (IG, MIG): then it has a field ``eta``

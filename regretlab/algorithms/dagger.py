@@ -31,6 +31,7 @@ class DAgger(OnPolicyAlgorithm):
     """
 
     name = "dagger"
+    label = "DAgger"
     paper = "Algorithm 1"
 
     aggregate_alpha: str = "current"

@@ -25,6 +25,7 @@ class ImitationGradient(OnPolicyAlgorithm):
     """
 
     name = "ig"
+    label = "IG"
     paper = "Algorithm 2"
     uses_step_size = True
 
@@ -55,6 +56,7 @@ class MultipleImitationGradient(OnPolicyAlgorithm):
     """
 
     name = "mig"
+    label = "MIG"
     paper = "Algorithm 3"
     uses_step_size = True
 

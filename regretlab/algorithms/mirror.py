@@ -47,6 +47,7 @@ class MirrorDescentIG(OnPolicyAlgorithm):
     """
 
     name = "mirror-ig"
+    label = "mirror-descent IG"
     paper = "Section 4.2"
     uses_step_size = True
 

@@ -232,11 +232,12 @@ def _print_table(summary):
 
 def cmd_sweep(args) -> int:
     """Run ``regretlab sweep`` over the grid given on the command line; print the table; return 0."""
+    from .core import ALGORITHM_NAMES
     from .sweep import Grid, run_sweep
 
     from .sweep import over_seeds
 
-    grid = Grid(env=args.env, algorithms=args.algorithms or ("dagger", "ig", "mig"), aor=args.aor,
+    grid = Grid(env=args.env, algorithms=args.algorithms or ALGORITHM_NAMES, aor=args.aor,
                 forces=args.force or ((10.0,) if args.env == "cartpole" else (5.0,)),
                 angles=args.angles or (None,), seeds=args.seeds or (None,), iterations=args.iterations)
     out = args.out or f"runs/sweep-{args.env}"
@@ -271,6 +272,9 @@ def _seed_table(agg):
 
 def register(subparsers) -> None:
     """Add ``experiment`` and ``sweep`` to the main CLI's subparsers."""
+    from ..algorithms import ALGORITHMS
+    from .core import ALGORITHM_NAMES
+
     p = subparsers.add_parser(
         "experiment", help="run an experiment of Section 10 (cart-pole, Walker2d, Hopper) and draw its figure",
         description="Run one of the paper's experiments (Section 10, 'Empirical Evaluation') on gymnasium and "
@@ -278,7 +282,8 @@ def register(subparsers) -> None:
         epilog=EPILOG_EXPERIMENT + "\n" + EXIT_STATUS_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("name", choices=EXPERIMENT_NAMES + ("all",), metavar="NAME",
                    help="one of: " + ", ".join(EXPERIMENT_NAMES) + ", all")
-    p.add_argument("--algorithms", type=_algorithms, help="comma-separated subset of dagger,ig,mig (default all)")
+    p.add_argument("--algorithms", type=_algorithms,
+                   help=f"comma-separated subset of {','.join(ALGORITHM_NAMES)} (default all)")
     _add_common(p)
     p.set_defaults(func=cmd_experiment)
 
@@ -288,7 +293,8 @@ def register(subparsers) -> None:
                     "Dask cluster (--scheduler) — and gather the results into one table.",
         epilog=EPILOG_SWEEP + "\n" + EXIT_STATUS_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     s.add_argument("--env", choices=["cartpole", "walker", "hopper"], default="cartpole", help="setting (default cartpole)")
-    s.add_argument("--algorithms", type=_algorithms, help="comma-separated subset of dagger,ig,mig (default all)")
+    s.add_argument("--algorithms", type=_algorithms,
+                   help=f"comma-separated names among {','.join(ALGORITHMS)} (default {','.join(ALGORITHM_NAMES)})")
     s.add_argument("--aor", type=_switches, default=(False, True), help="off,on (default both)")
     s.add_argument("--force", type=_floats, help="comma-separated force magnitudes (default 10 cart-pole, 5 MuJoCo)")
     s.add_argument("--angles", type=_angles, help="cart-pole initial pole angles, comma-separated (default: fixed reset)")

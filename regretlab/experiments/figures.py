@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..algorithms import ALGORITHMS
 from ..io import atomic_write_with
 from .core import load_result
 from .stats import median_band, paired_test
 
-ALGO_LABEL = {"dagger": "DAgger", "ig": "IG", "mig": "MIG"}
 #: regrets are drawn on a log axis above this floor (an exact 0 has no place on it)
 REGRET_FLOOR = 1e-8
 DPI = 150
@@ -166,7 +166,7 @@ def figure_cartpole(root, specs, summaries, opt):
         finish_log_regret(axes[0, c], cur)
         finish_log_regret(axes[1, c], fixed)
         axes[2, c].set_yscale("log")
-        axes[0, c].set_title(ALGO_LABEL[alg])
+        axes[0, c].set_title(ALGORITHMS[alg].label)
         axes[2, c].set_xlabel("iteration n")
     axes[0, 0].set_ylabel("regret f_n(θ_n) − f_n(θ*_n)\nat the current α̂_n")
     axes[1, 0].set_ylabel("regret at the fixed α₁ = {:g}".format(specs[0].alpha1))
@@ -202,7 +202,7 @@ def figure_trials(root, specs, summaries, opt):
             med, low, high = median_band(V[:, last])
             ax.plot(n, med, color=color, ls=ls, lw=1.6, label=f"{label} (median)")
         ax.set_yscale("log")
-        ax.set_ylabel(f"{ALGO_LABEL[alg]}\n" + "Σ_t |θ_pole| (rad)")
+        ax.set_ylabel(f"{ALGORITHMS[alg].label}\n" + "Σ_t |θ_pole| (rad)")
         trials = sorted({k[2] for k in rows if k[0] == alg})
         plain = [rows[(alg, False, t)]["metric_tail_chatter"] for t in trials if (alg, True, t) in rows]
         aor = [rows[(alg, True, t)]["metric_tail_chatter"] for t in trials if (alg, False, t) in rows]
@@ -257,7 +257,7 @@ def figure_locomotion(title):
             axes[2, c].axhline(1.0, color="k", ls="-.", lw=0.9, label="supervisor")
             finish_log_regret(axes[0, c], cur)
             finish_log_regret(axes[1, c], fixed)
-            axes[0, c].set_title(ALGO_LABEL[alg])
+            axes[0, c].set_title(ALGORITHMS[alg].label)
             axes[2, c].set_xlabel("iteration n")
         axes[0, 0].set_ylabel("regret at the current α̂_n")
         axes[1, 0].set_ylabel("regret at the fixed α₁ = {:g}".format(specs[0].alpha1))
@@ -284,9 +284,9 @@ def figure_alpha(root, specs, summaries, opt):
             curves = groups.get(f"{setting}-{alg}")
             if curves is None:
                 continue
-            span.append(band(axes[0, c], curves, "alphas", color=color, ls=ls, lw=1.3, label=ALGO_LABEL[alg]))
+            span.append(band(axes[0, c], curves, "alphas", color=color, ls=ls, lw=1.3, label=ALGORITHMS[alg].label))
             if curves.stopped:
-                axes[0, c].annotate(f"{ALGO_LABEL[alg]} diverges ({len(curves.stopped)}/{curves.runs} runs)",
+                axes[0, c].annotate(f"{ALGORITHMS[alg].label} diverges ({len(curves.stopped)}/{curves.runs} runs)",
                                     (0.02, 0.9 - 0.08 * list(styles).index(alg)), xycoords="axes fraction",
                                     fontsize=7, color=color)
         axes[0, c].set_title({"cartpole": "cart-pole hard", "walker": "Walker2d", "hopper": "Hopper"}[setting])
@@ -346,8 +346,8 @@ def figure_force(root, specs, summaries, opt):
             med = np.array([s[0] for s in stats])
             err = np.array([[m - s[1] for m, s in zip(med, stats)], [s[2] - m for m, s in zip(med, stats)]])
             ax.errorbar(xs, med, yerr=np.nan_to_num(err), color=color, ls=ls, marker=marker, ms=4, lw=1.2,
-                        capsize=2, label=ALGO_LABEL[alg])
-    notes = [f"{ALGO_LABEL[a]}: {n} diverged runs not shown" for a, n in diverged.items() if n]
+                        capsize=2, label=ALGORITHMS[alg].label)
+    notes = [f"{ALGORITHMS[a].label}: {n} diverged runs not shown" for a, n in diverged.items() if n]
     if dropped:
         notes.append(f"{dropped} runs with λ̂ = 0 not shown")
     axes[0, 0].set_ylabel("mean λ̂ over a run")
