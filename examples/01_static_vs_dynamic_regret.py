@@ -68,27 +68,27 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer iterations (smoke test)")
     parser.add_argument("--out", default=str(Path(__file__).parent / "output"), help="directory for the figure")
     args = parser.parse_args(argv)
-    N = 40 if args.quick else 100
+    iterations = 40 if args.quick else 100
     eta = 0.25
 
     sets = {"Θ = R": Free(1), "Θ = [−1, 2]": Box([-1.0], [2.0])}
     thetas = (0.5, 1.5)
     algorithms = {"DAgger": DAgger, f"IG η={eta}": lambda: ImitationGradient(eta)}
     runs = {}
-    print(f"Cheng–Boots toy f_x'(x) = (θx' − x)², x₁ = 1, N = {N}: α = 2, β = 2|θ|, λ = |θ|\n")
+    print(f"Cheng–Boots toy f_x'(x) = (θx' − x)², x₁ = 1, N = {iterations}: α = 2, β = 2|θ|, λ = |θ|\n")
     print(f"{'θ':>4} {'set':<12} {'algorithm':<10} {'x_N':>11} {'mean λ̂':>8} {'R_S':>11} {'R_D':>11} "
           f"{'R_D/N':>10} {'R_D(N)/R_D(N/2)':>16}")
     for theta in thetas:
         for set_name, theta_set in sets.items():
             problem = TwoStepToy(theta, theta_set)
             for alg_name, make in algorithms.items():
-                result = run(problem, make(), N)
+                result = run(problem, make(), iterations)
                 rs = prefix_static_regret(problem, result)
                 rd = np.cumsum(result.regrets)
                 assert np.isclose(rs[-1], result.static_regret, rtol=1e-9, atol=1e-9)
                 lam = result.lambda_hats[np.isfinite(result.lambda_hats)]
                 runs[(theta, set_name, alg_name)] = (result, rs, rd, lam)
-                growth = rd[-1] / rd[N // 2 - 1] if rd[N // 2 - 1] > 0 else float("nan")
+                growth = rd[-1] / rd[iterations // 2 - 1] if rd[iterations // 2 - 1] > 0 else float("nan")
                 lam_text = f"{lam.mean():8.4f}" if lam.size else "       —"
                 print(f"{theta:4.1f} {set_name:<12} {alg_name:<10} {result.final_theta[0]:11.4g} {lam_text} "
                       f"{result.static_regret:11.4g} {result.dynamic_regret:11.4g} {result.average_dynamic_regret:10.3g} "
@@ -113,15 +113,15 @@ def main(argv=None) -> int:
         for set_name in sets:
             for alg_name in algorithms:
                 result, rs, rd, _ = runs[(theta, set_name, alg_name)]
-                ratio = rd[-1] / rd[N // 2 - 1] if rd[N // 2 - 1] > 0 else float("nan")
+                ratio = rd[-1] / rd[iterations // 2 - 1] if rd[iterations // 2 - 1] > 0 else float("nan")
                 # R_D(N)/R_D(N/2) ≈ 1: R_D has stopped growing (bounded); ≈ 2: linear; > 2: superlinear
                 kind = ("bounded" if ratio < 1.05 else "sublinear" if ratio < 1.9 else
                         "about linear" if ratio < 2.1 else "superlinear")
                 print(f"  θ = {theta}, {set_name}, {alg_name}: x_N = {result.final_theta[0]:.4g}; R_D is {kind} "
-                      f"(R_D(N)/R_D(N/2) = {ratio:.3g}); R_S/N = {rs[-1] / N:.3g} vs R_D/N = {rd[-1] / N:.3g}")
+                      f"(R_D(N)/R_D(N/2) = {ratio:.3g}); R_S/N = {rs[-1] / iterations:.3g} vs R_D/N = {rd[-1] / iterations:.3g}")
     worst = runs[(1.5, "Θ = R", "DAgger")]
-    print(f"\n  On Θ = R with θ = 1.5 DAgger's static regret per round is {worst[1][-1] / N:.3g} while its dynamic "
-          f"regret per round is {worst[2][-1] / N:.3g}\n  and x_N = {worst[0].final_theta[0]:.4g}: a small R_S says the "
+    print(f"\n  On Θ = R with θ = 1.5 DAgger's static regret per round is {worst[1][-1] / iterations:.3g} while its dynamic "
+          f"regret per round is {worst[2][-1] / iterations:.3g}\n  and x_N = {worst[0].final_theta[0]:.4g}: a small R_S says the "
           "learner did as well as any fixed x on losses it caused itself —\n  it says nothing about convergence. "
           "R_D measures the distance to each round's best response, and grows when the policies diverge.")
     ig = runs[(1.5, "Θ = R", f"IG η={eta}")]
@@ -142,7 +142,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     fig, axes = plt.subplots(2, 4, figsize=(16, 7), constrained_layout=True)
-    n = np.arange(1, N + 1)
+    n = np.arange(1, iterations + 1)
     for col, (theta, set_name) in enumerate([(t, s) for t in thetas for s in sets]):
         ax_it, ax_reg = axes[0, col], axes[1, col]
         for alg_name, style in zip(algorithms, ("-", "--")):

@@ -35,7 +35,7 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer starts and iterations")
     parser.add_argument("--out", default=str(Path(__file__).parent / "output"), help="directory for the figure")
     args = parser.parse_args(argv)
-    n_starts, N = (13, 60) if args.quick else (41, 200)
+    n_starts, iterations = (13, 60) if args.quick else (41, 200)
 
     system = the_system()
     report = check_system(system)
@@ -51,14 +51,14 @@ def main(argv=None) -> int:
     starts = np.linspace(-2.95, 2.95, n_starts)
     finals, trajectories = [], {}
     for x1 in starts:
-        result = run(system, DAgger(), N, theta1=[x1])
+        result = run(system, DAgger(), iterations, theta1=[x1])
         finals.append(result.final_theta[0])
         trajectories[x1] = result.thetas[:, 0]
     finals = np.array(finals)
     stars = np.array([p["theta"][0] for p in points])
     nearest = np.argmin(np.abs(finals[:, None] - stars[None, :]), axis=1)
     gap = np.abs(finals - stars[nearest])
-    print(f"\nDAgger from {n_starts} first policies θ₁ ∈ [−2.95, 2.95], N = {N}:")
+    print(f"\nDAgger from {n_starts} first policies θ₁ ∈ [−2.95, 2.95], N = {iterations}:")
     for j, star in enumerate(stars):
         chosen = nearest == j
         if chosen.any():
@@ -91,7 +91,7 @@ def main(argv=None) -> int:
     ax.legend(fontsize=8)
     ax = axes[1]
     for x1, traj in trajectories.items():
-        ax.plot(np.arange(1, N + 1), traj, lw=0.8, color=f"C{int(np.argmin(np.abs(traj[-1] - stars)))}")
+        ax.plot(np.arange(1, iterations + 1), traj, lw=0.8, color=f"C{int(np.argmin(np.abs(traj[-1] - stars)))}")
     ax.set_xscale("log")
     ax.set_xlabel("n")
     ax.set_ylabel("DAgger iterate θ_n")
@@ -101,7 +101,7 @@ def main(argv=None) -> int:
     for s in stars:
         ax.axhline(s, color="0.7", lw=0.8)
     ax.set_xlabel("first policy θ₁")
-    ax.set_ylabel(f"θ_N (N = {N})")
+    ax.set_ylabel(f"θ_N (N = {iterations})")
     ax.set_title("where DAgger ends vs where it starts")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

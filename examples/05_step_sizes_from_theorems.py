@@ -49,7 +49,7 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer iterations")
     parser.add_argument("--out", default=str(Path(__file__).parent / "output"), help="directory for the figure")
     args = parser.parse_args(argv)
-    N = 80 if args.quick else 300
+    iterations = 80 if args.quick else 300
 
     system = the_system()
     report = check_system(system)
@@ -63,18 +63,18 @@ def main(argv=None) -> int:
     eta_thm = T.imitation_gradient_eta(c)
     ig_etas = {"theorem's η": eta_thm, "4 × η": 4 * eta_thm, "2.5/γ": 2.5 / c.gamma}
     curves = {}
-    print(f"Imitation Gradient, N = {N}")
+    print(f"Imitation Gradient, N = {iterations}")
     print(f"  {'step size':<14} {'η':>9} {'measured R_D':>13} {'bound':>10} {'R_D(N)−R_D(N/2)':>16} {'spread last 20':>15}")
     measured = {}
     for label, eta in ig_etas.items():
-        result = run(system, ImitationGradient(eta), N)
+        result = run(system, ImitationGradient(eta), iterations)
         bound = T.imitation_gradient_bound(c, eta)
         rd = np.cumsum(result.regrets)
         curves[f"IG, {label} = {eta:.3g}"] = rd
         measured[label] = result.dynamic_regret
         spread = float(np.max(np.ptp(result.thetas[-20:], axis=0)))
         bound_text = (f"{bound:10.4g}" if math.isfinite(bound) else "undefined") + ("" if label == "theorem's η" else "*")
-        print(f"  {label:<14} {eta:9.4g} {result.dynamic_regret:13.5g} {bound_text:>10} {rd[-1] - rd[N // 2 - 1]:16.3g} "
+        print(f"  {label:<14} {eta:9.4g} {result.dynamic_regret:13.5g} {bound_text:>10} {rd[-1] - rd[iterations // 2 - 1]:16.3g} "
               f"{spread:15.3g}")
     print("  * the bound formula evaluated outside the theorem's premise (its η): no guarantee there")
     best = min(measured, key=measured.get)
@@ -82,25 +82,26 @@ def main(argv=None) -> int:
     print(f"  smallest measured R_D: {best} ({measured[best]:.4g}); the theorem's η is {verdict}; "
           f""
           "  R_D(N) − R_D(N/2) far from 0 with a spread > 0 means chattering (R_D grows linearly).")
-    check = T.imitation_gradient_theorem(system, c, iterations=N)
+    check = T.imitation_gradient_theorem(system, c, iterations=iterations)
     print(f"  theorem check: measured {check.measured:.5g} ≤ bound {check.bound:.5g}: {check.holds} ({check.detail})")
     if not (check.applicable and check.holds):
         raise SystemExit("the Imitation Gradient theorem's bound should hold here")
 
     eta_max = T.multiple_imitation_gradient_eta_max(c)
     eta = T.MIG_ETA_FRACTION * eta_max
-    K_thm = T.multiple_imitation_gradient_K(c, eta)
+    theorem_inner_steps = T.multiple_imitation_gradient_K(c, eta)
     print(f"\nMultiple Imitation Gradient: η = {T.MIG_ETA_FRACTION}·η_max = {eta:.4g} (η_max = {eta_max:.4g}), "
-          f"prescribed K = {K_thm}")
+          f"prescribed K = {theorem_inner_steps}")
     print(f"  {'K':>4} {'measured R_D':>13} {'bound':>10}")
-    for K in sorted({1, K_thm, 3 * K_thm}):
-        result = run(system, MultipleImitationGradient(eta, K), N)
-        bound = T.multiple_imitation_gradient_bound(c, eta, K)
-        curves[f"MIG, η = {eta:.3g}, K = {K}"] = np.cumsum(result.regrets)
-        note = "  ← the theorem's K" if K == K_thm else "  (formula outside the premise K = K_thm: no guarantee)"
+    for inner_steps in sorted({1, theorem_inner_steps, 3 * theorem_inner_steps}):
+        result = run(system, MultipleImitationGradient(eta, inner_steps), iterations)
+        bound = T.multiple_imitation_gradient_bound(c, eta, inner_steps)
+        curves[f"MIG, η = {eta:.3g}, K = {inner_steps}"] = np.cumsum(result.regrets)
+        note = "  ← the theorem's K" if inner_steps == theorem_inner_steps else \
+            "  (formula outside the premise K = K_thm: no guarantee)"
         bound_text = f"{bound:10.4g}" if math.isfinite(bound) else " undefined"
-        print(f"  {K:4d} {result.dynamic_regret:13.5g} {bound_text}{note}")
-    check = T.multiple_imitation_gradient_theorem(system, c, iterations=N)
+        print(f"  {inner_steps:4d} {result.dynamic_regret:13.5g} {bound_text}{note}")
+    check = T.multiple_imitation_gradient_theorem(system, c, iterations=iterations)
     print(f"  theorem check: measured {check.measured:.5g} ≤ bound {check.bound:.5g}: {check.holds} ({check.detail})")
     if not (check.applicable and check.holds):
         raise SystemExit("the Multiple Imitation Gradient theorem's bound should hold here")
@@ -114,11 +115,12 @@ def main(argv=None) -> int:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 5.5), constrained_layout=True)
-    n = np.arange(1, N + 1)
+    n = np.arange(1, iterations + 1)
     for label, rd in curves.items():
         ax.plot(n, rd, "--" if label.startswith("MIG") else "-", label=label)
     ax.axhline(T.imitation_gradient_bound(c, eta_thm), color="C0", ls=":", label="IG theorem's bound")
-    ax.axhline(T.multiple_imitation_gradient_bound(c, eta, K_thm), color="k", ls=":", label="MIG theorem's bound")
+    ax.axhline(T.multiple_imitation_gradient_bound(c, eta, theorem_inner_steps), color="k", ls=":",
+               label="MIG theorem's bound")
     ax.set_yscale("log")
     ax.set_xlabel("n")
     ax.set_ylabel("cumulative dynamic regret R_D")

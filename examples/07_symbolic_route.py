@@ -55,14 +55,14 @@ def main(argv=None) -> int:
     print(f"2-state system, N = {system.steps}, α = {system.alpha}, c = 1/N; θ = (theta0, theta1), "
           "θ' = (thetap0, thetap1)\n")
     alpha_s = sp.nsimplify(system.alpha)
-    G = (model.hessian - alpha_s * sp.eye(system.dim)).applyfunc(lambda e: sp.expand(e / 2))
+    gram = (model.hessian - alpha_s * sp.eye(system.dim)).applyfunc(lambda e: sp.expand(e / 2))
     C = model.grad.subs({x: 0 for x in model.theta}).applyfunc(lambda e: sp.expand(-e / 2))
-    rebuilt = 2 * (G * sp.Matrix(model.theta) - C) + alpha_s * sp.Matrix(model.theta)
+    rebuilt = 2 * (gram * sp.Matrix(model.theta) - C) + alpha_s * sp.Matrix(model.theta)
     assert sp.simplify(rebuilt - model.grad) == sp.zeros(system.dim, 1)
     print("∇f_θ'(θ) = 2(G(θ')θ − C(θ')) + αθ  (verified symbolically), with")
     for i in range(system.dim):
         for j in range(i, system.dim):
-            print(f"  G[{i},{j}] = {G[i, j]}")
+            print(f"  G[{i},{j}] = {gram[i, j]}")
     for i in range(system.dim):
         print(f"  C[{i}]   = {C[i]}")
     print(f"  ∇²f_θ' = 2G(θ') + αI  (independent of θ: α and γ are the extreme eigenvalues of this over Θ)")
@@ -73,7 +73,7 @@ def main(argv=None) -> int:
     names = {x: rf"\theta_{{{i}}}" for i, x in enumerate(model.theta)}
     names.update({y: rf"\theta'_{{{i}}}" for i, y in enumerate(model.gen)})
     print("\nLaTeX:")
-    print(r"G(\theta') = " + sp.latex(G, symbol_names=names))
+    print(r"G(\theta') = " + sp.latex(gram, symbol_names=names))
     print(r"C(\theta') = " + sp.latex(C, symbol_names=names))
     print(r"\partial_{\theta'} \nabla f_{\theta'}(\theta) = " + sp.latex(model.cross.applyfunc(sp.expand), symbol_names=names))
 

@@ -72,7 +72,7 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer iterations")
     parser.add_argument("--out", default=str(Path(__file__).parent / "output"), help="directory for the figure")
     args = parser.parse_args(argv)
-    N = 12 if args.quick else 40
+    iterations = 12 if args.quick else 40
     eta = 0.5
 
     system = the_system()  # the ridge loss, for the printed description
@@ -80,14 +80,14 @@ def main(argv=None) -> int:
     problems = {kind: the_system(LOSSES[kind]) for kind in kinds}
     runs = {}
     print(f"2-state damped rotation, N = {system.steps} steps per rollout, α = 0.1, Θ = [−1, 1]², "
-          f"{N} iterations; IG η = {eta}\n")
+          f"{iterations} iterations; IG η = {eta}\n")
     print(f"{'loss':<9} {'α_f':>6} {'γ_f at θ₁':>10} {'algorithm':<8} {'θ_N':>22} {'R_D':>9} {'last-5 regret':>13}"
           f" {'solver':>26}")
     for kind, problem in problems.items():
         f1 = problem.loss_at(problem.theta1)
         gamma = f1.smoothness
         for alg in (DAgger(), ImitationGradient(eta)):
-            result = run(problem, alg, N)
+            result = run(problem, alg, iterations)
             runs[(kind, alg.name)] = result
             print(f"{kind:<9} {f1.strong_convexity:6.3g} {('—' if gamma is None else f'{gamma:.4g}'):>10} "
                   f"{alg.name:<8} {str(np.round(result.final_theta, 4).tolist()):>22} {result.dynamic_regret:9.4g} "
@@ -133,7 +133,7 @@ def main(argv=None) -> int:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(13, 5), constrained_layout=True)
-    n = np.arange(1, N + 1)
+    n = np.arange(1, iterations + 1)
     for i, kind in enumerate(kinds):
         for alg, style in (("dagger", "-"), ("ig", "--")):
             axes[0].plot(n, np.cumsum(runs[(kind, alg)].regrets), style, color=f"C{i}", label=f"{kind}, {alg}")
