@@ -1,4 +1,4 @@
-"""Plain-text tables of runs for the CLI (no dependencies beyond the standard library)."""
+"""Plain-text tables of runs for the CLI and the demo, rendered by pandas."""
 
 from __future__ import annotations
 
@@ -16,25 +16,37 @@ def vec(v, digits: int = 5) -> str:
     return "[" + ", ".join(f"{x:.{digits}g}" for x in np.asarray(v).ravel()) + "]"
 
 
-def table(rows: list[list[str]], header: list[str]) -> str:
-    """Left-aligned text table."""
-    widths = [max(len(str(c)) for c in col) for col in zip(header, *rows)]
-    line = lambda cells: "  ".join(str(c).ljust(w) for c, w in zip(cells, widths)).rstrip()
-    return "\n".join([line(header), line(["-" * w for w in widths])] + [line(r) for r in rows])
+def table(frame, digits: dict | None = None, max_rows: int | None = None) -> str:
+    """A DataFrame as plain text (pandas' ``to_string``): text left-aligned, numbers right-aligned.
+
+    ``digits`` maps numeric columns to their significant digits (default 6); missing values print as ``—``.
+    Text cells and their headers are padded to the column's width, so that pandas' right-justification
+    leaves them flush left. Beyond ``max_rows`` rows pandas shows the first and last halves around ``...``.
+    """
+    digits = digits or {}
+    formatters, names = {}, {}
+    for name in frame.columns:
+        if frame[name].dtype.kind in "iuf":
+            formatters[name] = lambda x, d=digits.get(name, 6): fmt(x, d)
+        else:
+            width = max([len(name)] + [len(str(v)) for v in frame[name]])
+            names[name] = name.ljust(width)
+            formatters[names[name]] = lambda v, w=width: str(v).ljust(w)
+    text = frame.rename(columns=names).to_string(index=False, formatters=formatters, na_rep="—", max_rows=max_rows)
+    return "\n".join(line.rstrip() for line in text.splitlines())
 
 
-def iteration_table(result, head: int = 5, tail: int = 5) -> str:
-    """The first ``head`` and last ``tail`` iterations of a run."""
-    records = result.records
-    shown = records if len(records) <= head + tail else records[:head] + [None] + records[-tail:]
-    rows = []
-    for r in shown:
-        if r is None:
-            rows.append(["…"] + [""] * 7)
-            continue
-        rows.append([str(r.n), vec(r.theta), vec(r.theta_star), fmt(r.loss), fmt(r.regret), fmt(r.alpha, 4),
-                     fmt(r.lambda_hat, 4), fmt(r.beta_hat, 4)])
-    return table(rows, ["n", "θ_n", "θ*_n", "f_n(θ_n)", "regret", "α_n", "λ̂_n", "β̂_n"])
+def iteration_table(result, rows: int = 10) -> str:
+    """The first and last ``rows``/2 iterations of a run (pandas elides the middle with ``...``)."""
+    import pandas as pd
+
+    frame = pd.DataFrame([{"n": r.n, "θ_n": vec(r.theta), "θ*_n": vec(r.theta_star), "f_n(θ_n)": r.loss,
+                           "regret": r.regret, "α_n": r.alpha, "λ̂_n": r.lambda_hat, "β̂_n": r.beta_hat}
+                          for r in result.records],
+                         columns=["n", "θ_n", "θ*_n", "f_n(θ_n)", "regret", "α_n", "λ̂_n", "β̂_n"])
+    for name in ("f_n(θ_n)", "regret", "α_n", "λ̂_n", "β̂_n"):  # None → NaN, also in a column of Nones only
+        frame[name] = frame[name].astype(float)
+    return table(frame, {"α_n": 4, "λ̂_n": 4, "β̂_n": 4}, max_rows=rows)
 
 
 def totals_table(results: dict, verdicts: dict | None = None) -> str:
@@ -42,11 +54,14 @@ def totals_table(results: dict, verdicts: dict | None = None) -> str:
 
     ``verdicts`` maps each label to a :class:`regretlab.convergence.Verdict` (computed when omitted).
     """
+    import pandas as pd
+
     from .convergence import verdict
 
     rows = []
     for label, r in results.items():
         v = verdicts[label] if verdicts is not None else verdict(r)
-        rows.append([label, vec(r.final_theta), fmt(r.dynamic_regret), fmt(r.static_regret),
-                     fmt(r.average_dynamic_regret), fmt(float(r.alphas[-1]), 4), v.describe()])
-    return table(rows, ["run", "final θ", "R_D", "R_S", "R_D/N", "final α", "verdict"])
+        rows.append({"run": label, "final θ": vec(r.final_theta), "R_D": r.dynamic_regret, "R_S": r.static_regret,
+                     "R_D/N": r.average_dynamic_regret, "final α": float(r.alphas[-1]), "verdict": v.describe()})
+    frame = pd.DataFrame(rows, columns=["run", "final θ", "R_D", "R_S", "R_D/N", "final α", "verdict"])
+    return table(frame, {"final α": 4})

@@ -7,7 +7,6 @@ are merged in the order of the family, so the table does not depend on the numbe
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 import time
@@ -142,30 +141,32 @@ def broken(rows: list[ClaimRow]) -> list[ClaimRow]:
     return [r for r in rows if r.errors and not r.systems]
 
 
+def frame(rows: list[ClaimRow]):
+    """The table as a pandas DataFrame, one row per claim."""
+    import pandas as pd
+
+    return pd.DataFrame({"claim": [r.claim for r in rows], "module": [r.module for r in rows],
+                         "systems_tried": [r.systems for r in rows], "checks": [r.checks for r in rows],
+                         "violations": [r.violations for r in rows], "undefined": [r.undefined for r in rows],
+                         "worst_ratio": [float(r.worst_ratio) for r in rows], "errors": [r.errors for r in rows],
+                         "cpu_seconds": [float(r.seconds) for r in rows]})
+
+
 def format_table(rows: list[ClaimRow]) -> str:
     """The table printed by ``python -m theory_checks``."""
-    w = max(len(r.claim) for r in rows)
-    lines = [f"{'claim':<{w}}  {'systems':>7}  {'checks':>6}  {'violations':>10}  {'undefined':>9}  "
-             f"{'worst ratio':>11}  errors  CPU s", "-" * (w + 70)]
-    for r in rows:
-        lines.append(f"{r.claim:<{w}}  {r.systems:>7}  {r.checks:>6}  {r.violations:>10}  {r.undefined:>9}  "
-                     f"{r.worst_ratio:>11.4g}  {r.errors:>6}  {r.seconds:>5.1f}")
-    return "\n".join(lines)
+    from regretlab.summary import table
+
+    shown = frame(rows).drop(columns="module").rename(columns={
+        "systems_tried": "systems", "worst_ratio": "worst ratio", "cpu_seconds": "CPU s"})
+    return table(shown, {"worst ratio": 4, "CPU s": 3})
 
 
 def write_csv(rows: list[ClaimRow], path) -> None:
-    """The table as CSV (one row per claim), written atomically."""
-    import io
-
+    """The table as CSV (one row per claim, without the CPU seconds), written atomically."""
     from regretlab.io import atomic_write_text
 
-    buf = io.StringIO()
-    out = csv.writer(buf)
-    out.writerow(["claim", "module", "systems_tried", "checks", "violations", "undefined", "worst_ratio", "errors"])
-    for r in rows:
-        out.writerow([r.claim, r.module, r.systems, r.checks, r.violations, r.undefined, f"{r.worst_ratio:.6g}",
-                      r.errors])
-    atomic_write_text(path, buf.getvalue())
+    table = frame(rows).drop(columns="cpu_seconds")
+    atomic_write_text(path, table.to_csv(index=False, float_format="%.6g", na_rep="nan"))
 
 
 def main(argv=None) -> int:
