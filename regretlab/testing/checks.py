@@ -236,6 +236,10 @@ def check_algorithm(algorithm, problem=None, *, iterations: int = 6) -> list[str
 def check_problem(problem, *, seed: int = 0, points: int = 3) -> list[str]:
     """Check an object implementing the :class:`~regretlab.problems.base.Problem` protocol.
 
+    A conformance test of the implementation (raises on the first broken promise). To *measure* a
+    problem's constants α, γ, β, G, λ and its fixed points instead, use
+    :func:`regretlab.theory.check_problem` (the empirical theory check).
+
     Parameters
     ----------
     problem : Problem
@@ -249,6 +253,10 @@ def check_problem(problem, *, seed: int = 0, points: int = 3) -> list[str]:
     -------
     list of str
         The names of the checks that ran.
+
+    See Also
+    --------
+    regretlab.theory.check_problem : the empirical theory check (the paper's constants, λ̂, fixed points).
     """
     rng = np.random.default_rng(seed)
     d = problem.dim

@@ -219,6 +219,13 @@ def check_problem(problem, *, region: ThetaSet | None = None, radius: float | No
     every pair of them β and λ̂; ``n_sweep`` of them, each with a random direction, the modulus sweep over
     ``steps``. Fixed points by Anderson acceleration and Banach iteration from θ₁ (``max_iter`` F-evaluations
     each). Deterministic for a given ``seed``. Cost: about n_samples + n_sweep·len(steps) + 2·max_iter rollouts.
+
+    This measures the paper's constants of a problem; whether the problem is *implemented* correctly
+    (shapes, gradients, exact minimizers) is :func:`regretlab.testing.check_problem`'s job.
+
+    See Also
+    --------
+    regretlab.testing.check_problem : the conformance suite of the Problem protocol (raises on a broken object).
     """
     if int(n_samples) != n_samples or n_samples < 2:
         raise InputError(f"n_samples must be an integer ≥ 2, got {n_samples!r}")
