@@ -47,7 +47,7 @@ def cli(argv: list[str], capsys) -> tuple[int, str, str]:
 
 def test_the_documentation_pages_exist():
     assert {p.name for p in PAGES} >= {"concepts.md", "system-format.md", "cli-json.md", "custom-problems.md",
-                                       "sweeps.md"}
+                                       "sweeps.md", "extending.md"}
 
 
 @pytest.mark.parametrize("page", PAGES, ids=[p.stem for p in PAGES])
@@ -58,7 +58,7 @@ def test_page_code_blocks_run(page, tmp_path, monkeypatch, capsys):
     ran = 0
     for i, (kind, code) in enumerate(blocks(page)):
         if kind == "python":
-            exec(compile(code, f"{page.name}[block {i}]", "exec"), namespace)
+            exec(compile(code, f"{page.name}[block {i}]", "exec", dont_inherit=True), namespace)  # as a user runs it
             ran += 1
         else:
             for argv in regretlab_commands(code):
