@@ -66,17 +66,30 @@ def test_sum_of_losses_equals_pooled_data():
     assert sum([RidgeLoss.from_data(S1, U1, 0.1), RidgeLoss.from_data(S2, U2, 0.3)]).value(x) == pytest.approx(pooled.value(x))
 
 
-def test_excess_equals_value_difference_and_is_nonnegative():
+def test_argmin_and_excess_against_an_independent_solver():
+    """θ* against scipy's BVLS on the raw least-squares problem; f(θ*) and the excess f(x) − f(θ*) against
+    :func:`direct_value` of the raw data, not against the value the solver stored."""
+    from scipy.optimize import lsq_linear
+
     from regretlab.sets import Box
 
     S, U, rng = data(5, 40, 3, 1)
-    loss = RidgeLoss.from_data(S, U, 0.2, weight=1 / 40)
-    box = Box(-0.2 * np.ones(3), 0.2 * np.ones(3))
+    c, alpha = 1 / 40, 0.2
+    loss = RidgeLoss.from_data(S, U, alpha, weight=c)
+    box = Box(-0.1 * np.ones(3), 0.1 * np.ones(3))
     sol = loss.argmin(box)
+    M = np.vstack([np.sqrt(c) * S, np.sqrt(alpha / 2) * np.eye(3)])
+    ref = lsq_linear(M, np.concatenate([np.sqrt(c) * U[:, 0], np.zeros(3)]), bounds=(box.lower, box.upper),
+                     method="bvls", tol=1e-14).x
+    np.testing.assert_allclose(sol.theta, ref, rtol=0, atol=1e-12)
+    assert np.any(np.isclose(np.abs(ref), 0.1))  # a constraint is active: not the unconstrained solution
+    f_star = direct_value(S, U, ref.reshape(3, 1), alpha, c)
+    assert sol.value == pytest.approx(f_star, rel=1e-12)
     for _ in range(10):
         x = box.project(rng.standard_normal(3))
-        assert loss.excess(x, sol) == pytest.approx(loss.value(x) - sol.value, rel=1e-8, abs=1e-13)
-        assert loss.excess(x, sol) >= -1e-15
+        excess = direct_value(S, U, x.reshape(3, 1), alpha, c) - f_star
+        assert loss.excess(x, sol) == pytest.approx(excess, rel=1e-8, abs=1e-13)
+        assert loss.excess(x, sol) >= 0.0
 
 
 def test_bad_inputs():

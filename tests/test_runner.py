@@ -4,6 +4,7 @@ determinism, AOR, persistence, and failures that keep every completed iteration.
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -14,21 +15,44 @@ from regretlab.problems import LinearSystem
 from regretlab.results import RunResult
 from regretlab.runner import run
 from regretlab.sets import Box, Free
+from reference import box_argmin, loss_value
 
 
-def test_totals_are_sums_of_records(example_system):
-    r = run(example_system, ImitationGradient(0.3), 40)
+def test_records_and_totals_against_an_independent_evaluation(example_system):
+    """f_n(θ_n), f_n(θ*_n), θ*_n, r_n, R_D and V against a plain rollout and scipy's BVLS argmin, not against
+    the runner's own arrays."""
+    sys = example_system
+    r = run(sys, ImitationGradient(0.3), 40)
     assert r.iterations == 40
-    assert r.dynamic_regret == pytest.approx(sum(rec.regret for rec in r.records), rel=1e-14)
-    assert all(rec.regret >= -1e-14 for rec in r.records)
-    steps = np.diff(r.theta_stars, axis=0)
-    assert r.path_variation == pytest.approx(np.linalg.norm(steps, axis=1).sum())
-    assert r.squared_path_variation == pytest.approx((steps**2).sum())
+    refs, regret = [], 0.0
     for rec in r.records:
-        loss = example_system.loss_at(rec.theta)
-        assert rec.loss == pytest.approx(loss.value(rec.theta), rel=1e-13)
-        assert rec.regret == pytest.approx(rec.loss - rec.loss_star, rel=1e-6, abs=1e-12)
+        ref = box_argmin(sys, rec.theta, rec.alpha)
+        f_ref = loss_value(sys, rec.theta, ref, rec.alpha)
+        f_star = loss_value(sys, rec.theta, rec.theta_star, rec.alpha)
+        assert rec.loss == pytest.approx(loss_value(sys, rec.theta, rec.theta, rec.alpha), rel=1e-12)
+        assert rec.loss_star == pytest.approx(f_star, rel=1e-12)
+        # θ*_n is the exact argmin: BVLS (an active-set method of its own) finds the same point
+        assert np.allclose(rec.theta_star, ref, rtol=0, atol=1e-10)
+        assert f_star <= f_ref + 1e-14
+        assert rec.regret == pytest.approx(rec.loss - f_star, rel=1e-9, abs=1e-12)
         assert rec.kkt_residual <= 1e-12
+        refs.append(ref)
+        regret += rec.loss - f_ref
+    assert r.dynamic_regret == pytest.approx(regret, rel=1e-10)
+    steps = np.diff(refs, axis=0)
+    assert r.path_variation == pytest.approx(np.linalg.norm(steps, axis=1).sum(), rel=1e-9)
+    assert r.squared_path_variation == pytest.approx((steps**2).sum(), rel=1e-9)
+
+
+def test_path_variations_on_a_hand_computed_path():
+    """V = Σ‖θ*_{i+1} − θ*_i‖ and S = Σ‖·‖² (Definition 1) on steps of lengths 5, 0, 5 (a 3-4-5 triangle)."""
+    from regretlab.regret import dynamic_regret, path_variation, squared_path_variation
+
+    path = [[0.0, 0.0], [3.0, 4.0], [3.0, 4.0], [0.0, 0.0]]
+    assert path_variation(path) == 10.0
+    assert squared_path_variation(path) == 50.0
+    assert path_variation([[1.0, 2.0]]) == 0.0  # one iterate: no step
+    assert dynamic_regret([0.25, 0.5, 1.0]) == 1.75
 
 
 def test_static_regret_from_statistics_equals_pooled_refit(example_system):
@@ -128,7 +152,31 @@ def test_save_and_load_round_trip(tmp_path, example_system):
     frame = pd.read_parquet(tmp_path / "a" / "records.parquet")
     assert np.array_equal(frame["regret"].to_numpy(), r.regrets)
     assert list(pd.read_csv(tmp_path / "b" / "records.csv").columns) == list(frame.columns)
-    assert not list(tmp_path.glob("**/*.tmp"))
+    # nothing but the two files: no temporary file (they are hidden, ".result.json.XXXX.json") is left behind
+    assert sorted(os.listdir(tmp_path / "a")) == ["records.parquet", "result.json"]
+    assert sorted(os.listdir(tmp_path / "b")) == ["records.csv", "result.json"]
+
+
+@pytest.mark.parametrize("interruption", [KeyboardInterrupt, OSError])
+def test_an_interrupted_save_leaves_the_old_file_intact_and_no_temporary_file(tmp_path, example_system, interruption):
+    """A write that dies half-way (Ctrl-C, a full disk) leaves the previous result.json byte for byte."""
+    from regretlab.io import atomic_write_with
+
+    r = run(example_system, ImitationGradient(0.3), 5)
+    out = tmp_path / "out"
+    r.save(out)
+    before = (out / "result.json").read_bytes()
+
+    def dies_half_way(tmp):
+        with open(tmp, "w") as handle:
+            handle.write('{"half": ')
+        raise interruption("interrupted")
+
+    with pytest.raises(interruption):
+        atomic_write_with(out / "result.json", dies_half_way)
+    assert (out / "result.json").read_bytes() == before
+    assert RunResult.load(out).to_dict() == r.to_dict()
+    assert sorted(os.listdir(out)) == ["records.parquet", "result.json"]
 
 
 def test_aor_fresh_only_guard_and_the_papers_tune_expression():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import solve_discrete_are, solve_discrete_lyapunov
 
 from regretlab.algorithms import DAgger
 from regretlab.problems import LinearSystem, lqr_supervisor
@@ -16,11 +17,21 @@ def test_statespace_with_dlqr_supervisor_matches_raw_matrices():
     A = np.array([[1.0, 0.1], [0.0, 1.0]])
     B = np.array([[0.0], [0.1]])
     sys = control.ss(A, B, np.eye(2), np.zeros((2, 1)), dt=0.1)
-    K = lqr_supervisor(sys, Q=np.eye(2), R=np.eye(1))
-    K_lqr, _, _ = control.dlqr(A, B, np.eye(2), np.eye(1))
-    assert np.allclose(K, -K_lqr)
-    # the supervisor stabilizes the system
-    assert np.max(np.abs(np.linalg.eigvals(A + B @ K))) < 1
+    Q, R = np.diag([1.0, 0.5]), np.array([[2.0]])
+    K = lqr_supervisor(sys, Q=Q, R=R)
+    # independent of how lqr_supervisor computes K: the closed loop A + BK is stable, and the cost-to-go
+    # of u = Ks (the Lyapunov solution P_K = Q + KᵀRK + (A + BK)ᵀ P_K (A + BK)) is the stabilizing
+    # solution P of the discrete Riccati equation (scipy), with K = −(R + BᵀPB)⁻¹BᵀPA
+    closed = A + B @ K
+    assert np.max(np.abs(np.linalg.eigvals(closed))) < 1
+    P_K = solve_discrete_lyapunov(closed.T, Q + K.T @ R @ K)
+    P = solve_discrete_are(A, B, Q, R)
+    np.testing.assert_allclose(P_K, P, rtol=1e-9)
+    np.testing.assert_allclose(K, -np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A), rtol=1e-9)
+    # any other gain costs more: trace P_K grows under a perturbation of K
+    for dK in (np.array([[0.05, 0.0]]), np.array([[0.0, -0.05]])):
+        worse = solve_discrete_lyapunov((A + B @ (K + dK)).T, Q + (K + dK).T @ R @ (K + dK))
+        assert np.trace(worse) > np.trace(P_K)
     box = Box([-5.0, -5.0], [0.0, 0.0])
     a = LinearSystem.from_statespace(sys, K, [1.0, 0.0], 40, alpha=0.1, theta_set=box, theta1=[-1.0, -1.0])
     b = LinearSystem(A, B, K, [1.0, 0.0], 40, alpha=0.1, theta_set=box, theta1=[-1.0, -1.0])
