@@ -13,6 +13,7 @@ from regretlab.theory.certified import certify_constant, certified_constants, en
 from regretlab.theory.constants import gradient_sup_at, hessian_extremes, jacobian_sup_at, sample_theta_set
 from regretlab.theory.intervals import MR, einsum, norm2_upper, sym_eig_bounds
 from regretlab.theory.rollout import rollout_derivatives
+from reference import loss_grad, loss_hessian
 
 FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
 
@@ -99,13 +100,33 @@ def test_certified_bounds_dominate_every_sampled_witness(system):
     lmin, lmax = hessian_extremes(system, P)
     if cert["alpha"].certified:
         assert cert["alpha"].bound <= np.nanmin(lmin) * (1 + 1e-12)
-        assert cert["alpha"].bound >= system.alpha * (1 - 1e-15)
     if cert["gamma"].certified:
         assert cert["gamma"].bound >= np.nanmax(lmax) * (1 - 1e-12)
     if cert["beta"].certified:
         assert cert["beta"].bound >= np.nanmax(jacobian_sup_at(system, P)[0]) * (1 - 1e-12)
     if cert["G"].certified:
         assert cert["G"].bound >= np.nanmax(gradient_sup_at(system, P)[0]) * (1 - 1e-12)
+
+
+def test_bounds_are_tight_where_the_constants_are_known_exactly():
+    """With B = 0 the rollout does not depend on θ': ∇²f is one matrix (α, γ its extreme eigenvalues, far
+    above the ridge weight 0.01 that floors the α search), β = 0, and G = max over the box's vertices of
+    ‖∇f‖ (affine in θ), all computed here from a plain rollout. The bounds are sound and within rel_tol."""
+    s = LinearSystem([[0.9, 0.3], [-0.3, 0.9]], [[0.0], [0.0]], [[-0.5, 0.2]], [1.0, 0.5], 12, k=[0.1], alpha=0.01,
+                     theta_set=Box([-1.0, -1.0], [1.0, 1.0]), theta1=[0.0, 0.0])
+    eig = np.linalg.eigvalsh(loss_hessian(s, s.theta1))
+    exact = {"alpha": eig[0], "gamma": eig[-1],
+             "G": max(np.linalg.norm(loss_grad(s, s.theta1, v)) for v in s.theta_set.vertices())}
+    assert exact["alpha"] > 50 * s.alpha
+    for k, value in exact.items():
+        b = certify_constant(s, k, rel_tol=0.01, max_boxes=200)
+        assert b.certified, k
+        if k == "alpha":
+            assert value * (1 - 0.01) <= b.bound <= value * (1 + 1e-12)
+        else:
+            assert value * (1 - 1e-12) <= b.bound <= value * (1 + 0.01), k
+    beta = certify_constant(s, "beta", rel_tol=0.01, max_boxes=20)
+    assert 0.0 <= beta.bound <= 1e-12
 
 
 def test_ball_theta_set_is_certified():

@@ -11,6 +11,7 @@ from regretlab.testing.strategies import linear_systems
 from regretlab.theory.constants import (gradient_sup_at, jacobian_sup_at, max_affine_norm_ball,
                                         numeric_constants)
 from regretlab.theory.rollout import rollout_derivatives, spectral_radii
+from reference import grid, loss_grad, loss_hessian, loss_jacobian
 
 
 def design_example():
@@ -79,12 +80,27 @@ def test_trust_region_max_is_exact():
 
 
 def test_numeric_constants_on_the_design_example():
-    nc = numeric_constants(design_example(), n_samples=100)
-    assert nc.alpha.value >= 0.1  # α ≥ ridge weight always
-    assert nc.gamma.value >= nc.alpha.value
-    assert nc.beta.value > 0 and nc.G.value > 0
+    """Each witness is attained where it says (value recomputed from a plain rollout: Hessian eigenvalues,
+    gradient norm, a finite-difference Jacobian) and is at least as extreme as a 9 × 9 grid over Θ."""
+    s = design_example()
+    nc = numeric_constants(s, n_samples=100)
+    assert nc.alpha.value == pytest.approx(np.linalg.eigvalsh(loss_hessian(s, nc.alpha.theta_gen))[0], rel=1e-12)
+    assert nc.gamma.value == pytest.approx(np.linalg.eigvalsh(loss_hessian(s, nc.gamma.theta_gen))[-1], rel=1e-12)
+    assert nc.G.value == pytest.approx(np.linalg.norm(loss_grad(s, nc.G.theta_gen, nc.G.theta)), rel=1e-12)
+    J = loss_jacobian(s, nc.beta.theta_gen, nc.beta.theta)
+    assert nc.beta.value == pytest.approx(np.linalg.norm(J, 2), rel=1e-8)
+    P, vertices = grid(s.theta_set, 9), s.theta_set.vertices()
+    eig = np.array([np.linalg.eigvalsh(loss_hessian(s, t))[[0, -1]] for t in P])
+    assert nc.alpha.value <= eig[:, 0].min() * (1 + 1e-12)
+    assert nc.gamma.value >= eig[:, 1].max() * (1 - 1e-12)
+    # for fixed θ' the gradient and the Jacobian are affine in θ: their sups over the box are at vertices
+    assert nc.G.value >= max(np.linalg.norm(loss_grad(s, t, v)) for t in P for v in vertices) * (1 - 1e-12)
+    assert nc.beta.value >= max(np.linalg.norm(loss_jacobian(s, t, v), 2)
+                                for t in grid(s.theta_set, 5) for v in vertices) * (1 - 1e-8)
+    rho = [np.max(np.abs(np.linalg.eigvals(s.A + s.B @ t[None, :]))) for t in P]
     lo, hi = nc.spectral_radius
-    assert 0 < lo <= hi
+    assert lo <= min(rho) * (1 + 1e-12) and hi >= max(rho) * (1 - 1e-12)
+    assert nc.D == pytest.approx(np.hypot(4.5, 4.5))
 
 
 def test_ball_witnesses_and_spectral_radius():

@@ -10,6 +10,7 @@ from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Box, Free
 from regretlab.testing.strategies import random_system
 from regretlab.theory.report import analyze, check_system, format_report
+from reference import grid, loss_hessian
 
 FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
 CONST_KEYS = {"alpha", "gamma", "beta", "G", "D"}
@@ -38,14 +39,19 @@ def assert_contract(doc, dim):
     json.dumps(doc, allow_nan=False)  # strict JSON: no NaN/Infinity
 
 
-def test_check_json_on_the_design_example(example_toml, capsys):
+def test_check_json_on_the_design_example(example_toml, example_system, capsys):
     assert main(["check", str(example_toml), "--json", "--budget", "60"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert_contract(doc, 2)
     c = doc["constants"]
     for k in ("alpha", "gamma", "beta", "G"):
         assert c[k]["certified"] and c[k]["lower"] <= c[k]["upper"]
-    assert c["alpha"]["lower"] >= 0.1
+    # against Hessian eigenvalues from a plain rollout on a 9 × 9 grid of Θ: each interval contains the
+    # grid's extreme (soundness), and its witnessed end is at least as extreme as the grid
+    eig = np.array([np.linalg.eigvalsh(loss_hessian(example_system, t))[[0, -1]]
+                    for t in grid(example_system.theta_set, 9)])
+    assert c["alpha"]["lower"] <= eig[:, 0].min() and c["alpha"]["upper"] <= eig[:, 0].min() * (1 + 1e-12)
+    assert c["gamma"]["upper"] >= eig[:, 1].max() and c["gamma"]["lower"] >= eig[:, 1].max() * (1 - 1e-12)
     # how tight β's upper end gets depends on the CPU the wall-clock budget buys (tightness is measured
     # in benchmarks, not here): only soundness and a finite bound are asserted
     assert c["beta"]["lower"] <= c["beta"]["upper"] < float("inf")
