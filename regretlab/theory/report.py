@@ -32,6 +32,9 @@ REFUTE_MARGIN = 1e-9
 
 @dataclass
 class Interval:
+    """An interval [lower, upper] containing a constant (None: that end is unknown); ``certified`` when
+    the rigorous end comes from :mod:`regretlab.theory.certified`, ``how`` says how the ends were found."""
+
     lower: float | None
     upper: float | None
     certified: bool = False
