@@ -24,12 +24,14 @@ import numpy as np
 
 from regretlab.algorithms import AOR, DAgger, ImitationGradient, MultipleImitationGradient
 from regretlab.config import load_system
-from regretlab.demo import demo_system_path
+from regretlab.convergence import verdict
+from regretlab.demo import demo_system_path, fixed_point
 from regretlab.problems.linear import LinearSystem
 from regretlab.runner import run
 from regretlab.theory import find_fixed_points
 
-TAIL = 50  # iterates over which "settled" is judged
+TAIL = 50  # iterates over which the spread is measured (the verdict uses the same tail)
+ROUNDING = 4 * np.finfo(float).eps  # ‖θ_n − θ*‖ below 4ε‖θ*‖ is θ* up to float rounding
 
 
 def imitation_error(system: LinearSystem, theta) -> float:
@@ -48,7 +50,7 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer iterations and α values")
     parser.add_argument("--out", default=str(Path(__file__).parent / "output"), help="directory for the figure")
     args = parser.parse_args(argv)
-    N = 120 if args.quick else 400
+    N = 120 if args.quick else 500
     alphas = np.geomspace(0.05, 3.0, 6 if args.quick else 14)
 
     system = load_system(demo_system_path())
@@ -57,7 +59,7 @@ def main(argv=None) -> int:
     runs = {}
     print(f"demo system, α = {system.alpha}, N = {N}; AOR: t = 0.1, window 10, tune every iteration\n")
     print(f"{'run':<22} {'θ_N':>9} {f'spread last {TAIL}':>15} {'α_N':>7} {'R_D':>9} {'R_D last half':>13} "
-          f"{'e(θ_N)':>10}")
+          f"{'e(θ_N)':>10}  verdict")
     for name, algorithm in algorithms.items():
         for aor in (None, AOR()):
             label = name + (" + AOR" if aor else "")
@@ -66,7 +68,7 @@ def main(argv=None) -> int:
             tail = result.thetas[-TAIL:, 0]
             print(f"{label:<22} {result.final_theta[0]:9.5f} {tail.max() - tail.min():15.3g} {result.alphas[-1]:7.4f} "
                   f"{result.dynamic_regret:9.4g} {result.regrets[N // 2:].sum():13.3g} "
-                  f"{imitation_error(system, result.final_theta):10.4g}")
+                  f"{imitation_error(system, result.final_theta):10.4g}  {verdict(result).describe()}")
 
     print("\nfixed α: the fixed point θ*(α) of F_α, its slope and its imitation error")
     print(f"{'α':>8} {'θ*(α)':>9} {'|F_α′(θ*)|':>11} {'e(θ*(α))':>10}")
@@ -99,25 +101,46 @@ def main(argv=None) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 2, figsize=(13, 9), constrained_layout=True)
+    # top row: the distance to the fixed point θ*(α_N) of the α each run ends with, one panel per algorithm,
+    # so that settling (the distance falls to rounding) and chattering (it stays up) read at a glance
+    fig, axes = plt.subplots(2, 3, figsize=(15, 8.5), constrained_layout=True)
     n = np.arange(1, N + 1)
+    stars = {}
+    for i, name in enumerate(algorithms):
+        ax = axes[0, i]
+        floor = np.inf
+        for label, style in ((name, "-"), (name + " + AOR", "--")):
+            r = runs[label]
+            alpha_n = float(r.alphas[-1])
+            if alpha_n not in stars:
+                stars[alpha_n] = fixed_point(system, alpha_n)
+            star = stars[alpha_n]
+            band = ROUNDING * max(float(np.linalg.norm(star)), 1e-300)
+            floor = min(floor, band)
+            distance = np.maximum(np.linalg.norm(r.thetas - star, axis=1), band / 2)
+            ax.semilogy(n, distance, style, color="C0" if style == "-" else "C1", lw=0.9,
+                        label=f"{'with' if style == '--' else 'without'} AOR: {verdict(r).describe(brief=True)}")
+        ax.axhspan(floor / 4, floor, color="0.85", zorder=0, label="θ_n = θ* up to float rounding")
+        ax.set_title(name)
+        ax.set_xlabel("n")
+        ax.set_ylabel(r"$\|\theta_n - \theta^*(\alpha_N)\|$")
+        ax.legend(fontsize=7, loc="upper right")
     for i, name in enumerate(algorithms):
         for label, style in ((name, "-"), (name + " + AOR", "--")):
             r = runs[label]
-            axes[0, 0].plot(n, r.thetas[:, 0], style, color=f"C{i}", lw=0.9, label=label)
-            axes[0, 1].plot(n, r.alphas, style, color=f"C{i}", label=label)
-            axes[1, 0].plot(n, np.cumsum(r.regrets), style, color=f"C{i}", label=label)
-    axes[0, 0].set_ylabel("θ_n")
-    axes[0, 0].set_title("iterates: plain (solid) chatter, with AOR (dashed) settle")
-    axes[0, 0].legend(fontsize=7)
-    axes[0, 1].set_ylabel("α_n")
-    axes[0, 1].set_title("AOR's regularization weight α_n")
-    axes[1, 0].set_ylabel("cumulative dynamic regret R_D")
-    axes[1, 0].set_yscale("log")
-    axes[1, 0].set_title("dynamic regret")
-    for ax in (axes[0, 0], axes[0, 1], axes[1, 0]):
+            axes[1, 0].plot(n, r.alphas, style, color=f"C{i}", label=label)
+            axes[1, 1].plot(n, np.cumsum(r.regrets), style, color=f"C{i}", label=label)
+    axes[1, 0].set_ylabel("α_n")
+    axes[1, 0].set_title("AOR's regularization weight α_n (plain runs: the problem's α)")
+    axes[1, 0].legend(fontsize=7)
+    axes[1, 1].set_ylabel("cumulative dynamic regret R_D")
+    axes[1, 1].set_yscale("log")
+    axes[1, 1].set_title("dynamic regret (solid: without AOR, dashed: with)")
+    for ax in (axes[1, 0], axes[1, 1]):
         ax.set_xlabel("n")
-    ax = axes[1, 1]
+    fig.suptitle("distance to θ*(α_N), the fixed point at the α each run ends with: plain IG and MIG chatter "
+                 "around it; with AOR their distance falls to float rounding")
+    ax = axes[1, 2]
     ax.loglog(table[:, 0], table[:, 3], "o-", color="C3", label="imitation error e(θ*(α))")
     ax.set_xlabel("fixed α")
     ax.set_ylabel("e(θ*(α))", color="C3")
