@@ -152,7 +152,6 @@ def test_cli_check_experiment_cartpole_json(capsys):
     """`regretlab check --experiment cartpole --force 10`: hard cart-pole's sign policy makes F jump."""
     import json
 
-    pytest.importorskip("gymnasium")
     from regretlab.cli import main
 
     assert main(["check", "--experiment", "cartpole", "--force", "10", "--samples", "4", "--sweep", "3",

@@ -205,7 +205,8 @@ def test_noise_moves_the_best_response():
 
 
 def test_from_noisy_statespace_uses_G_QN_Gt():
-    control = pytest.importorskip("control")
+    import control
+
     plant = control.ss([[1.0, 0.1], [0.0, 1.0]], [[0.0], [0.1]], np.eye(2), np.zeros((2, 1)), dt=0.1)
     G = np.array([[0.0], [1.0]])
     sys = LinearSystem.from_noisy_statespace(plant, [[-3.0, -2.5]], [1.0, 0.0], 20, noise_input=G,
