@@ -50,11 +50,13 @@ def random_abk(rng, m: int, p: int, kind: str = "stable") -> tuple[np.ndarray, n
 
 def random_system(rng, m: int = 1, p: int = 1, kind: str = "stable", steps: int | None = None,
                   alpha: float | None = None, width: float | None = None, set_kind: str = "box",
-                  reduction: str = "mean", offset: bool = True) -> LinearSystem:
+                  reduction: str = "mean", offset: bool = True, noise: float = 0.0) -> LinearSystem:
     """A random :class:`LinearSystem` with Θ = box (or ball) of half-width ``width`` around θ_sup = Kᵀ.
 
     Defaults: N ∈ [5, 30]; ridge weight log-uniform in [0.02, 2] (in [20, 200] for "regularized");
-    width ∈ [0.05, 0.4]·(1 + |θ_sup|); θ₁ uniform in Θ; k ~ 0.1·N(0, I) when ``offset``.
+    width ∈ [0.05, 0.4]·(1 + |θ_sup|); θ₁ uniform in Θ; k ~ 0.1·N(0, I) when ``offset``. ``noise`` > 0
+    adds Gaussian noise (docs/system-format.md, ``[noise]``): W = noise·LLᵀ/m and s1_cov = noise·L₁L₁ᵀ/m with
+    L, L₁ standard normal m × m (drawn after everything else, so the noiseless part is unchanged).
     """
     A, B, K = random_abk(rng, m, p, kind)
     steps = int(rng.integers(5, 31)) if steps is None else steps
@@ -76,7 +78,12 @@ def random_system(rng, m: int = 1, p: int = 1, kind: str = "stable", steps: int 
         theta1 = theta_sup + r * rng.random() * u / np.linalg.norm(u)
     else:
         raise ValueError(f"set_kind must be 'box' or 'ball', got {set_kind!r}")
-    return LinearSystem(A, B, K, s1, steps, k=k, alpha=alpha, reduction=reduction, theta_set=ts, theta1=theta1)
+    W = s1_cov = None
+    if noise > 0:
+        L, L1 = rng.normal(size=(2, m, m))
+        W, s1_cov = noise * L @ L.T / m, noise * L1 @ L1.T / m
+    return LinearSystem(A, B, K, s1, steps, k=k, alpha=alpha, reduction=reduction, theta_set=ts, theta1=theta1,
+                        W=W, s1_cov=s1_cov)
 
 
 def dims(max_dim: int = 6):

@@ -18,8 +18,8 @@
 
 Everything here talks to a problem through the :class:`~regretlab.problems.base.Problem` protocol
 (``loss_at``, ``theta_set``, ``theta1``, ``dim``); only :func:`gradient_jacobian` has an exact fast path
-for a :class:`~regretlab.problems.linear.LinearSystem` (forward-mode rollout derivatives), with central
-differences of ``loss_at(θ').grad(θ)`` for any other problem.
+for a :class:`~regretlab.problems.linear.LinearSystem` (forward-mode derivatives of the rollout, or of the
+moments of a noisy one), with central differences of ``loss_at(θ').grad(θ)`` for any other problem.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ from ..errors import InputError, RolloutOverflowError
 from ..problems.linear import LinearSystem
 from ..sets import Ball, Box, Free
 from .constants import extremize, sample_theta_set
+from .moments import moment_recursion
 from .rollout import rollout_derivatives
 
 #: errors that make one F or J_F evaluation fail without making the search fail
@@ -73,17 +74,25 @@ def pinned_coordinates(theta_set) -> np.ndarray:
 def gradient_jacobian(problem, theta_gen, theta, rel_step: float = 1e-6) -> np.ndarray:
     """∂_{θ'}∇f_{θ'}(θ) (d × d, entry [k, j] = ∂(∇f_{θ'}(θ))_k/∂θ'_j), the matrix of Assumption 4.
 
-    For a noiseless :class:`LinearSystem`, exact (forward-mode derivatives of the rollout); for any
-    other problem (a noisy system's expected loss included), central differences of ``problem.loss_at(θ' ± h e_j).grad(θ)`` with h = ``rel_step``·(1 +
+    For a :class:`LinearSystem` with the ridge loss, exact: forward-mode derivatives of the rollout, or of
+    the moment recursion of the expected loss when the system has noise (:mod:`.moments`). For any other
+    problem, central differences of ``problem.loss_at(θ' ± h e_j).grad(θ)`` with h = ``rel_step``·(1 +
     |θ'_j|) (2d rollouts, relative error ≈ 1e-8 for smooth problems).
     """
     g = np.asarray(theta_gen, dtype=float)
     x = np.asarray(theta, dtype=float)
-    if isinstance(problem, LinearSystem) and not problem.noisy and problem.loss is None:
-        R = rollout_derivatives(problem, g)
-        if not R.finite[0]:
+    if isinstance(problem, LinearSystem) and problem.loss is None:
+        if problem.noisy:
+            S = moment_recursion(problem, g, order=1)
+            finite, dgram, dcross = S.finite[0], S.dgram[0], S.dcross[0]
+        else:
+            R = rollout_derivatives(problem, g)
+            finite, dgram, dcross = R.finite[0], R.dG[0], R.dC[0]
+        if not finite:
             raise RolloutOverflowError(f"rollout of θ' = {g.tolist()} overflows", theta=g)
-        return R.jacobian(x)[0]
+        # column j = vec(2(∂_jΓ θ − ∂_jC))
+        cols = 2.0 * (dgram @ x.reshape(problem.m, problem.p) - dcross)
+        return cols.reshape(problem.dim, -1).T
     d = problem.dim
     out = np.empty((d, d))
     for j in range(d):
