@@ -1,4 +1,4 @@
-"""Random linear systems for property tests — hypothesis strategies and a seeded numpy generator.
+"""Random linear systems, sets Θ and convex losses for property tests — hypothesis strategies.
 
 :func:`random_system` draws (A, B, K) and a :class:`LinearSystem` deterministically from a numpy
 ``Generator``: A with a prescribed spectral radius (stable < 1 or unstable > 1), B generic, and an LQR
@@ -14,6 +14,13 @@ the sizes, the kind and a seed), so users can test their own claims the same way
 
 ``kinds``: "stable" (ρ(A) < 1), "unstable" (ρ(A) > 1, Θ may contain unstable closed loops) and
 "regularized" (a large ridge weight, where the theorems' conditions tend to hold).
+
+:func:`theta_sets` and :func:`convex_losses` draw sets Θ and the logistic, Huber and hinge losses from
+arrays (``hypothesis.extra.numpy``), e.g. with the conformance suite:
+
+    @given(convex_losses(), st.integers(0, 100))
+    def test_my_loss_claim(loss, seed):
+        check_loss(loss, seed=seed)
 """
 
 from __future__ import annotations
@@ -134,3 +141,85 @@ def points_in(theta_set, n: int):
         # the cube [−1, 1]^d scaled into the ball of the same centre: θ = c + r u/√d, u ∈ [−1, 1]^d
         return unit.map(lambda u: theta_set.center + theta_set.radius * (2 * u - 1) / np.sqrt(d))
     raise TypeError(f"points_in needs a box or a ball, got {type(theta_set).__name__}")
+
+
+def _finite(low: float, high: float):
+    from hypothesis import strategies as st
+
+    return st.floats(low, high, allow_nan=False, allow_infinity=False, allow_subnormal=False)
+
+
+def theta_sets(dim: int, kinds=("free", "box", "ball")):
+    """Strategy of Θ ⊂ R^dim: all of R^dim, a box (lower bound and widths drawn as arrays) or a ball.
+
+    Parameters
+    ----------
+    dim : int
+        The dimension d of Θ.
+    kinds : sequence of str, default ("free", "box", "ball")
+        Which kinds of set to draw.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+        Of :class:`~regretlab.sets.Free`, :class:`~regretlab.sets.Box` and :class:`~regretlab.sets.Ball`.
+    """
+    from hypothesis import strategies as st
+    from hypothesis.extra import numpy as hnp
+
+    from ..sets import Free
+
+    def vector(low, high):
+        return hnp.arrays(np.float64, dim, elements=_finite(low, high))
+
+    options = {
+        "free": st.just(Free(dim)),
+        "box": st.tuples(vector(-1.5, 0.2), vector(0.1, 1.5)).map(lambda t: Box(t[0], t[0] + t[1])),
+        "ball": st.tuples(vector(-0.5, 0.5), _finite(0.1, 1.5)).map(lambda t: Ball(t[0], t[1])),
+    }
+    return st.one_of(*(options[kind] for kind in kinds))
+
+
+def convex_losses(kinds=("logistic", "huber", "hinge"), max_samples: int = 14, max_dim: int = 4):
+    """Strategy of the convex losses of :mod:`regretlab.losses.convex` with drawn data arrays.
+
+    States S (n × m, entries in [−3, 3]), labels (±1 for the logistic and hinge losses, in [−5, 5] for
+    Huber), α ∈ [0.02, 5], δ ∈ [0.2, 3] (Huber), and either one weight c ∈ {1/n, 0.3, 1} or per-sample
+    weights c_t ∈ [0, 2] — all drawn with ``hypothesis.extra.numpy``, so that failures shrink.
+
+    Parameters
+    ----------
+    kinds : sequence of str, default ("logistic", "huber", "hinge")
+        Which losses to draw.
+    max_samples : int, default 14
+        The largest n.
+    max_dim : int, default 4
+        The largest m.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+        Of :class:`~regretlab.losses.convex.LogisticLoss`, :class:`~regretlab.losses.convex.HuberLoss`
+        and :class:`~regretlab.losses.convex.HingeLoss`.
+    """
+    from hypothesis import strategies as st
+    from hypothesis.extra import numpy as hnp
+
+    from ..losses.convex import HingeLoss, HuberLoss, LogisticLoss
+
+    @st.composite
+    def build(draw):
+        kind = draw(st.sampled_from(list(kinds)))
+        n, m = draw(st.integers(1, max_samples)), draw(st.integers(1, max_dim))
+        S = draw(hnp.arrays(np.float64, (n, m), elements=_finite(-3.0, 3.0)))
+        alpha = draw(_finite(0.02, 5.0))
+        weighting = draw(st.one_of(st.sampled_from([1.0 / n, 0.3, 1.0]),
+                                   hnp.arrays(np.float64, n, elements=_finite(0.0, 2.0))))
+        weights = {"weights": weighting} if isinstance(weighting, np.ndarray) else {"weight": weighting}
+        if kind == "huber":
+            y = draw(hnp.arrays(np.float64, n, elements=_finite(-5.0, 5.0)))
+            return HuberLoss(S, y, alpha, delta=draw(_finite(0.2, 3.0)), **weights)
+        y = draw(hnp.arrays(np.float64, n, elements=st.sampled_from([-1.0, 1.0])))
+        return (LogisticLoss if kind == "logistic" else HingeLoss)(S, y, alpha, **weights)
+
+    return build()
