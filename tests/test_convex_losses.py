@@ -10,26 +10,29 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import cvxpy as cp
 import numpy as np
 import pytest
+from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import CLARABEL
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize
 
 from regretlab.errors import InputError, NotStronglyConvexError, SolverFailure
 from regretlab.losses import HingeLoss, HuberLoss, LogisticLoss, RidgeLoss
-from regretlab.losses import convex as convex_mod
+from regretlab.losses.convex import SOLVER_ORDER, clear_problem_cache
+from regretlab.losses.convex.cache import cache_size, cached_problem, padded_rows
 from regretlab.sets import Ball, Box, Free
+from regretlab.testing import check_loss
+from regretlab.testing.strategies import convex_losses, theta_sets
 
 FAST = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 SOLVES = settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 KINDS = ("logistic", "huber", "hinge")
 
 
-# ------------------------------------------------------------------------------------------------
-# strategies
-# ------------------------------------------------------------------------------------------------
 def make_loss(kind, seed, n, m, alpha, weight=None, delta=0.7):
+    """A loss on random data with a planted θ (labels correlated with the states, as a learner's are)."""
     rng = np.random.default_rng(seed)
     S = rng.normal(size=(n, m)) * rng.uniform(0.3, 2.0)
     truth = rng.normal(size=m) * 2
@@ -41,29 +44,20 @@ def make_loss(kind, seed, n, m, alpha, weight=None, delta=0.7):
     return (LogisticLoss if kind == "logistic" else HingeLoss)(S, y, alpha, c)
 
 
-@st.composite
-def instances(draw, kinds=KINDS, max_n=14, max_m=4):
-    kind = draw(st.sampled_from(kinds))
-    seed = draw(st.integers(0, 2**31 - 1))
-    n = draw(st.integers(1, max_n))
-    m = draw(st.integers(1, max_m))
-    alpha = draw(st.floats(0.02, 5.0))
-    weight = draw(st.sampled_from([None, 1.0, 0.3]))
-    delta = draw(st.floats(0.2, 3.0))
-    return make_loss(kind, seed, n, m, alpha, weight, delta)
+def points(dim):
+    """Strategy of a point θ ∈ R^dim (entries in [−3, 3]), as an array."""
+    from hypothesis.extra import numpy as hnp
+
+    return hnp.arrays(np.float64, dim, elements=st.floats(-3, 3, allow_subnormal=False))
 
 
-@st.composite
-def theta_sets(draw, m):
-    kind = draw(st.sampled_from(["free", "box", "ball"]))
-    seed = draw(st.integers(0, 2**31 - 1))
-    rng = np.random.default_rng(seed)
-    if kind == "free":
-        return Free(m)
-    if kind == "box":
-        lower = rng.uniform(-1.5, 0.2, size=m)
-        return Box(lower, lower + rng.uniform(0.1, 1.5, size=m))
-    return Ball(rng.uniform(-0.5, 0.5, size=m), float(rng.uniform(0.1, 1.5)))
+def directions(dim):
+    """Strategy of a direction in R^dim with entries ±[0.05, 3] (never zero), as an array."""
+    from hypothesis.extra import numpy as hnp
+
+    sizes = hnp.arrays(np.float64, dim, elements=st.floats(0.05, 3))
+    signs = hnp.arrays(np.float64, dim, elements=st.sampled_from([-1.0, 1.0]))
+    return st.tuples(signs, sizes).map(lambda t: t[0] * t[1])
 
 
 def fd_grad(f, x, h=1e-6):
@@ -89,9 +83,10 @@ def off_kinks(loss, x, margin=1e-3):
 # value, gradient, Hessian
 # ------------------------------------------------------------------------------------------------
 @FAST
-@given(instances(), st.integers(0, 2**31 - 1))
-def test_value_matches_definition_and_grad_matches_finite_differences(loss, seed):
-    x = np.random.default_rng(seed).normal(size=loss.dim)
+@given(st.data())
+def test_value_matches_definition_and_grad_matches_finite_differences(data):
+    loss = data.draw(convex_losses())
+    x = data.draw(points(loss.dim))
     z = loss.states @ x
     y, c = loss.labels, loss.weights
     if isinstance(loss, LogisticLoss):
@@ -108,9 +103,10 @@ def test_value_matches_definition_and_grad_matches_finite_differences(loss, seed
 
 
 @FAST
-@given(instances(), st.integers(0, 2**31 - 1))
-def test_hessian_matches_finite_differences_of_the_gradient(loss, seed):
-    x = np.random.default_rng(seed).normal(size=loss.dim)
+@given(st.data())
+def test_hessian_matches_finite_differences_of_the_gradient(data):
+    loss = data.draw(convex_losses())
+    x = data.draw(points(loss.dim))
     assume(off_kinks(loss, x))
     H = loss.hessian(x)
     np.testing.assert_allclose(H, H.T, atol=1e-14)
@@ -120,15 +116,18 @@ def test_hessian_matches_finite_differences_of_the_gradient(loss, seed):
 
 
 @FAST
-@given(instances(), st.integers(0, 2**31 - 1))
-def test_declared_strong_convexity_and_smoothness_hold_on_secants_and_hessians(loss, seed):
-    rng = np.random.default_rng(seed)
+@given(st.data())
+def test_declared_strong_convexity_and_smoothness_hold_on_secants_and_hessians(data):
+    from hypothesis.extra import numpy as hnp
+
+    loss = data.draw(convex_losses())
     alpha, gamma = loss.strong_convexity, loss.smoothness
     assert alpha == loss.alpha > 0
-    for _ in range(20):
-        scale = 10 ** rng.uniform(-3, 1)
-        x1 = rng.normal(size=loss.dim) * 3
-        x2 = x1 + scale * rng.normal(size=loss.dim)
+    starts = data.draw(hnp.arrays(np.float64, (10, loss.dim), elements=st.floats(-9, 9, allow_subnormal=False)))
+    steps = [data.draw(directions(loss.dim)) for _ in range(10)]  # never zero, so x2 ≠ x1
+    scales = data.draw(hnp.arrays(np.float64, 10, elements=st.floats(-3, 1)))
+    for x1, step, log_scale in zip(starts, steps, scales):
+        x2 = x1 + 10**log_scale * step
         d = x1 - x2
         dg = loss.grad(x1) - loss.grad(x2)
         # Assumption 1 (monotonicity form, valid for subgradients too): ⟨g1 − g2, d⟩ ≥ α‖d‖²
@@ -141,6 +140,17 @@ def test_declared_strong_convexity_and_smoothness_hold_on_secants_and_hessians(l
             # Assumption 2: ‖g1 − g2‖ ≤ γ‖d‖, and the Hessian's top eigenvalue ≤ γ
             assert np.linalg.norm(dg) <= gamma * np.linalg.norm(d) * (1 + 1e-9) + 1e-13
             assert eig[-1] <= gamma * (1 + 1e-12)
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_the_conformance_suite_passes_on_drawn_losses(data):
+    """regretlab.testing.check_loss: ∇f and ∇²f against finite differences, the declared α_f and γ_f against
+    the Hessian's eigenvalues and the strong-convexity inequality, argmin against optimality and scipy."""
+    loss = data.draw(convex_losses())
+    theta_set = data.draw(theta_sets(loss.dim))
+    ran = check_loss(loss, theta_set, seed=data.draw(st.integers(0, 2**32 - 1)))
+    assert {"grad", "hessian", "strong_convexity", "smoothness", "argmin"} <= set(ran)
 
 
 def test_declared_gamma_is_attained_for_logistic_and_huber():
@@ -205,7 +215,7 @@ def scipy_argmin(loss, theta_set):
 @SOLVES
 @given(st.data())
 def test_argmin_matches_scipy_and_is_certified(data):
-    loss = data.draw(instances())
+    loss = data.draw(convex_losses())
     theta_set = data.draw(theta_sets(loss.dim))
     sol = loss.argmin(theta_set)
     cert = sol.certificate
@@ -231,18 +241,27 @@ def test_argmin_matches_scipy_and_is_certified(data):
 
 
 @SOLVES
-@given(st.integers(0, 2**31 - 1), st.integers(1, 4), st.floats(0.05, 2.0))
-def test_huber_with_all_residuals_quadratic_equals_the_exact_ridge_solution(seed, m, alpha):
-    """δ beyond every residual: f is exactly RidgeLoss's quadratic, whose argmin is closed form / active set."""
-    rng = np.random.default_rng(seed)
-    S = rng.normal(size=(12, m))
-    y = S @ rng.normal(size=m) + 0.1 * rng.normal(size=12)
-    hub = HuberLoss(S, y, alpha, 1 / 12, delta=1e6)
+@given(st.data())
+def test_huber_with_all_residuals_quadratic_equals_the_exact_ridge_solution(data):
+    """δ beyond every residual: f is exactly RidgeLoss's quadratic, whose argmin is closed form / active set.
+
+    δ ranges over 1e2 … 1e6 (|residuals| ≤ 40 here), where the conic model's weights 2δc_t are large."""
+    from hypothesis.extra import numpy as hnp
+
+    m = data.draw(st.integers(1, 4))
+    entries = st.floats(-2, 2, allow_subnormal=False)
+    S = data.draw(hnp.arrays(np.float64, (12, m), elements=entries))
+    truth = data.draw(hnp.arrays(np.float64, m, elements=entries))
+    noise = data.draw(hnp.arrays(np.float64, 12, elements=st.floats(-0.1, 0.1)))
+    alpha, delta = data.draw(st.floats(0.05, 2.0)), 10 ** data.draw(st.floats(2, 6))
+    y = S @ truth + noise
+    hub = HuberLoss(S, y, alpha, 1 / 12, delta=delta)
     ridge = RidgeLoss.from_data(S, y[:, None], alpha, 1 / 12)
     for theta_set in (Free(m), Box(-0.3 * np.ones(m), 0.2 * np.ones(m)), Ball(np.zeros(m), 0.4)):
         a, b = hub.argmin(theta_set), ridge.argmin(theta_set)
         np.testing.assert_allclose(a.theta, b.theta, rtol=1e-10, atol=1e-12)
         assert a.value == pytest.approx(b.value, rel=1e-12)
+        assert np.abs(S @ a.theta - y).max() < delta and a.certificate.kkt_residual <= 1e-9
 
 
 def test_bigger_logistic_instances_reach_full_precision():
@@ -260,7 +279,7 @@ def test_bigger_logistic_instances_reach_full_precision():
 @SOLVES
 @given(st.data())
 def test_hinge_certificate_small_at_solution_and_large_when_perturbed(data):
-    loss = data.draw(instances(kinds=("hinge",)))
+    loss = data.draw(convex_losses(kinds=("hinge",)))
     theta_set = data.draw(theta_sets(loss.dim))
     sol = loss.argmin(theta_set)
     n = loss.n_samples
@@ -268,8 +287,7 @@ def test_hinge_certificate_small_at_solution_and_large_when_perturbed(data):
     assert lam.shape == (n,) and np.all(lam >= 0) and np.all(lam <= loss.weights)
     assert loss.kkt_residual(sol.theta, lam, theta_set) <= 1e-9
     assert loss.duality_gap(sol.theta, lam, theta_set) <= 1e-9 * (1 + abs(sol.value))
-    rng = np.random.default_rng(data.draw(st.integers(0, 2**31 - 1)))
-    d = rng.normal(size=loss.dim)
+    d = data.draw(directions(loss.dim))
     d *= 0.1 / np.linalg.norm(d)
     bad = theta_set.project(sol.theta + d)
     assume(np.linalg.norm(bad - sol.theta) > 1e-3)
@@ -283,120 +301,96 @@ def test_hinge_certificate_small_at_solution_and_large_when_perturbed(data):
 # ------------------------------------------------------------------------------------------------
 # solver fallbacks
 # ------------------------------------------------------------------------------------------------
-def _patch_solve(monkeypatch, failing, mode="raise"):
-    """Make the solvers in ``failing`` fail: raise SolverError (InsufficientProgress), or (mode "status")
-    return a non-optimal status. Both of argmin's Clarabel paths are patched: Problem.solve and the lean
-    re-solve. Returns the list of solvers Problem.solve was called with."""
-    import cvxpy as cp
+class InsufficientProgress(CLARABEL):
+    """Clarabel stopping with InsufficientProgress, as it does on badly scaled problems: a cvxpy custom
+    solver (an instance passed as ``solver=``; cvxpy requires a name of its own)."""
 
-    real = cp.Problem.solve
-    calls = []
+    def __init__(self, name="CLARABEL_STALLS"):
+        super().__init__()
+        self._name = name
 
-    def fake(self, *args, solver=None, **kwargs):
-        calls.append(solver)
-        if solver in failing:
-            if mode == "raise":
-                raise cp.error.SolverError(f"Solver '{solver}' failed. InsufficientProgress (forced by test)")
-            out = real(self, *args, solver=solver, **kwargs)
-            self._status = cp.INFEASIBLE_INACCURATE
-            return out
-        return real(self, *args, solver=solver, **kwargs)
+    def name(self):
+        return self._name
 
-    def fake_lean(self, options):
-        calls.append("CLARABEL-lean")
-        raise cp.error.SolverError("Solver 'CLARABEL' failed (status InsufficientProgress, forced by test)")
+    def solve_via_data(self, *args, **kwargs):
+        raise cp.error.SolverError(f"Solver '{self._name}' failed. InsufficientProgress (forced by the test)")
 
-    monkeypatch.setattr(cp.Problem, "solve", fake)
-    if "CLARABEL" in failing:
-        monkeypatch.setattr(convex_mod._LeanClarabel, "solve", fake_lean)
-    return calls
+
+class Reports(CLARABEL):
+    """Clarabel whose solution is reported with another status (e.g. infeasible_inaccurate)."""
+
+    def __init__(self, status):
+        super().__init__()
+        self.status = status
+
+    def name(self):
+        return f"CLARABEL_SAYS_{self.status.upper()}"
+
+    def invert(self, solution, inverse_data):
+        out = super().invert(solution, inverse_data)
+        out.status = self.status
+        if self.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):  # cvxpy keeps no point then
+            out.primal_vars, out.dual_vars, out.opt_val = {}, {}, np.inf
+        return out
+
+
+def test_default_order_is_clarabel_then_scs_and_clarabel_solves_first_time():
+    assert SOLVER_ORDER[:2] == ("CLARABEL", "SCS")
+    for kind in KINDS:
+        cert = make_loss(kind, 5, 20, 3, 0.2).argmin(Box(-0.5 * np.ones(3), 0.5 * np.ones(3))).certificate
+        assert cert.method.startswith("CLARABEL+") and cert.note == ""
 
 
 @pytest.mark.parametrize("kind", KINDS)
-@pytest.mark.parametrize("mode,lean", [("raise", True), ("raise", False), ("status", False)])
-def test_clarabel_failure_falls_back_and_says_so(monkeypatch, kind, mode, lean):
+@pytest.mark.parametrize("failing", [InsufficientProgress(), Reports(cp.INFEASIBLE_INACCURATE)],
+                         ids=["raise", "status"])
+def test_clarabel_failure_falls_back_and_says_so(kind, failing):
     loss = make_loss(kind, 5, 20, 3, 0.2)
     box = Box(-0.5 * np.ones(3), 0.5 * np.ones(3))
     expected = loss.argmin(box)
-    monkeypatch.setattr(type(loss), "lean_resolve", lean)
-    calls = _patch_solve(monkeypatch, {"CLARABEL"}, mode)
-    sol = loss.argmin(box)
-    if lean:  # the direct re-solve fails, then Clarabel through Problem.solve, then SCS
-        assert calls[:3] == ["CLARABEL-lean", "CLARABEL", "SCS"]
-    else:
-        assert calls[:2] == ["CLARABEL", "SCS"]
+    sol = loss.argmin(box, solvers=[failing, "SCS"])
     note = sol.certificate.note
-    assert "CLARABEL" in note and ("SolverError" in note if mode == "raise" else "infeasible_inaccurate" in note)
-    assert "InsufficientProgress" in note or mode == "status"
-    assert "solved by SCS" in note and "SCS" in sol.certificate.method
+    assert note.startswith(failing.name())
+    if isinstance(failing, InsufficientProgress):
+        assert "SolverError" in note and "InsufficientProgress" in note
+    else:
+        assert "infeasible_inaccurate" in note
+    assert "solved by SCS" in note and sol.certificate.method.startswith("SCS+")
     np.testing.assert_allclose(sol.theta, expected.theta, atol=1e-9)
     assert sol.certificate.kkt_residual <= 1e-9
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_direct_resolve_failure_retries_clarabel_through_problem_solve(monkeypatch, kind):
-    import cvxpy as cp
-
+def test_an_inaccurate_point_is_polished_to_an_exact_one_and_says_so(kind):
     loss = make_loss(kind, 7, 30, 3, 0.2)
     box = Box(-0.5 * np.ones(3), 0.5 * np.ones(3))
     expected = loss.argmin(box)
-
-    def fail(self, options):
-        raise cp.error.SolverError("Solver 'CLARABEL' failed (status InsufficientProgress, forced by test)")
-
-    monkeypatch.setattr(convex_mod._LeanClarabel, "solve", fail)
-    sol = loss.argmin(box)
-    assert convex_mod.LEAN_LABEL in sol.certificate.note and "solved by CLARABEL" in sol.certificate.note
-    assert sol.certificate.method.startswith("CLARABEL")
+    sol = loss.argmin(box, solvers=[Reports(cp.OPTIMAL_INACCURATE)])
+    assert "status optimal_inaccurate, polished to" in sol.certificate.note
+    assert sol.certificate.kkt_residual <= 1e-9
     np.testing.assert_allclose(sol.theta, expected.theta, atol=1e-10)
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_all_solvers_failing_raises_solver_failure_naming_them(monkeypatch, kind):
-    import cvxpy as cp
-
+def test_all_solvers_failing_raises_solver_failure_naming_them(kind):
     loss = make_loss(kind, 6, 10, 2, 0.2)
-    loss.argmin(Free(2))  # so that the lean re-solve exists and must be failed too
-    _patch_solve(monkeypatch, set(cp.installed_solvers()))
     with pytest.raises(SolverFailure) as info:
-        loss.argmin(Free(2))
+        loss.argmin(Free(2), solvers=[InsufficientProgress("CLARABEL_STALLS"), InsufficientProgress("SCS_STALLS"),
+                                      "NOT_INSTALLED"])
     message = str(info.value)
-    assert "CLARABEL" in message and "SCS" in message and "InsufficientProgress" in message
-
-
-@pytest.mark.parametrize("kind", KINDS)
-def test_lean_resolve_agrees_with_problem_solve_and_degrades_safely(monkeypatch, kind):
-    """The lean DPP re-solve is verified against cvxpy at build time; if it cannot be built, Problem.solve is used."""
-    losses = [make_loss(kind, s, 40, 3, 0.2) for s in range(3)]
-    ball = Ball(np.array([0.1, 0.0, -0.2]), 0.6)
-    convex_mod.clear_problem_cache()
-    with_lean = [loss.argmin(ball) for loss in losses]
-    (entry,) = convex_mod._PROBLEMS.values()
-    assert isinstance(entry.lean, convex_mod._LeanClarabel)
-    monkeypatch.setattr(type(losses[0]), "lean_resolve", False)
-    without = [loss.argmin(ball) for loss in losses]
-    for a, b in zip(with_lean, without):
-        np.testing.assert_allclose(a.theta, b.theta, atol=1e-12)
-    monkeypatch.undo()
-
-    def broken(self, *args, **kwargs):
-        raise ValueError("cvxpy internals changed (simulated)")
-
-    monkeypatch.setattr(convex_mod._LeanClarabel, "__init__", broken)
-    convex_mod.clear_problem_cache()
-    again = [loss.argmin(ball) for loss in losses]
-    (entry,) = convex_mod._PROBLEMS.values()
-    assert entry.lean is False
-    for a, b in zip(with_lean, again):
-        np.testing.assert_allclose(a.theta, b.theta, atol=1e-12)
+    assert "CLARABEL_STALLS" in message and "SCS_STALLS" in message and "InsufficientProgress" in message
+    assert message.index("CLARABEL_STALLS") < message.index("SCS_STALLS") and "NOT_INSTALLED" not in message
+    with pytest.raises(SolverFailure, match="no installed solver"):
+        loss.argmin(Free(2), solvers=["NOT_INSTALLED"])
 
 
 # ------------------------------------------------------------------------------------------------
 # algebra: DAgger's Σ f_m, with_alpha
 # ------------------------------------------------------------------------------------------------
 @SOLVES
-@given(st.sampled_from(KINDS), st.integers(0, 2**31 - 1), st.integers(1, 8), st.integers(1, 8), st.integers(1, 3))
-def test_sum_of_losses_equals_the_loss_on_pooled_data(kind, seed, n1, n2, m):
+@given(st.sampled_from(KINDS), st.integers(0, 2**31 - 1), st.integers(1, 8), st.integers(1, 8), st.data())
+def test_sum_of_losses_equals_the_loss_on_pooled_data(kind, seed, n1, n2, data):
+    m = data.draw(st.integers(1, 3))
     a = make_loss(kind, seed, n1, m, 0.3, weight=1 / n1, delta=0.8)
     b = make_loss(kind, seed + 1, n2, m, 0.7, weight=2.0, delta=0.8)
     total = a + b
@@ -406,7 +400,7 @@ def test_sum_of_losses_equals_the_loss_on_pooled_data(kind, seed, n1, n2, m):
     kwargs = {"delta": 0.8} if kind == "huber" else {}
     pooled = type(a)(S, y, 1.0, weights=w, **kwargs)
     assert total.alpha == pytest.approx(1.0) and total.n_samples == n1 + n2
-    x = np.random.default_rng(seed).normal(size=m)
+    x = data.draw(points(m))
     assert total.value(x) == pytest.approx(a.value(x) + b.value(x), rel=1e-12)
     assert total.value(x) == pytest.approx(pooled.value(x), rel=1e-12)
     np.testing.assert_allclose(total.grad(x), a.grad(x) + b.grad(x), rtol=1e-12, atol=1e-12)
@@ -436,18 +430,28 @@ def test_with_alpha_and_addition_rules():
 # the DPP cache
 # ------------------------------------------------------------------------------------------------
 def test_problem_is_built_once_per_shape_and_reused():
-    convex_mod.clear_problem_cache()
+    clear_problem_cache()
     box = Box(-np.ones(3), np.ones(3))
     losses = [make_loss("huber", s, 50 + s, 3, 0.2) for s in range(4)]  # 50..53 samples share a bucket
+    assert {padded_rows(loss.n_samples) for loss in losses} == {56}
     for loss in losses:
         loss.argmin(box)
-    assert len(convex_mod._PROBLEMS) == 1
-    (entry,) = convex_mod._PROBLEMS.values()
+    assert cache_size() == 1
+    entry = cached_problem(HuberLoss, 56, 3, box)
     problem = entry.problem
     losses[0].argmin(Box(-2 * np.ones(3), np.ones(3)))  # another box: same problem, new parameter values
-    assert len(convex_mod._PROBLEMS) == 1 and entry.problem is problem and problem.is_dpp()
+    assert cache_size() == 1 and cached_problem(HuberLoss, 56, 3, box).problem is problem and problem.is_dpp()
+    np.testing.assert_array_equal(entry.set_parameters["lower"].value, -2 * np.ones(3))
     losses[0].argmin(Ball(np.zeros(3), 1.0))
-    assert len(convex_mod._PROBLEMS) == 2
+    assert cache_size() == 2
+    clear_problem_cache()
+    assert cache_size() == 0
+
+
+def test_padded_rows_are_a_few_sizes_per_octave():
+    sizes = [padded_rows(n) for n in range(1, 4097)]
+    assert all(p >= n for n, p in zip(range(1, 4097), sizes)) and sizes[:8] == [8] * 8
+    assert len(set(sizes)) <= 8 * 10 and all(p <= 1.25 * n + 8 for n, p in zip(range(1, 4097), sizes))
 
 
 # ------------------------------------------------------------------------------------------------
