@@ -1,27 +1,30 @@
-"""Benchmark: DPP re-solve of the cached cvxpy problem vs rebuilding the Problem each iteration.
+"""Benchmark: the DPP re-solve behind the convex losses' ``argmin``, against two baselines.
 
 For each convex loss of :mod:`regretlab.losses.convex` (logistic, Huber, hinge, each + (α/2)‖θ‖²) at
-n = 200 samples and m ∈ {4, 16}, over a box Θ, a sequence of per-iteration losses (fresh data each
-iteration, as in an on-policy run) is minimized three ways, all with Clarabel at the settings of ``argmin``'s first solve (``lean_options()``: 1e-6 tolerances
-for the smooth losses, which are Newton-polished afterwards, defaults for the hinge loss, no iterative
-refinement),
-interleaved per iteration so that load on the (shared) machine hits all three alike:
+n = 20 samples, m = 2 (one rollout of lesson 08) and at n = 200, m ∈ {4, 16}, over a box Θ, a sequence
+of per-iteration losses (fresh data each iteration, as in an on-policy run) is solved with Clarabel at
+``argmin``'s settings, the variants interleaved per iteration so that load on the (shared) machine hits
+all alike:
 
-* ``rebuild``: the same parametrized ``cp.Problem`` built anew every iteration (cvxpy canonicalizes and
-  compiles it every time) — the comparison of the issue ("rebuilding the Problem each iteration");
-* ``rebuild_const``: a new Problem written directly with the data as constants (no Parameters), the
-  cheapest non-DPP way to write it — a stricter baseline, reported for context;
-* ``dpp_lean``: the cached parametrized problem with only its ``cp.Parameter`` values reset, re-solved
-  the way ``argmin`` does it: cvxpy's compiled parameter-to-data map applied directly and Clarabel
-  called without ``Problem.solve``'s wrapping (``regretlab.losses.convex._LeanClarabel``) — the
-  ``speedup`` column is rebuild / this;
-* ``dpp``: the same cached problem re-solved through ``Problem.solve`` (cvxpy's own DPP path).
+* ``dpp``: the cached parametrized problem, its ``cp.Parameter`` values reset, re-solved through
+  cvxpy's ``Problem.solve`` — what ``argmin`` does;
+* ``direct``: the same compiled problem, with cvxpy's parameter-to-data map (``ParamConeProg``'s
+  ``reduced_A`` / ``reduced_P`` / ``q``) applied by three sparse mat-vecs and Clarabel called directly,
+  bypassing ``Problem.solve``'s wrapping. An earlier version of ``argmin`` did this ("lean Clarabel").
+  It saves 1–2.5 ms per solve, at most 2.3× on a small ``argmin`` (n = 20) and 1.1–1.6× at n = 200,
+  a few percent of a whole run (lesson 08: ≤ 0.9 s of 7.5 s CPU), and it reads ~10 private cvxpy
+  internals, which any cvxpy release may change; so it was removed. It is kept here, as a measurement
+  only, so that the decision can be re-measured: ``solve_ratio`` = dpp / direct, and ``argmin_ratio`` = argmin / (argmin − (dpp −
+  direct)) is the most the direct path could speed up a whole ``argmin``. Its θ is checked on every
+  iteration: f(θ) − f(θ*) ≤ 1e-5·(1 + |f(θ*)|), optimal to Clarabel's tolerances as ``Problem.solve``'s;
+* ``rebuild``: a new parametrized ``cp.Problem`` per iteration (cvxpy compiles it every time) — what the
+  DPP cache saves, ``rebuild_ratio`` = rebuild / dpp.
 
-The first, compiling solve is excluded and reported separately as ``first_solve_ms``.
-
-Times are medians over iterations of this process's CPU time (``time.process_time``; the machine is
-shared, and wall-clock times swing with other users' load). Also reported: the full ``argmin`` (DPP solve + Newton / active-set
-polish + certificate) and the worst KKT residual it reached. ``main()`` prints a table, returns rows.
+Also reported: the full ``argmin`` (DPP solve + Newton / active-set polish + certificate), the first
+(compiling) solve, and the worst KKT residual argmin reached. Times are this process's CPU time
+(``time.process_time``: the machine is shared and wall-clock times swing with others' load): the median
+over iterations in each of ``rounds`` rounds, then the median over rounds (ratios: median, min and max
+over rounds). ``main()`` prints a table and returns the rows.
 """
 
 from __future__ import annotations
@@ -53,98 +56,144 @@ def _instances(kind, n, m, count, seed):
     return out
 
 
-def _constant_problem(loss, theta_set):
-    import cvxpy as cp
+def direct_clarabel(problem, theta, options):
+    """A re-solve of ``problem`` that applies cvxpy's compiled parameter map and calls Clarabel directly.
 
-    th = cp.Variable(loss.dim)
-    S, y, w = loss.states, loss.labels, loss.weights
-    if loss.kind == "hinge":
-        data = w @ cp.pos(1 - cp.multiply(y, S @ th))
-    elif loss.kind == "huber":
-        data = w @ cp.huber(S @ th - y, loss.delta)
-    else:
-        data = w @ cp.logistic(-cp.multiply(y, S @ th))
-    return cp.Problem(cp.Minimize(data + loss.alpha / 2 * cp.sum_squares(th)), theta_set.cvxpy_constraints(th))
+    Returns a function () -> θ, or ``None`` when cvxpy's internals are not what this expects (then the
+    bench reports the direct column as unavailable). Reads private cvxpy internals: a measurement only.
+    """
+    try:
+        import clarabel
+        import cvxpy as cp
+        import scipy.sparse as sp
+        from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import CLARABEL as Conif
+        from cvxpy.reductions.solvers.conic_solvers.clarabel_conif import dims_to_solver_cones
+
+        data, _chain, _inverse = problem.get_problem_data(cp.CLARABEL, solver_opts=options)
+        pp = data["param_prob"]
+        pp.reduced_A.cache()
+        pp.reduced_P.cache()
+        cones = dims_to_solver_cones(data["dims"])
+        nvar = int(pp.x.size)
+        col, m = int(pp.var_id_to_col[theta.id]), int(theta.size)
+        params = [(pp.id_to_param[i], c, pp.param_id_to_size[i]) for i, c in pp.param_id_to_col.items()
+                  if i in pp.id_to_param]
+        (const_col,) = [c for i, c in pp.param_id_to_col.items() if i not in pp.id_to_param]
+        RA, RP = pp.reduced_A.reduced_mat.tocsr(), pp.reduced_P.reduced_mat.tocsr()
+        idx, ptr, shape = pp.reduced_A.problem_data_index
+        k = int(ptr[nvar])
+        A_idx, A_ptr, b_idx = np.asarray(idx[:k]), np.asarray(ptr[: nvar + 1]), np.asarray(idx[k:])
+        pidx, pptr, _ = pp.reduced_P.problem_data_index
+        pcols = np.repeat(np.arange(nvar), np.diff(pptr))
+        keep = np.asarray(pidx) <= pcols  # Clarabel takes the upper triangle of P
+        P_idx = np.asarray(pidx)[keep]
+        P_ptr = np.concatenate([[0], np.cumsum(np.bincount(pcols[keep], minlength=nvar))])
+        Q = pp.q.tocsr() if hasattr(pp.q, "tocsr") else sp.csr_array(pp.q)
+        settings = Conif.parse_solver_opts(False, dict(options))
+    except Exception:  # noqa: BLE001 - any change in cvxpy's internals: no direct column
+        return None
+
+    def solve():
+        pvec = np.zeros(pp.total_param_size + 1)
+        pvec[const_col] = 1.0
+        for param, c, size in params:
+            pvec[c: c + size] = np.asarray(param.value, dtype=float).flatten(order="F")
+        vals = RA @ pvec
+        A = sp.csc_array((-vals[:k], A_idx, A_ptr), shape=(int(shape[0]), nvar))
+        b = np.zeros(int(shape[0]))
+        b[b_idx] = vals[k:]
+        P = sp.csc_array(((RP @ pvec)[keep], P_idx, P_ptr), shape=(nvar, nvar))
+        q = np.asarray(Q @ pvec).ravel()[:nvar]
+        result = clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
+        return np.asarray(result.x, dtype=float)[col: col + m]
+
+    return solve
 
 
-def bench_one(kind, n=200, m=4, iterations=20, seed=0):
-    from regretlab.losses.convex import _assign_set, _bucket
+def bench_one(kind, n=200, m=4, iterations=20, rounds=5, seed=0):
+    from regretlab.losses.convex.cache import assign, cached_problem, padded_rows
     from regretlab.sets import Box
 
     losses = _instances(kind, n, m, iterations + 1, seed)
     box = Box(-0.5 * np.ones(m), 0.5 * np.ones(m))
-    N = _bucket(n)
+    n_rows = padded_rows(n)
     warm = losses[0]
-    entry = warm._problem(box, N)
-
-    opts = warm.lean_options()  # the settings argmin's first solve uses, for every variant
-
-    def dpp_solve(loss):
-        loss._assign_data(entry, N)
-        entry.params["alpha"].value = loss.alpha
-        _assign_set(entry, box)
-        entry.problem.solve(solver="CLARABEL", **opts)
-
-    def lean_solve(loss):
-        loss._assign_data(entry, N)
-        entry.params["alpha"].value = loss.alpha
-        _assign_set(entry, box)
-        entry.lean.solve(opts)
-
+    options = warm.solver_options("CLARABEL")
+    entry = cached_problem(type(warm), n_rows, warm.dim, box)
+    assign(entry, warm, n_rows, box)
     t = _clock()
-    dpp_solve(warm)
+    entry.problem.solve(solver="CLARABEL", **options)
     first = _clock() - t
-    warm.argmin(box)  # builds and verifies the lean re-solve of this cached problem
-    if not entry.lean:
-        raise RuntimeError(f"the lean Clarabel re-solve is unavailable for {kind}")
-    rebuild, const, dpp, lean, full, residuals = [], [], [], [], [], []
-    for loss in losses[1:]:
-        t = _clock()
-        problem, _ = loss.build_problem(box)
-        problem.solve(solver="CLARABEL", **opts)
-        rebuild.append(_clock() - t)
-        t = _clock()
-        _constant_problem(loss, box).solve(solver="CLARABEL", **opts)
-        const.append(_clock() - t)
-        t = _clock()
-        dpp_solve(loss)
-        dpp.append(_clock() - t)
-        t = _clock()
-        lean_solve(loss)
-        lean.append(_clock() - t)
-        t = _clock()
-        sol = loss.argmin(box)
-        full.append(_clock() - t)
-        residuals.append(sol.certificate.kkt_residual)
-    med = lambda v: float(np.median(v))
-    return {"loss": kind, "n": n, "m": m, "padded_n": N, "rebuild_ms": 1e3 * med(rebuild),
-            "rebuild_const_ms": 1e3 * med(const), "dpp_ms": 1e3 * med(dpp),
-            "dpp_lean_ms": 1e3 * med(lean),
-            "speedup": med(rebuild) / med(lean), "speedup_vs_const": med(const) / med(lean),
-            "speedup_problem_solve": med(rebuild) / med(dpp),
-            "first_solve_ms": 1e3 * first, "argmin_ms": 1e3 * med(full),
-            "max_kkt_residual": float(max(residuals))}
+    direct = direct_clarabel(entry.problem, entry.theta, options)
+    times = {key: [] for key in ("dpp", "direct", "rebuild", "argmin")}
+    residuals, mismatch = [], 0.0
+    for _ in range(rounds):
+        per = {key: [] for key in times}
+        for loss in losses[1:]:
+            t = _clock()
+            problem, _ = loss.build_problem(box)
+            problem.solve(solver="CLARABEL", **options)
+            per["rebuild"].append(_clock() - t)
+            t = _clock()
+            assign(entry, loss, n_rows, box)
+            entry.problem.solve(solver="CLARABEL", **options)
+            per["dpp"].append(_clock() - t)
+            x = None
+            if direct is not None:
+                t = _clock()
+                assign(entry, loss, n_rows, box)
+                x = direct()
+                per["direct"].append(_clock() - t)
+            t = _clock()
+            solution = loss.argmin(box)
+            per["argmin"].append(_clock() - t)
+            residuals.append(solution.certificate.kkt_residual)
+            if x is not None:  # the direct point is optimal to the solver's tolerance, as Problem.solve's is
+                excess = loss.value(box.project(x)) - solution.value
+                mismatch = max(mismatch, excess / (1.0 + abs(solution.value)))
+        for key, values in per.items():
+            if values:
+                times[key].append(float(np.median(values)))
+    if mismatch > 1e-5:  # Clarabel stops at 1e-6 gap tolerances for the smooth losses, 1e-8 for the hinge
+        raise RuntimeError(f"the direct Clarabel re-solve is not optimal: relative excess {mismatch:.2g} ({kind})")
+    row = {"loss": kind, "n": n, "m": m, "padded_n": n_rows, "rounds": rounds, "iterations": iterations,
+           "first_solve_ms": 1e3 * first, "max_kkt_residual": float(max(residuals)), "direct_excess": mismatch}
+    for key, values in times.items():
+        row[f"{key}_ms"] = 1e3 * float(np.median(values)) if values else None
+    dpp, arg, reb = (np.array(times[k]) for k in ("dpp", "argmin", "rebuild"))
+    ratios = {"rebuild_ratio": reb / dpp}
+    if direct is not None:
+        dr = np.array(times["direct"])
+        ratios["solve_ratio"] = dpp / dr
+        ratios["argmin_ratio"] = arg / (arg - (dpp - dr))
+    for key in ("solve_ratio", "argmin_ratio", "rebuild_ratio"):
+        v = ratios.get(key)
+        row[key] = None if v is None else float(np.median(v))
+        row[key + "_range"] = None if v is None else [float(v.min()), float(v.max())]
+    return row
 
 
-def main(sizes=((200, 4), (200, 16)), iterations=20):
+def main(sizes=((20, 2), (200, 4), (200, 16)), iterations=20, rounds=5):
     rows = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # cvxpy's "solution may be inaccurate" in the baselines
         for kind in ("logistic", "huber", "hinge"):
             for n, m in sizes:
-                rows.append(bench_one(kind, n, m, iterations))
-    print("cvxpy losses: DPP re-solve vs rebuilding the Problem (Clarabel, box Θ, median CPU ms per iteration)")
-    print(f"{'loss':9s} {'n':>4s} {'m':>3s} {'rebuild':>8s} {'DPP':>7s} {'speedup':>8s} | {'const':>7s} "
-          f"{'vs const':>8s} | {'P.solve':>7s} {'speedup':>8s} | {'1st DPP':>8s} {'argmin':>7s} {'max KKT':>8s}")
+                rows.append(bench_one(kind, n, m, iterations, rounds))
+    fmt = lambda v, spec: "n/a" if v is None else format(v, spec)
+    rng = lambda r: "" if r is None else f"[{r[0]:.2f}, {r[1]:.2f}]"
+    print("cvxpy losses: argmin's DPP re-solve (Problem.solve) vs Clarabel called directly, and vs rebuilding\n"
+          f"(Clarabel, box Θ, CPU ms: median over {rounds} rounds of the median over {iterations} iterations)")
+    print(f"{'loss':9s} {'n':>4s} {'m':>3s} {'DPP':>6s} {'direct':>6s} {'solve ×':>7s} {'(range)':>13s} "
+          f"{'argmin':>7s} {'argmin ×':>8s} {'(range)':>13s} | {'rebuild':>7s} {'×':>5s} | {'1st':>6s} {'max KKT':>8s}")
     for r in rows:
-        print(f"{r['loss']:9s} {r['n']:4d} {r['m']:3d} {r['rebuild_ms']:8.2f} {r['dpp_lean_ms']:7.2f} "
-              f"{r['speedup']:7.1f}x | {r['rebuild_const_ms']:7.2f} {r['speedup_vs_const']:7.1f}x | "
-              f"{r['dpp_ms']:7.2f} {r['speedup_problem_solve']:7.1f}x | "
-              f"{r['first_solve_ms']:8.1f} {r['argmin_ms']:7.2f} {r['max_kkt_residual']:8.1e}")
-    print("times in CPU ms. DPP = the cached problem's re-solve as argmin runs it (parameters applied through\n"
-          "cvxpy's compiled map, Clarabel called directly); P.solve = the same cached problem re-solved\n"
-          "through cvxpy's Problem.solve; rebuild = a new parametrized Problem per iteration; const = a new\n"
-          "Problem with constant data; argmin = DPP solve + polish + certificate.")
+        print(f"{r['loss']:9s} {r['n']:4d} {r['m']:3d} {r['dpp_ms']:6.2f} {fmt(r['direct_ms'], '6.2f'):>6s} "
+              f"{fmt(r['solve_ratio'], '7.2f'):>7s} {rng(r['solve_ratio_range']):>13s} {r['argmin_ms']:7.2f} "
+              f"{fmt(r['argmin_ratio'], '8.2f'):>8s} {rng(r['argmin_ratio_range']):>13s} | {r['rebuild_ms']:7.2f} "
+              f"{r['rebuild_ratio']:5.1f} | {r['first_solve_ms']:6.1f} {r['max_kkt_residual']:8.1e}")
+    print("DPP = the cached problem re-solved through Problem.solve (argmin's path); direct = Clarabel on cvxpy's\n"
+          "compiled parameter map (measurement only); solve × = DPP / direct; argmin × = the most the direct path\n"
+          "could speed up argmin (DPP solve + polish + certificate); rebuild = a new Problem per iteration, × = / DPP.")
     return rows
 
 
