@@ -53,7 +53,8 @@ def as_count(value, name: str, minimum: int = 1) -> int:
     elif isinstance(value, numbers.Real) and math.isfinite(value) and float(value).is_integer():
         count = int(value)
     else:
-        raise InputError(f"{name} must be {kind}, got {value!r}")
+        got = repr(value) if isinstance(value, numbers.Real) else f"{value!r} ({type(value).__name__})"
+        raise InputError(f"{name} must be {kind}, got {got}")
     if count < minimum:
         raise InputError(f"{name} must be {kind}, got {count}")
     return count

@@ -11,13 +11,15 @@ beside them (the ``expected_*`` fields of :data:`regretlab.results.FIELDS`).
 
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Callable
 
 import numpy as np
 
-from ._validate import as_finite_array
+from ._validate import as_count, as_finite_array
 from .algorithms.aor import AOR
-from .algorithms.base import OnPolicyAlgorithm
+from .algorithms.base import OnPolicyAlgorithm, make_algorithm
 from .errors import InputError, RegretlabError, RunAborted
 from .regret import DEFAULT_STEP_TOL, beta_hat, lambda_hat, static_regret, step_is_informative
 from .results import FIELDS, RunResult
@@ -26,33 +28,55 @@ from .sampled import DEFAULT_LAMBDA_ESTIMATE, Sampler, resolve_sampling
 #: which θ*_{n−1} λ̂_n compares with θ*_n after AOR changed α (see :func:`run`)
 LAMBDA_REFERENCES = ("resolve", "stored")
 
+#: what a problem must have (the :class:`~regretlab.problems.Problem` protocol)
+PROBLEM_MEMBERS = ("dim", "theta_set", "alpha", "theta1", "loss_at")
 
-def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, aor: AOR | None = None,
+
+def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=None, aor: AOR | None = None,
         progress: bool = False, callback: Callable | None = None, step_tol: float = DEFAULT_STEP_TOL,
         lambda_reference: str = "resolve", sampling=None, lambda_estimate: str = DEFAULT_LAMBDA_ESTIMATE) -> RunResult:
     """Run ``algorithm`` on ``problem`` for N = ``iterations`` rollouts and return a :class:`RunResult`.
 
-    ``theta1`` defaults to the problem's θ_1; ``aor`` wraps the algorithm in Adaptive On-Policy
-    Regularization; ``callback(record_dict)`` is called after each iteration; ``progress`` shows a bar.
-    If a rollout or a solve fails, :class:`RunAborted` is raised carrying every completed iteration.
+    Parameters
+    ----------
+    problem : Problem
+        The system (:class:`~regretlab.problems.Problem`: ``dim``, ``theta_set``, ``alpha``, ``theta1``,
+        ``loss_at``), e.g. a :class:`~regretlab.problems.LinearSystem`.
+    algorithm : OnPolicyAlgorithm or str
+        DAgger, IG, MIG … (:mod:`regretlab.algorithms`), or the registry name of one that needs no
+        parameter (``"dagger"``; :func:`~regretlab.algorithms.make_algorithm` builds the others).
+    iterations : int
+        N ≥ 1, the number of policies rolled out.
+    theta1 : array_like, optional
+        θ_1 (default the problem's), a flat vector of length d in Θ.
+    aor : AOR, optional
+        Wrap the algorithm in Adaptive On-Policy Regularization (Algorithm 4).
+    progress : bool
+        Show a progress bar.
+    callback : callable, optional
+        ``callback(record_dict)`` after each iteration (``n`` and the record's fields).
+    step_tol : float
+        λ̂ and β̂ are skipped on steps ‖θ_n − θ_{n−1}‖ below ``step_tol``·max(1, ‖θ_n‖).
+    lambda_reference : {"resolve", "stored"}
+        Which θ*_{n−1} enters λ̂_n once AOR has changed α: ``"resolve"`` (default) re-solves f_{n−1} at the
+        current α̂_n, so both minimizers are of losses with the same weight; ``"stored"`` takes θ*_{n−1} as
+        it was solved, at α̂_{n−1} (the authors' code). β̂_n compares the gradients of f_{n−1} and f_n at the
+        current α̂_n either way.
+    sampling : Sampling, dict, None or False
+        Make the learner see f̂_n from M sampled rollouts (:mod:`regretlab.sampled`); default the problem's own
+        ``sampling``, ``False`` for exact losses.
+    lambda_estimate : {"crn", "plain", "split", "floor"}
+        How a sampled run estimates λ̂ (:mod:`regretlab.sampled`).
 
-    ``sampling`` (a :class:`~regretlab.sampling.Sampling`; default the problem's own ``sampling``, ``False``
-    for exact losses) makes the learner see f̂_n from M sampled rollouts, with λ̂ estimated by
-    ``lambda_estimate`` (:mod:`regretlab.sampled`: ``"crn"``, ``"plain"``, ``"split"``, ``"floor"``).
-
-    ``lambda_reference`` says which θ*_{n−1} enters λ̂_n once AOR has changed α: ``"resolve"`` (default)
-    re-solves f_{n−1} at the current α̂_n, so both minimizers are of losses with the same weight;
-    ``"stored"`` takes θ*_{n−1} as it was solved, at α̂_{n−1} (the authors' code). β̂_n compares the
-    gradients of f_{n−1} and f_n at the current α̂_n either way.
+    Returns
+    -------
+    RunResult
+        If a rollout or a solve fails, :class:`RunAborted` is raised instead, carrying every completed iteration.
     """
-    if lambda_reference not in LAMBDA_REFERENCES:
-        raise InputError(f"lambda_reference must be one of {LAMBDA_REFERENCES}, got {lambda_reference!r}")
-    if int(iterations) != iterations or iterations < 1:
-        raise InputError(f"iterations must be a positive integer, got {iterations!r}")
+    algorithm = _check_arguments(problem, algorithm, aor, callback, step_tol, lambda_reference)
+    iterations = as_count(iterations, "iterations")
     theta_set = problem.theta_set
-    theta = as_finite_array(problem.theta1 if theta1 is None else theta1, "theta1", ndim=1, shape=(problem.dim,))
-    if not theta_set.contains(theta):
-        raise InputError(f"theta1 = {theta.tolist()} is outside Θ ({theta_set.to_dict()})")
+    theta = _first_policy(problem, theta1)
     tuner = aor.start(problem.alpha) if aor is not None else None
     alpha = tuner.alpha if tuner is not None else float(problem.alpha)
     state = algorithm.init_state()
@@ -152,6 +176,49 @@ def run(problem, algorithm: OnPolicyAlgorithm, iterations: int, *, theta1=None, 
         if bar is not None:
             bar.close()
     return result(completed=True)
+
+
+# -- arguments -----------------------------------------------------------------------------------------
+def _what(value) -> str:
+    text = repr(value)
+    return f"{text if len(text) <= 60 else text[:57] + '...'} ({type(value).__name__})"
+
+
+def _check_arguments(problem, algorithm, aor, callback, step_tol, lambda_reference) -> OnPolicyAlgorithm:
+    """Refuse, naming the parameter and what it must be, arguments of the wrong type; returns the algorithm."""
+    missing = [name for name in PROBLEM_MEMBERS if not hasattr(problem, name)]
+    if missing or not callable(getattr(problem, "loss_at", None)):
+        raise InputError(f"problem must be a Problem ({', '.join(PROBLEM_MEMBERS[:-1])} and loss_at(theta_gen, alpha): "
+                         f"e.g. a LinearSystem, or load_system('system.toml')), got {_what(problem)}"
+                         + (f", which has no {', '.join(missing)}" if missing else ""))
+    if isinstance(algorithm, str):
+        algorithm = make_algorithm(algorithm)
+    elif not isinstance(algorithm, OnPolicyAlgorithm):
+        from .algorithms import ALGORITHMS
+
+        raise InputError(f"algorithm must be an OnPolicyAlgorithm (e.g. DAgger(), ImitationGradient(eta)) or the name "
+                         f"of one ({', '.join(ALGORITHMS)}), got {_what(algorithm)}")
+    if aor is not None and not isinstance(aor, AOR):
+        raise InputError(f"aor must be an AOR (regretlab.algorithms.AOR, e.g. AOR()) or None, got {_what(aor)}")
+    if callback is not None and not callable(callback):
+        raise InputError(f"callback must be a callable callback(record) or None, got {_what(callback)}")
+    if isinstance(step_tol, bool) or not isinstance(step_tol, numbers.Real) or not (math.isfinite(step_tol)
+                                                                                    and step_tol >= 0):
+        raise InputError(f"step_tol must be a finite number ≥ 0, got {_what(step_tol)}")
+    if lambda_reference not in LAMBDA_REFERENCES:
+        raise InputError(f"lambda_reference must be one of {LAMBDA_REFERENCES}, got {lambda_reference!r}")
+    return algorithm
+
+
+def _first_policy(problem, theta1) -> np.ndarray:
+    """θ_1: the problem's or ``theta1``, a flat vector of length d in Θ."""
+    theta = as_finite_array(problem.theta1 if theta1 is None else theta1, "theta1")
+    if theta.shape != (problem.dim,):
+        raise InputError(f"theta1 must be a flat vector of d = {problem.dim} numbers (the problem's dimension), "
+                         f"got shape {theta.shape}")
+    if not problem.theta_set.contains(theta):
+        raise InputError(f"theta1 = {theta.tolist()} is outside Θ ({problem.theta_set.to_dict()})")
+    return theta
 
 
 def _describe(problem) -> dict | None:

@@ -192,3 +192,36 @@ def test_aor_fresh_only_guard_and_the_papers_tune_expression():
     mean = AOR(t=t, prior_ones=10).start(1.0)
     mean.observe(1, 3.0, None)
     assert mean.estimate() == float(np.mean([3.0] + [1.0] * 10))
+
+
+# -- the Python API's arguments: each refused naming the parameter and what it must be ----------------------
+@pytest.mark.parametrize("args,kwargs,message", [
+    (("x", DAgger(), 5), {}, r"problem must be a Problem .* got 'x' \(str\), which has no dim, theta_set"),
+    ((None, DAgger(), 5), {}, r"problem must be a Problem .* got None \(NoneType\)"),
+    (("SYSTEM", 3.0, 5), {}, r"algorithm must be an OnPolicyAlgorithm .* or the name of one \(dagger, ig, mig"),
+    (("SYSTEM", "sgd", 5), {}, r"unknown algorithm 'sgd'; choose from dagger, ig, mig"),
+    (("SYSTEM", "ig", 5), {}, r"algorithm 'ig' \(ImitationGradient\) needs eta: e.g. make_algorithm\('ig', eta=\.\.\.\)"),
+    (("SYSTEM", DAgger(), "10"), {}, r"iterations must be a positive integer, got '10' \(str\)"),
+    (("SYSTEM", DAgger(), True), {}, r"iterations must be a positive integer, got the boolean True"),
+    (("SYSTEM", DAgger(), 2.5), {}, r"iterations must be a positive integer, got 2.5"),
+    (("SYSTEM", DAgger(), 5), {"aor": "yes"}, r"aor must be an AOR \(regretlab.algorithms.AOR, e.g. AOR\(\)\) or None, "
+                                              r"got 'yes' \(str\)"),
+    (("SYSTEM", DAgger(), 5), {"aor": True}, r"aor must be an AOR .* got True \(bool\)"),
+    (("SYSTEM", DAgger(), 5), {"theta1": [0.1, 0.2, 0.3]},
+     r"theta1 must be a flat vector of d = 2 numbers \(the problem's dimension\), got shape \(3,\)"),
+    (("SYSTEM", DAgger(), 5), {"theta1": [[0.1, 0.2]]}, r"theta1 must be a flat vector of d = 2 .* got shape \(1, 2\)"),
+    (("SYSTEM", DAgger(), 5), {"theta1": "ab"}, r"theta1 must be numeric"),
+    (("SYSTEM", DAgger(), 5), {"callback": 3}, r"callback must be a callable callback\(record\) or None, got 3 \(int\)"),
+    (("SYSTEM", DAgger(), 5), {"step_tol": "0"}, r"step_tol must be a finite number ≥ 0, got '0' \(str\)"),
+])
+def test_python_api_arguments_are_checked(example_system, args, kwargs, message):
+    from regretlab.errors import InputError
+
+    args = tuple(example_system if a == "SYSTEM" else a for a in args)
+    with pytest.raises(InputError, match=message):
+        run(*args, **kwargs)
+
+
+def test_a_registry_name_is_an_algorithm(example_system):
+    by_name = run(example_system, "dagger", 8)
+    assert json.dumps(by_name.to_dict()) == json.dumps(run(example_system, DAgger(), 8).to_dict())

@@ -103,7 +103,13 @@ def make_algorithm(name: str, **options) -> OnPolicyAlgorithm:
         cls = ALGORITHMS[name]
     except KeyError:
         raise InputError(f"unknown algorithm {name!r}; choose from {', '.join(ALGORITHMS)}") from None
-    accepted = {f.name for f in dataclasses.fields(cls) if f.init}
+    fields = [f for f in dataclasses.fields(cls) if f.init]
+    missing = [f.name for f in fields if f.name not in options and f.default is dataclasses.MISSING
+               and f.default_factory is dataclasses.MISSING]
+    if missing:
+        raise InputError(f"algorithm {name!r} ({cls.__name__}) needs {', '.join(missing)}: e.g. "
+                         f"make_algorithm({name!r}, {missing[0]}=...)")
+    accepted = {f.name for f in fields}
     return cls(**{k: v for k, v in options.items() if k in accepted})
 
 
