@@ -7,23 +7,29 @@ algorithm's Update and AOR's Estimate/Tune. N iterations = N policies θ_1..θ_N
 With sampling (:mod:`regretlab.sampled`) the learner observes f̂_n from M sampled rollouts instead; the
 records describe what it saw, and the exact expected f_n(θ_n), argmin_Θ f_n and regret are recorded
 beside them (the ``expected_*`` fields of :data:`regretlab.results.FIELDS`).
+
+A run can be checkpointed after each iteration and continued from the checkpoint bit for bit
+(:mod:`regretlab.checkpoint`; ``checkpoint=`` and ``resume_from=`` of :func:`run`).
 """
 
 from __future__ import annotations
 
 import math
 import numbers
-from typing import Callable
+from pathlib import Path
+from typing import Callable, NamedTuple
 
 import numpy as np
 
 from ._validate import as_count, as_finite_array
-from .algorithms.aor import AOR
+from .algorithms.aor import AOR, AORState
 from .algorithms.base import OnPolicyAlgorithm, make_algorithm
+from .checkpoint import Checkpoint, RunState, load_checkpoint, loss_from_state, loss_to_state
 from .errors import InputError, RegretlabError, RunAborted
+from .losses.base import Certificate, Solution
 from .regret import DEFAULT_STEP_TOL, beta_hat, lambda_hat, static_regret, step_is_informative
-from .results import FIELDS, RunResult
-from .sampled import DEFAULT_LAMBDA_ESTIMATE, Sampler, resolve_sampling
+from .results import FIELD, FIELDS, RunResult
+from .sampled import DEFAULT_LAMBDA_ESTIMATE, Observed, Sampler, resolve_sampling
 
 #: which θ*_{n−1} λ̂_n compares with θ*_n after AOR changed α (see :func:`run`)
 LAMBDA_REFERENCES = ("resolve", "stored")
@@ -32,9 +38,24 @@ LAMBDA_REFERENCES = ("resolve", "stored")
 PROBLEM_MEMBERS = ("dim", "theta_set", "alpha", "theta1", "loss_at")
 
 
+class _Iteration(NamedTuple):
+    """What iteration n leaves for the Update that follows it and for λ̂_{n+1}, β̂_{n+1}."""
+
+    theta: np.ndarray
+    loss: object
+    solution: Solution
+    residual: float
+    value: float
+    alpha: float
+    eta: float | None
+    lam: float | None
+    seen: Observed | None  # what a sampled run observed (None for exact losses)
+
+
 def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=None, aor: AOR | None = None,
         progress: bool = False, callback: Callable | None = None, step_tol: float = DEFAULT_STEP_TOL,
-        lambda_reference: str = "resolve", sampling=None, lambda_estimate: str = DEFAULT_LAMBDA_ESTIMATE) -> RunResult:
+        lambda_reference: str = "resolve", sampling=None, lambda_estimate: str = DEFAULT_LAMBDA_ESTIMATE,
+        checkpoint=None, resume_from=None) -> RunResult:
     """Run ``algorithm`` on ``problem`` for N = ``iterations`` rollouts and return a :class:`RunResult`.
 
     Parameters
@@ -67,6 +88,14 @@ def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=
         ``sampling``, ``False`` for exact losses.
     lambda_estimate : {"crn", "plain", "split", "floor"}
         How a sampled run estimates λ̂ (:mod:`regretlab.sampled`).
+    checkpoint : str, Path or Checkpoint, optional
+        Keep the run's state in this file (a :class:`~regretlab.checkpoint.Checkpoint`, written atomically
+        after the first iteration, then every few seconds, and when the run ends however it ends).
+    resume_from : str, Path or RunState, optional
+        Continue the run saved in this checkpoint (its file or :func:`~regretlab.checkpoint.load_checkpoint`'s
+        state): the result holds every iteration, bit-identical to an uninterrupted run. :class:`InputError`
+        if the saved run differs (algorithm, AOR, problem, θ_1, sampling, options: named in the message) or
+        already has more than ``iterations`` iterations.
 
     Returns
     -------
@@ -77,26 +106,44 @@ def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=
     iterations = as_count(iterations, "iterations")
     theta_set = problem.theta_set
     theta = _first_policy(problem, theta1)
-    tuner = aor.start(problem.alpha) if aor is not None else None
-    alpha = tuner.alpha if tuner is not None else float(problem.alpha)
-    state = algorithm.init_state()
     sampling = resolve_sampling(problem, sampling)
     if sampling is not None and lambda_reference != "resolve":
         raise InputError("lambda_reference='stored' applies to exact losses; a sampled run estimates λ̂ with "
                          f"lambda_estimate (got {lambda_estimate!r})")
     sampler = Sampler(problem, sampling, theta_set, lambda_estimate) if sampling is not None else None
+    config = run_config(problem, algorithm, theta1=theta, aor=aor, step_tol=step_tol, lambda_reference=lambda_reference,
+                        sampling=sampling if sampling is not None else False, lambda_estimate=lambda_estimate)
+    writer = _writer(checkpoint)
+    state = algorithm.init_state()
+    if writer is not None:
+        algorithm.state_to_dict(state)  # refuses, before any work, a state that cannot be saved
+    tuner = aor.start(problem.alpha) if aor is not None else None
+    alpha = tuner.alpha if tuner is not None else float(problem.alpha)
 
     log: dict[str, list] = {f.name: [] for f in FIELDS if not f.optional}
     extras: dict[str, list] = {}
+    rows: list[dict] = []  # the records, JSON-ready, for the checkpoint
     total = None
-    prev = None  # (θ, loss, solution, KKT residual) of iteration n − 1
-    prev_seen = None  # what iteration n − 1 of a sampled run observed
+    last: _Iteration | None = None  # iteration n − 1
+    if resume_from is not None:
+        saved = _resumable(resume_from, config, iterations)
+        log, extras, rows = _records(saved)
+        total = loss_from_state(saved.state["total"])
+        state = algorithm.state_from_dict(saved.state["algorithm"])
+        if tuner is not None:
+            tuner = AORState.from_dict(aor, saved.state["aor"])
+        if saved.state.get("problem") is not None:
+            problem.state_from_dict(saved.state["problem"])
+        last = _last_iteration(saved, sampler is not None)
+        theta, alpha = last.theta, last.alpha
+    start = len(log["loss"])
 
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=iterations, desc=algorithm.name + ("+aor" if aor else ""), unit="it", leave=False)
+        bar = tqdm(total=iterations, initial=start, desc=algorithm.name + ("+aor" if aor else ""), unit="it",
+                   leave=False)
 
     def result(completed: bool) -> RunResult:
         static = static_regret(log["loss"], total, theta_set) if total is not None else 0.0
@@ -108,9 +155,20 @@ def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=
                          problem=_describe(problem), arrays=arrays, static_regret=static, completed=completed,
                          extras=extras, sampling=sampler.params() if sampler is not None else None)
 
-    n = 0
+    def advance(n: int, done: _Iteration):
+        """Update(θ_n, α̂_n) → θ_{n+1}, then AOR's Estimate/Tune → α̂_{n+1}."""
+        new_theta = algorithm.update(state, done.theta, done.loss, theta_set, done.eta, done.alpha)
+        new_alpha = done.alpha
+        if tuner is not None:
+            ratio = done.solution.value / done.value if done.value > 0 else None
+            new_alpha = tuner.observe(n, done.lam, ratio)
+        return new_theta, new_alpha
+
+    n = start
     try:
-        for n in range(1, iterations + 1):
+        if last is not None and start < iterations:  # resumed: the Update that followed the saved iteration
+            theta, alpha = advance(start, last)
+        for n in range(start + 1, iterations + 1):
             seen = None
             if sampler is None:
                 loss = problem.loss_at(theta, alpha)
@@ -124,18 +182,18 @@ def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=
             if not (np.isfinite(value) and np.isfinite(regret)):
                 raise FloatingPointError(f"f_n(θ_n) = {value} is not finite at θ_n = {theta.tolist()}")
             lam = bet = None
-            if prev is not None:
-                prev_theta, prev_loss, prev_solution, prev_residual = prev
-                if step_is_informative(prev_theta, theta, step_tol, max(certificate.kkt_residual, prev_residual)):
+            if last is not None:
+                if step_is_informative(last.theta, theta, step_tol, max(certificate.kkt_residual, last.residual)):
                     if sampler is not None:  # λ̂ under sampling noise (regretlab.sampled)
-                        lam, bet = sampler.estimates(prev_seen, seen)
+                        lam, bet = sampler.estimates(last.seen, seen)
                     else:
+                        prev_loss, prev_solution = last.loss, last.solution
                         if prev_loss.alpha != loss.alpha:  # compare both losses at the same, current α
                             prev_loss = prev_loss.with_alpha(loss.alpha)
                             if lambda_reference == "resolve":
                                 prev_solution = prev_loss.argmin(theta_set)
-                        lam = lambda_hat(prev_solution.theta, solution.theta, prev_theta, theta)
-                        bet = beta_hat(prev_loss.grad(theta), loss.grad(theta), prev_theta, theta)
+                        lam = lambda_hat(prev_solution.theta, solution.theta, last.theta, theta)
+                        bet = beta_hat(prev_loss.grad(theta), loss.grad(theta), last.theta, theta)
             configured = getattr(algorithm, "eta", None)
             eta = tuner.step_size(configured) if tuner is not None else configured
 
@@ -155,18 +213,18 @@ def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=
                 extras.setdefault(key, []).append(val)
             # static regret uses each f_n with the α_n it was formed with
             total = loss if total is None else total + loss
+            last = _Iteration(theta, loss, solution, certificate.kkt_residual, value, alpha, eta, lam, seen)
+            if writer is not None:
+                rows.append({"n": n, **{k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in record.items()}})
+                writer.offer(RunState(config, iterations, rows, extras, _saved_state(problem, algorithm, state, tuner,
+                                                                                    last, total), n))
             if callback is not None:
                 callback({"n": n, **record})
             if bar is not None:
                 bar.update(1)
             if n == iterations:
                 break
-            prev = (theta, loss, solution, certificate.kkt_residual)
-            prev_seen = seen
-            theta = algorithm.update(state, theta, loss, theta_set, eta, alpha)
-            if tuner is not None:
-                ratio = solution.value / value if value > 0 else None
-                alpha = tuner.observe(n, lam, ratio)
+            theta, alpha = advance(n, last)
     except (RegretlabError, FloatingPointError, np.linalg.LinAlgError) as exc:
         if hasattr(exc, "iteration") and getattr(exc, "iteration", None) is None:
             exc.iteration = n
@@ -175,7 +233,22 @@ def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=
     finally:
         if bar is not None:
             bar.close()
+        if writer is not None:
+            writer.flush()  # the state after the last completed iteration, however the run ends
     return result(completed=True)
+
+
+def run_config(problem, algorithm: OnPolicyAlgorithm, *, theta1=None, aor: AOR | None = None,
+               step_tol: float = DEFAULT_STEP_TOL, lambda_reference: str = "resolve", sampling=None,
+               lambda_estimate: str = DEFAULT_LAMBDA_ESTIMATE) -> dict:
+    """What determines the records of ``run`` with these arguments, JSON-ready: a checkpoint is resumed only
+    by a run with the same (``sampling`` as for :func:`run`: ``None`` = the problem's own)."""
+    sampling = resolve_sampling(problem, sampling)
+    return {"algorithm": algorithm.params(), "aor": aor.params() if aor is not None else None,
+            "problem": _describe(problem),
+            "theta1": np.asarray(problem.theta1 if theta1 is None else theta1, dtype=float).tolist(),
+            "step_tol": float(step_tol), "lambda_reference": lambda_reference,
+            "sampling": None if sampling is None else {**sampling.to_dict(), "lambda_estimate": lambda_estimate}}
 
 
 # -- arguments -----------------------------------------------------------------------------------------
@@ -224,3 +297,76 @@ def _first_policy(problem, theta1) -> np.ndarray:
 def _describe(problem) -> dict | None:
     describe = getattr(problem, "to_dict", None)
     return describe() if callable(describe) else {"type": type(problem).__name__}
+
+
+# -- checkpoints ---------------------------------------------------------------------------------------
+def _writer(checkpoint) -> Checkpoint | None:
+    if checkpoint is None or isinstance(checkpoint, Checkpoint):
+        return checkpoint
+    if isinstance(checkpoint, (str, Path)):
+        return Checkpoint(checkpoint)
+    raise InputError(f"checkpoint must be a file name or a regretlab.checkpoint.Checkpoint, got {_what(checkpoint)}")
+
+
+def _saved_state(problem, algorithm, state, tuner, last: _Iteration, total) -> dict:
+    """The ``state`` of a checkpoint after iteration n (:mod:`regretlab.checkpoint`)."""
+    saved = {"last_loss": loss_to_state(last.loss), "total": loss_to_state(total),
+             "algorithm": algorithm.state_to_dict(state), "aor": tuner.to_dict() if tuner is not None else None}
+    if last.seen is not None:  # a sampled run: the half-sample losses of θ̂*_{n,A}, θ̂*_{n,B} (split, floor)
+        parts = last.seen.parts
+        saved["sampled_parts"] = None if parts is None else [loss_to_state(p) for p in parts]
+    problem_state = getattr(problem, "state_to_dict", None)
+    if callable(problem_state):  # a problem whose losses depend on more than (θ, α), e.g. a draw counter
+        saved["problem"] = problem_state()
+    return saved
+
+
+def _resumable(resume_from, config: dict, iterations: int) -> RunState:
+    """The saved state to continue, after checking that it is this run's (else :class:`InputError`)."""
+    if isinstance(resume_from, RunState):
+        saved = resume_from
+    elif isinstance(resume_from, (str, Path)):
+        saved = load_checkpoint(resume_from)
+    else:
+        raise InputError(f"resume_from must be a checkpoint file name or a RunState, got {_what(resume_from)}")
+    differences = saved.differences(config)
+    if differences:
+        more = f" (and {len(differences) - 4} more)" if len(differences) > 4 else ""
+        raise InputError(f"cannot resume from {saved.source}: it is a different run — {'; '.join(differences[:4])}"
+                         f"{more}")
+    if saved.iterations > iterations:
+        raise InputError(f"cannot resume from {saved.source}: it already holds {saved.iterations} completed "
+                         f"iterations, more than iterations = {iterations}")
+    return saved
+
+
+def _records(saved: RunState) -> tuple[dict, dict, list]:
+    """The runner's log, extras and JSON rows rebuilt from a checkpoint's records (floats exact)."""
+    log: dict[str, list] = {f.name: [] for f in FIELDS if not f.optional}
+    for row in saved.records[:saved.iterations]:
+        for name, value in row.items():
+            if name == "n":
+                continue
+            if name not in FIELD:
+                raise InputError(f"{saved.source} records an unknown field {name!r}")
+            log.setdefault(name, []).append(np.array(value, dtype=float) if FIELD[name].shape == "vector" else value)
+    for name, values in log.items():
+        if len(values) != saved.iterations:
+            raise InputError(f"{saved.source} is damaged: {len(values)} values of {name!r} for {saved.iterations} "
+                             "iterations")
+    extras = {k: list(v[:saved.iterations]) for k, v in saved.extras.items()}
+    return log, extras, list(saved.records[:saved.iterations])
+
+
+def _last_iteration(saved: RunState, sampled: bool) -> _Iteration:
+    """Iteration n from its record and its saved loss f_n (and, sampled, what it observed)."""
+    row, loss = saved.records[saved.iterations - 1], loss_from_state(saved.state["last_loss"])
+    theta = np.array(row["theta"], dtype=float)
+    solution = Solution(np.array(row["theta_star"], dtype=float), row["loss_star"],
+                        Certificate(row["kkt_residual"], row["method"]))
+    seen = None
+    if sampled:
+        parts = saved.state.get("sampled_parts")
+        seen = Observed(row["n"], theta, loss, solution, None if parts is None else [loss_from_state(p) for p in parts])
+    return _Iteration(theta, loss, solution, row["kkt_residual"], row["loss"], row["alpha"], row["eta"],
+                      row["lambda_hat"], seen)

@@ -213,6 +213,8 @@ def test_aor_fresh_only_guard_and_the_papers_tune_expression():
     (("SYSTEM", DAgger(), 5), {"theta1": "ab"}, r"theta1 must be numeric"),
     (("SYSTEM", DAgger(), 5), {"callback": 3}, r"callback must be a callable callback\(record\) or None, got 3 \(int\)"),
     (("SYSTEM", DAgger(), 5), {"step_tol": "0"}, r"step_tol must be a finite number ≥ 0, got '0' \(str\)"),
+    (("SYSTEM", DAgger(), 5), {"checkpoint": 7}, r"checkpoint must be a file name or a regretlab.checkpoint.Checkpoint"),
+    (("SYSTEM", DAgger(), 5), {"resume_from": 7}, r"resume_from must be a checkpoint file name or a RunState"),
 ])
 def test_python_api_arguments_are_checked(example_system, args, kwargs, message):
     from regretlab.errors import InputError

@@ -100,6 +100,20 @@ class AORState:
         self.tunes = 0
         self.fresh = 0  # valid samples since the last tune
 
+    def to_dict(self) -> dict:
+        """The tuner's state (α̂_n, the λ̂ window, the gate's ratios, the counters), JSON-ready, for a checkpoint."""
+        return {"alpha": self.alpha, "samples": list(self.samples), "ratios": list(self.ratios), "tuned": self.tuned,
+                "tunes": self.tunes, "fresh": self.fresh}
+
+    @classmethod
+    def from_dict(cls, config: AOR, doc: dict) -> "AORState":
+        """The tuner :meth:`to_dict` saved, for the AOR ``config`` it ran with."""
+        state = cls(config, float(doc["alpha"]))
+        state.samples.extend(float(x) for x in doc["samples"])
+        state.ratios.extend(float(x) for x in doc["ratios"])
+        state.tuned, state.tunes, state.fresh = bool(doc["tuned"]), int(doc["tunes"]), int(doc["fresh"])
+        return state
+
     def estimate(self) -> float | None:
         """Estimate: λ̄ = mean of the window's samples and ``prior_ones`` ones, ``None`` if no sample."""
         if not self.samples:

@@ -49,6 +49,21 @@ class OnPolicyAlgorithm(ABC):
         """Fresh per-run state."""
         return {}
 
+    def state_to_dict(self, state: dict) -> dict:
+        """The run's state in a form a checkpoint can save (:mod:`regretlab.checkpoint`: JSON values and
+        numpy arrays), so that :meth:`state_from_dict` gives it back and the run continues bit for bit.
+
+        The default serves algorithms without a state; one that keeps a state overrides both methods.
+        """
+        if state:
+            raise InputError(f"{type(self).__name__} keeps a per-run state ({', '.join(map(str, state))}) and does "
+                             "not say how to save it; implement state_to_dict and state_from_dict to checkpoint it")
+        return {}
+
+    def state_from_dict(self, doc: dict) -> dict:
+        """The state :meth:`state_to_dict` saved."""
+        return self.init_state()
+
     @abstractmethod
     def update(self, state: dict, theta: np.ndarray, loss: Loss, theta_set: ThetaSet,
                eta: float | None, alpha: float) -> np.ndarray:

@@ -44,6 +44,18 @@ class DAgger(OnPolicyAlgorithm):
         """The running aggregate Σ_{m≤n} f_m and the count n."""
         return {"aggregate": None, "count": 0}
 
+    def state_to_dict(self, state):
+        """The aggregate as its sufficient statistics (exact), and the count."""
+        from ..checkpoint import loss_to_state
+
+        return {"aggregate": loss_to_state(state["aggregate"]), "count": state["count"]}
+
+    def state_from_dict(self, doc):
+        """The state :meth:`state_to_dict` saved."""
+        from ..checkpoint import loss_from_state
+
+        return {"aggregate": loss_from_state(doc["aggregate"]), "count": int(doc["count"])}
+
     def update(self, state, theta, loss, theta_set, eta, alpha):
         """θ_{n+1} = argmin_Θ Σ_{m≤n} f_m, exactly."""
         state["aggregate"] = loss if state["aggregate"] is None else state["aggregate"] + loss

@@ -67,6 +67,10 @@ class MirrorDescentIG(OnPolicyAlgorithm):
         """The compiled cvxpy problem of the mirror step (built at the first update)."""
         return {"problem": None}
 
+    def state_to_dict(self, state):
+        """Nothing: the compiled problem is a cache, built again at the next update."""
+        return {}
+
     def _build(self, theta_set):
         import cvxpy as cp
 

@@ -211,5 +211,20 @@ class RidgeLoss(Loss):
             raise InputError(f"cannot add ridge losses of shapes {self.stats.cross.shape} and {other.stats.cross.shape}")
         return RidgeLoss(self.stats + other.stats, self.alpha + other.alpha)
 
+    # -- checkpoints -------------------------------------------------------------------------------
+    def to_state(self) -> dict:
+        """The loss as exact arrays (G, C, R) and numbers (κ, n, α), for a checkpoint (:mod:`regretlab.checkpoint`)."""
+        s = self.stats
+        return {"kind": "ridge", "alpha": self.alpha, "gram": s.gram, "cross": s.cross, "const": s.const,
+                "n_samples": s.n_samples, "root": s.root}
+
+    @classmethod
+    def from_state(cls, doc: dict) -> "RidgeLoss":
+        """The loss :meth:`to_state` saved, bit for bit."""
+        root = None if doc["root"] is None else np.asarray(doc["root"], dtype=float)
+        stats = RidgeStats(np.asarray(doc["gram"], dtype=float), np.asarray(doc["cross"], dtype=float),
+                           float(doc["const"]), int(doc["n_samples"]), root)
+        return cls(stats, doc["alpha"])
+
     def __repr__(self):
         return f"RidgeLoss(m={self.m}, p={self.p}, alpha={self.alpha}, n_samples={self.stats.n_samples})"

@@ -258,6 +258,14 @@ class GymProblem:
         self.last_loss = RidgeLoss(stats, self.alpha if alpha is None else alpha)
         return self.last_loss
 
+    def state_to_dict(self) -> dict:
+        """What :meth:`loss_at` depends on besides its arguments, for a run's checkpoint: the draw counter."""
+        return {"draws": self.draws}
+
+    def state_from_dict(self, doc: dict) -> None:
+        """Continue from :meth:`state_to_dict`'s state (a resumed run draws what the interrupted one would have)."""
+        self.draws = int(doc["draws"])
+
     @property
     def last_rollout(self) -> Rollout | None:
         """The first rollout of the latest :meth:`loss_at` call."""
