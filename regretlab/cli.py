@@ -32,6 +32,11 @@ A system with [noise] and [sampling] (M rollouts per iteration) feeds the learne
 the keys above are what it saw, and each iteration adds the exact "expected_loss", "expected_theta_star",
 "expected_regret", the object "expected_dynamic_regret" (docs/cli-json.md).
 
+A run with --out DIR keeps its checkpoint DIR/progress.json current. If it is interrupted (Ctrl-C, or
+killed), the same command continues it from there, and the result is bit-identical to a run that was never
+interrupted; a DIR holding another run (different options, system or N) is refused unless --overwrite
+(docs/cli-json.md, "Interrupted runs").
+
 """ + EXIT_STATUS_HELP
 
 
@@ -102,6 +107,8 @@ def check_options_apply(args) -> None:
         stray = [f"--{name.replace('_', '-')}" for name in AOR_DEFAULTS if given(name)]
         if stray:
             raise InputError(f"{', '.join(stray)} {'has' if len(stray) == 1 else 'have'} no effect without --aor")
+    if given("overwrite") and not getattr(args, "out", None):
+        raise InputError("--overwrite has no effect without --out DIR (it replaces the run DIR holds)")
 
 
 def _algorithm(args, system):
@@ -210,35 +217,64 @@ def _plot_run(result, label, args) -> str | None:
     return None
 
 
-#: the file of completed iterations that ``run --out`` keeps up to date while it runs (atomically)
+#: the checkpoint ``run --out`` keeps in DIR while it runs: the completed iterations and the state to resume
+#: from (:mod:`regretlab.checkpoint`); removed once ``result.json`` holds a run that completed or failed
 CHECKPOINT = "progress.json"
 
 
-class _Checkpoint:
-    """Completed iterations written to ``path`` atomically while a run goes on, so that a run killed outright
-    (Ctrl-C saves the full result instead) still leaves them: at most every ``every`` seconds, and never
-    more than a tenth of the time (the wait grows with the cost of one write), starting with the first."""
+def _previous_run(args, system, algorithm, aor):
+    """``(checkpoint to continue, finished result)`` of ``--out DIR`` (both ``None``: start a new run).
 
-    def __init__(self, path: Path | None, every: float = 2.0):
-        import time
+    ``DIR/progress.json`` (an interrupted run) of this configuration is continued; ``DIR/result.json`` of this
+    configuration and N, completed, is the answer itself; a failed run of it is run again (a failure is
+    deterministic). Anything else in ``DIR`` — another configuration, another N, a file that cannot be read —
+    is refused (exit 2), so no run is lost by accident, unless ``--overwrite``.
+    """
+    from .checkpoint import load_checkpoint
+    from .errors import InputError
+    from .results import RunResult
+    from .runner import run_config
 
-        self.path, self.every, self.records, self._clock = path, every, [], time.monotonic
-        self._next = self._clock()  # the first iteration is written at once
+    if not args.out or args.overwrite:
+        return None, None
+    out = Path(args.out)
+    path, done = out / CHECKPOINT, out / "result.json"
+    config = run_config(system, algorithm, aor=aor, lambda_estimate=args.lambda_estimate)
+    advice = "give the options it was started with, --overwrite to replace it, or another --out"
+    if path.exists():
+        try:
+            saved = load_checkpoint(path)
+        except InputError as exc:
+            raise InputError(f"--out {out}: {exc}; --overwrite starts the run over, or choose another --out") from None
+        differences = saved.differences(config)
+        if differences:
+            more = f" (and {len(differences) - 4} more)" if len(differences) > 4 else ""
+            raise InputError(f"--out {out} holds another run, interrupted after {saved.iterations} of {saved.planned} "
+                             f"iterations — {'; '.join(differences[:4])}{more}: {advice}")
+        if saved.iterations > args.iterations:
+            raise InputError(f"--out {out} holds this run interrupted after {saved.iterations} iterations, more than "
+                             f"--iterations {args.iterations}: {advice}")
+        return saved, None
+    if not done.exists():
+        return None, None
+    try:
+        previous = RunResult.load(out)
+    except Exception as exc:  # noqa: BLE001 - whatever is wrong with the file, it is not overwritten silently
+        raise InputError(f"--out {out}: cannot read {done} ({type(exc).__name__}: {exc}); --overwrite replaces it, "
+                         "or choose another --out") from None
+    before = {"algorithm": previous.algorithm, "aor": previous.aor, "problem": previous.problem,
+              "sampling": previous.sampling}
+    from .checkpoint import RunState
 
-    def add(self, record: dict) -> None:
-        if self.path is None:
-            return
-        self.records.append({k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in record.items()})
-        if self._clock() >= self._next:
-            from .io import atomic_write_json
-
-            start = self._clock()
-            atomic_write_json(self.path, {"completed_iterations": len(self.records), "iterations": self.records})
-            self._next = self._clock() + max(self.every, 10 * (self._clock() - start))
-
-    def discard(self) -> None:
-        if self.path is not None and self.path.exists():
-            self.path.unlink()
+    differences = RunState(before, 0, [], {}, {}).differences({k: config[k] for k in before})
+    if differences:
+        raise InputError(f"--out {out} holds another run — {'; '.join(differences[:4])}: {advice}")
+    if previous.completed and previous.iterations == args.iterations:
+        return None, previous
+    if previous.completed:
+        raise InputError(f"--out {out} holds this run completed with {previous.iterations} iterations, not "
+                         f"{args.iterations}: {advice}")
+    return None, None
 
 
 def cmd_run(args) -> int:
@@ -260,27 +296,46 @@ def cmd_run(args) -> int:
         check_output_dir(args.out, "--out")
     if args.plot:
         check_output_file(args.plot, "--plot", figure_formats())
-    _announce("regretlab run", check_run_size(system, algorithm, args.iterations, json=args.json,
-                                              max_hours=args.max_hours))
-    error, interrupted = None, False
-    checkpoint = _Checkpoint(Path(args.out) / CHECKPOINT if args.out else None)
-    with DeferredInterrupt() as stop:
-        def after_each(record):
-            checkpoint.add(record)
-            stop.check()
+    from .checkpoint import Checkpoint
 
-        try:
-            result = run(system, algorithm, args.iterations, aor=aor, progress=_show_progress(args),
-                         callback=after_each, lambda_estimate=args.lambda_estimate)
-        except RunAborted as exc:
-            error, result = str(exc), exc.result
-            interrupted = isinstance(exc.__cause__, Interrupted)
+    saved, result = _previous_run(args, system, algorithm, aor)
+    error, interrupted, checkpoint = None, False, None
+    if result is not None:
+        print(f"regretlab run: {args.out}/ already holds this run, completed: nothing to do", file=sys.stderr)
+    else:
+        done = saved.iterations if saved is not None else 0
+        _announce("regretlab run", check_run_size(system, algorithm, max(args.iterations - done, 1), json=args.json,
+                                                  max_hours=args.max_hours))
+        if saved is not None:
+            print(f"regretlab run: resuming after iteration {done} of {args.iterations} ({saved.source})",
+                  file=sys.stderr)
+        checkpoint = Checkpoint(Path(args.out) / CHECKPOINT) if args.out else None
+        with DeferredInterrupt() as stop:
+            try:
+                result = run(system, algorithm, args.iterations, aor=aor, progress=_show_progress(args),
+                             callback=stop.check, lambda_estimate=args.lambda_estimate, checkpoint=checkpoint,
+                             resume_from=saved)
+            except RunAborted as exc:
+                error, result = str(exc), exc.result
+                interrupted = isinstance(exc.__cause__, Interrupted)
     problems = []
     if args.out:
         problems.append(_save_run(result, system, args))
     if args.plot:
         problems.append(_plot_run(result, algorithm.name + ("+aor" if aor else ""), args))
     problems = [text for text in problems if text]
+    if checkpoint is not None and not problems and not interrupted:
+        checkpoint.discard()  # result.json holds everything now; an interrupted run keeps it to be continued
+    if interrupted:
+        kept = (f"; they are saved in {args.out}/ (the same command continues the run)"
+                if args.out and not problems else "")
+        _report(result, error, system, aor, args, note, problems, interrupted=True)
+        raise Interrupted(f"stopped after {result.iterations} completed iterations{kept}")
+    return _report(result, error, system, aor, args, note, problems)
+
+
+def _report(result, error, system, aor, args, note, problems, interrupted=False) -> int:
+    """Print the run (JSON or table) and what went wrong; the exit status (0, or 1 for a failure)."""
     if args.json:
         doc, replaced = json_sanitize(run_document(result, error))
         if replaced and error is None:
@@ -288,17 +343,12 @@ def cmd_run(args) -> int:
             doc["completed"] = False
         print_json(doc)
     else:
-        _print_table(result, system, algorithm.name + (" + AOR" if aor else ""), args, note)
+        _print_table(result, system, result.algorithm["name"] + (" + AOR" if aor else ""), args, note)
         if args.out and not any(text.startswith("could not save") for text in problems):
             print(f"saved to {args.out}/")
     for text in problems:
         print(f"regretlab run: error: {text}", file=sys.stderr)
-    if args.out and not problems:
-        checkpoint.discard()  # result.json holds everything now
-    if interrupted:
-        kept = f"; they are saved in {args.out}/" if args.out and not problems else ""
-        raise Interrupted(f"stopped after {result.iterations} completed iterations{kept}")
-    if error is not None:
+    if error is not None and not interrupted:
         print(f"regretlab run: error: {error}", file=sys.stderr)
         if args.out and not problems:
             print(f"regretlab run: the {result.iterations} completed iterations are saved in {args.out}/",
@@ -358,6 +408,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE", help="write a figure of the run (PNG or PDF)")
     p.add_argument("--out", metavar="DIR", help="save result.json, records.parquet and system.json in DIR")
     p.add_argument("--table", choices=["parquet", "csv"], default="parquet", help="format of the records table")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the run --out DIR holds even if it is another one (different options, system or "
+                        "N); without it the same command continues an interrupted run in DIR, bit for bit, and "
+                        "another run there is refused")
     p.add_argument("--progress", dest="progress", action="store_true", default=None,
                    help="show a progress bar with its ETA (default: when standard error is a terminal)")
     p.add_argument("--no-progress", dest="progress", action="store_false", help="never show a progress bar")

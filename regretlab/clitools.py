@@ -29,7 +29,8 @@ exit status:
        or its results could not be saved (they are printed)
   2    bad input, refused before the work: a malformed file or option, an output path that cannot
        be written, a size that would not fit in memory or would take longer than --max-hours
-  130  interrupted by Ctrl-C (run keeps the completed iterations: printed, and saved with --out)
+  130  interrupted by Ctrl-C (run keeps the completed iterations: printed, and saved with --out,
+       where the same command continues the run)
   141  the reader of the output closed the pipe (e.g. `... --json | head`)
 """
 

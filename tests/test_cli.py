@@ -314,4 +314,6 @@ def test_ctrl_c_keeps_the_completed_iterations(tmp_path, example_toml):
     assert doc["completed"] is False and "Ctrl-C" in doc["error"] and len(doc["iterations"]) >= 1
     saved = RunResult.load(out)
     assert saved.iterations == len(doc["iterations"]) and not saved.completed
-    assert not (out / "progress.json").exists()  # superseded by result.json
+    from regretlab.checkpoint import load_checkpoint  # kept: the same command continues the run (test_resume.py)
+
+    assert load_checkpoint(out / "progress.json").iterations == saved.iterations

@@ -15,6 +15,7 @@ import pytest
 
 from regretlab.algorithms import AOR, DAgger, ImitationGradient, MirrorDescentIG, MultipleImitationGradient
 from regretlab.checkpoint import CHECKPOINT_FORMAT, Checkpoint, load_checkpoint
+from regretlab.cli import main
 from regretlab.errors import InputError, Interrupted, RunAborted
 from regretlab.results import FIELDS, RunResult
 from regretlab.runner import run
@@ -231,3 +232,129 @@ def test_a_gym_problem_resumes_its_draws(tmp_path):
     _, files = checkpointed(problem(), DAgger(), None, tmp_path, stops=(3,), iterations=6)
     assert json.loads(files[3].read_text())["state"]["problem"] == {"draws": 3}
     assert_identical(run(problem(), DAgger(), 6, resume_from=files[3]), plain)
+
+
+# -- the command line ------------------------------------------------------------------------------------
+def test_cli_resume_after_ctrl_c(monkeypatch, capsys, example_toml, tmp_path):
+    """``run --out DIR`` stopped by Ctrl-C after iteration 12 is continued by the same command."""
+    from regretlab.clitools import DeferredInterrupt
+
+    argv = ["run", str(example_toml), "-a", "mig", "--eta", "0.1", "--K", "3", "--aor", "-n", "30", "--json"]
+    assert main(argv + ["--out", str(tmp_path / "full")]) == 0
+    uninterrupted = capsys.readouterr().out
+    out = tmp_path / "p"
+
+    def ctrl_c_at_12(self, record):
+        if record["n"] == 12:
+            raise Interrupted("interrupted (Ctrl-C)")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(DeferredInterrupt, "check", ctrl_c_at_12)
+        assert main(argv + ["--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert "stopped after 12 completed iterations" in err and "the same command continues the run" in err
+    assert load_checkpoint(out / "progress.json").iterations == 12
+
+    other = argv[:5] + ["0.2"] + argv[6:] + ["--out", str(out)]
+    assert main(other) == 2  # another run in DIR: refused, nothing lost
+    err = capsys.readouterr().err
+    assert "holds another run, interrupted after 12 of 30 iterations" in err
+    assert "algorithm.eta: 0.1 in the saved run, 0.2 now" in err and "--overwrite" in err
+    assert load_checkpoint(out / "progress.json").iterations == 12
+
+    assert main(argv + ["--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert "resuming after iteration 12 of 30" in captured.err
+    assert captured.out == uninterrupted  # the --json object, bit for bit
+    assert_identical(RunResult.load(out), RunResult.load(tmp_path / "full"))
+    assert not (out / "progress.json").exists()
+
+    assert main(argv + ["--out", str(out)]) == 0  # complete: nothing to do, the same answer
+    captured = capsys.readouterr()
+    assert "nothing to do" in captured.err and captured.out == uninterrupted
+    assert main(argv[:-3] + ["-n", "40", "--json", "--out", str(out)]) == 2
+    assert "holds this run completed with 30 iterations, not 40" in capsys.readouterr().err
+    assert main(other) == 2
+    assert main(other + ["--overwrite"]) == 0  # asked for: replaced
+    assert RunResult.load(out).algorithm["eta"] == 0.2
+    capsys.readouterr()
+
+
+def test_cli_overwrite_needs_out_and_a_damaged_checkpoint_is_kept(capsys, example_toml, tmp_path):
+    argv = ["run", str(example_toml), "-n", "5"]
+    assert main(argv + ["--overwrite"]) == 2
+    assert "--overwrite has no effect without --out" in capsys.readouterr().err
+    out = tmp_path / "p"
+    out.mkdir()
+    (out / "progress.json").write_text('{"completed_iterations": 3, "iterations": []}')  # before resume existed
+    assert main(argv + ["--out", str(out)]) == 2
+    assert "not a resumable checkpoint" in capsys.readouterr().err
+    assert main(argv + ["--out", str(out), "--overwrite"]) == 0
+    assert RunResult.load(out).iterations == 5 and not (out / "progress.json").exists()
+
+
+def test_cli_sampled_run_resumes_after_ctrl_c(monkeypatch, capsys, tmp_path):
+    """A system file with [noise] and [sampling]: the random stream continues where it stopped."""
+    from regretlab.clitools import DeferredInterrupt
+
+    system = tmp_path / "noisy.toml"
+    system.write_text("""
+[system]
+A = [[1.0, 0.1], [0.0, 1.0]]
+B = [[0.0], [0.1]]
+s1 = [1.0, 0.0]
+steps = 20
+[supervisor]
+K = [[-3.0, -2.5]]
+k = [0.1]
+[learner]
+alpha = 0.1
+theta1 = [-1.0, -1.0]
+[noise]
+W = [[0.02, 0.0], [0.0, 0.02]]
+s1_cov = [[0.1, 0.0], [0.0, 0.1]]
+[sampling]
+trajectories = 4
+seed = 3
+""")
+    argv = ["run", str(system), "-a", "ig", "--eta", "0.5", "--aor", "-n", "12", "--json"]
+    assert main(argv + ["--out", str(tmp_path / "full")]) == 0
+    uninterrupted = capsys.readouterr().out
+    assert '"expected_theta_star"' in uninterrupted
+
+    def ctrl_c_at_5(self, record):
+        if record["n"] == 5:
+            raise Interrupted("interrupted (Ctrl-C)")
+
+    with monkeypatch.context() as patch:
+        patch.setattr(DeferredInterrupt, "check", ctrl_c_at_5)
+        assert main(argv + ["--out", str(tmp_path / "p")]) == 130
+    capsys.readouterr()
+    assert main(argv + ["--lambda-estimate", "plain", "--out", str(tmp_path / "p")]) == 2
+    assert "sampling.lambda_estimate" in capsys.readouterr().err
+    assert main(argv + ["--out", str(tmp_path / "p")]) == 0
+    assert capsys.readouterr().out == uninterrupted
+    assert_identical(RunResult.load(tmp_path / "p"), RunResult.load(tmp_path / "full"))
+
+
+def test_cli_resume_after_a_kill(example_toml, tmp_path, capsys):
+    """A process killed outright (SIGKILL) leaves its checkpoint; the same command continues it bit for bit."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "p"
+    argv = ["run", str(example_toml), "-a", "dagger", "--aor", "-n", "300000", "--max-hours", "100", "--no-progress"]
+    proc = subprocess.Popen([sys.executable, "-m", "regretlab.cli", *argv, "--out", str(out)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not (out / "progress.json").exists() and time.monotonic() < deadline:  # written after iteration 1
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=60)
+    done = load_checkpoint(out / "progress.json").iterations
+    n = done + 20
+    assert main([*argv[:5], "-n", str(n), "--out", str(out)]) == 0
+    assert main([*argv[:5], "-n", str(n), "--out", str(tmp_path / "full")]) == 0
+    assert_identical(RunResult.load(out), RunResult.load(tmp_path / "full"))
