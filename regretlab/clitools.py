@@ -30,7 +30,7 @@ exit status:
   2    bad input, refused before the work: a malformed file or option, an output path that cannot
        be written, a size that would not fit in memory or would take longer than --max-hours
   130  interrupted by Ctrl-C (run keeps the completed iterations: printed, and saved with --out,
-       where the same command continues the run)
+       where the same command continues the run; demo saves the runs it finished)
   141  the reader of the output closed the pipe (e.g. `... --json | head`)
 """
 

@@ -38,8 +38,12 @@ def demo_system_path() -> Path:
     return bundled_system_path(DEMO_SYSTEM)
 
 
-def demo_runs(iterations: int = 500, progress: bool = False) -> dict:
-    """Run the six configurations of the demo; returns ``{label: RunResult}``."""
+def demo_runs(iterations: int = 500, progress: bool = False, *, callback=None, into: dict | None = None) -> dict:
+    """Run the six configurations of the demo; returns ``{label: RunResult}``.
+
+    ``callback`` is passed to every run (:func:`regretlab.runner.run`); ``into`` (a dict) receives each run as
+    soon as it finishes, so that a caller keeps the finished ones if a later run is interrupted.
+    """
     from .algorithms import AOR, DAgger, ImitationGradient, MultipleImitationGradient
     from .config import load_system
     from .runner import run
@@ -47,11 +51,32 @@ def demo_runs(iterations: int = 500, progress: bool = False) -> dict:
     system = load_system(demo_system_path())
     algorithms = {"dagger": DAgger(), "ig": ImitationGradient(DEMO_ETA_IG),
                   "mig": MultipleImitationGradient(DEMO_ETA_MIG, DEMO_K)}
-    runs = {}
+    runs = {} if into is None else into
     for name, algorithm in algorithms.items():
-        runs[name] = run(system, algorithm, iterations, progress=progress)
-        runs[name + "+aor"] = run(system, algorithm, iterations, aor=AOR(), progress=progress)
+        runs[name] = run(system, algorithm, iterations, progress=progress, callback=callback)
+        runs[name + "+aor"] = run(system, algorithm, iterations, aor=AOR(), progress=progress, callback=callback)
     return runs
+
+
+def _finished_runs(iterations: int, progress: bool, out: Path) -> dict:
+    """:func:`demo_runs` under Ctrl-C: the first one stops the run in progress after its iteration, the runs
+    finished so far are saved in ``out`` (each file atomically) and :class:`~regretlab.errors.Interrupted` says
+    so (exit 130); a second Ctrl-C stops at once, with the same saving."""
+    from .clitools import DeferredInterrupt
+    from .errors import Interrupted, RunAborted
+
+    runs: dict = {}
+    with DeferredInterrupt() as stop:
+        try:
+            return demo_runs(iterations, progress, callback=stop.check, into=runs)
+        except (RunAborted, KeyboardInterrupt) as exc:
+            if isinstance(exc, RunAborted) and not isinstance(exc.__cause__, Interrupted):
+                raise
+    for label, result in runs.items():
+        result.save(out / label, table="csv")
+    saved = (f"the runs finished so far ({', '.join(runs)}) are saved in {out}/<run>/"
+             if runs else "no run had finished, nothing is saved")
+    raise Interrupted(f"stopped during the demo's run {len(runs) + 1} of 6; {saved}")
 
 
 def fixed_point(system, alpha: float) -> np.ndarray:
@@ -127,7 +152,7 @@ def run_demo(out="demo-output", iterations: int = 500, progress: bool = True) ->
     from .summary import totals_table
 
     out = Path(out)
-    runs = demo_runs(iterations, progress)
+    runs = _finished_runs(iterations, progress, out)
     verdicts = {label: verdict(result) for label, result in runs.items()}
     report = [
         f"regretlab demo: {demo_system_path().name}, N = {iterations} iterations per run",

@@ -89,3 +89,27 @@ def test_demo_cli_writes_png_pdf_and_says_na_when_too_short(capsys, tmp_path):
     assert f"figure: {tmp_path / 'demo.png'}" in text
     assert (tmp_path / "ig+aor" / "records.csv").exists()
     assert (tmp_path / "summary.txt").read_text().count("n/a (N = 1") == 6
+
+
+def test_ctrl_c_during_the_demo_saves_the_finished_runs(monkeypatch, capsys, tmp_path):
+    """Ctrl-C during the third run (ig): dagger and dagger+aor are saved, complete; exit 130, one line."""
+    from regretlab.clitools import DeferredInterrupt
+    from regretlab.errors import Interrupted
+    from regretlab.results import RunResult
+
+    calls = []
+
+    def ctrl_c_in_run_3(self, record):
+        calls.append(record["n"])
+        if len(calls) == 2 * 4 + 2:  # runs 1 and 2 of 4 iterations each, then iteration 2 of run 3
+            raise Interrupted("interrupted (Ctrl-C)")
+
+    monkeypatch.setattr(DeferredInterrupt, "check", ctrl_c_in_run_3)
+    assert main(["demo", "--out", str(tmp_path), "-n", "4", "--no-progress"]) == 130
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "run 3 of 6" in lines[0] and "finished so far (dagger, dagger+aor) are saved" in lines[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["dagger", "dagger+aor"]
+    for label in ("dagger", "dagger+aor"):
+        saved = RunResult.load(tmp_path / label)
+        assert saved.completed and saved.iterations == 4
