@@ -167,18 +167,50 @@ def test_a_damaged_or_old_checkpoint_is_refused(demo_system, tmp_path, text, mes
         run(demo_system, DAgger(), N, resume_from=path)
 
 
-def test_a_state_that_cannot_be_saved_is_refused_before_the_run(demo_system, tmp_path):
+def test_a_plain_state_is_saved_as_it_is_and_any_other_is_refused_before_the_run(demo_system, tmp_path):
+    """The default state_to_dict: plain values (a counter, a float array) round-trip; a loss object does not."""
     from dataclasses import dataclass
 
     @dataclass(frozen=True)
-    class Momentum(ImitationGradient):
-        name = "momentum-test"
+    class DecreasingStep(ImitationGradient):  # η/√n, with its counter n and the last step in the state
+        name = "ig-sqrt-test"
 
         def init_state(self):
-            return {"velocity": None}
+            return {"n": 0, "last": np.zeros(1)}
 
-    with pytest.raises(InputError, match=r"Momentum keeps a per-run state \(velocity\)"):
-        run(demo_system, Momentum(0.1), 3, checkpoint=tmp_path / "c.json")
+        def update(self, state, theta, loss, theta_set, eta, alpha):
+            state["n"] += 1
+            state["last"] *= 0.5  # in place: the checkpoint must hold a copy, not this array
+            state["last"] += eta / np.sqrt(state["n"]) * loss.grad(theta)
+            return theta_set.project(theta - state["last"])
+
+    plain = run(demo_system, DecreasingStep(0.5), N)
+    _, files = checkpointed(demo_system, DecreasingStep(0.5), None, tmp_path, stops=(9,))
+    assert json.loads(files[9].read_text())["state"]["algorithm"]["n"] == 8
+    assert_identical(run(demo_system, DecreasingStep(0.5), N, resume_from=files[9]), plain)
+
+    @dataclass(frozen=True)
+    class StoppedInUpdate(DecreasingStep):  # a second Ctrl-C in the middle of the 10th update
+        def update(self, state, theta, loss, theta_set, eta, alpha):
+            new = super().update(state, theta, loss, theta_set, eta, alpha)
+            if state["n"] == 10:
+                raise KeyboardInterrupt
+            return new
+
+    with pytest.raises(KeyboardInterrupt):  # the checkpoint is written as the run ends: after iteration 10
+        run(demo_system, StoppedInUpdate(0.5), N, checkpoint=Checkpoint(tmp_path / "stopped.json", every=1e9))
+    assert load_checkpoint(tmp_path / "stopped.json").iterations == 10
+    assert_identical(run(demo_system, DecreasingStep(0.5), N, resume_from=tmp_path / "stopped.json"), plain)
+
+    @dataclass(frozen=True)
+    class KeepsALoss(ImitationGradient):
+        name = "keeps-a-loss-test"
+
+        def init_state(self):
+            return {"n": 0, "first": object()}
+
+    with pytest.raises(InputError, match=r"KeepsALoss keeps a per-run state \(first\) that a checkpoint cannot save"):
+        run(demo_system, KeepsALoss(0.1), 3, checkpoint=tmp_path / "c.json")
     assert not (tmp_path / "c.json").exists()
 
 

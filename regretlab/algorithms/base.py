@@ -13,6 +13,7 @@ decorator; the CLI's ``--algorithm`` choices, the experiments and the docs read 
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from abc import ABC, abstractmethod
 from typing import ClassVar
@@ -51,18 +52,22 @@ class OnPolicyAlgorithm(ABC):
 
     def state_to_dict(self, state: dict) -> dict:
         """The run's state in a form a checkpoint can save (:mod:`regretlab.checkpoint`: JSON values and
-        numpy arrays), so that :meth:`state_from_dict` gives it back and the run continues bit for bit.
+        float arrays), so that :meth:`state_from_dict` gives it back and the run continues bit for bit.
 
-        The default serves algorithms without a state; one that keeps a state overrides both methods.
+        The default saves a state of plain values as it is: ``None``, booleans, integers, floats, strings,
+        float64 arrays and lists of them (``{"n": 0}``); an algorithm keeping anything else (a loss, a
+        solver) overrides both methods, else :class:`InputError` names what cannot be saved.
         """
-        if state:
-            raise InputError(f"{type(self).__name__} keeps a per-run state ({', '.join(map(str, state))}) and does "
-                             "not say how to save it; implement state_to_dict and state_from_dict to checkpoint it")
-        return {}
+        unsaved = [key for key, value in state.items() if not _plain(value)]
+        if unsaved:
+            raise InputError(f"{type(self).__name__} keeps a per-run state ({', '.join(map(str, unsaved))}) that a "
+                             "checkpoint cannot save as it is; implement state_to_dict and state_from_dict to "
+                             "checkpoint it (regretlab.checkpoint)")
+        return copy.deepcopy(state)  # a copy: the checkpoint may be written after later updates changed it
 
     def state_from_dict(self, doc: dict) -> dict:
-        """The state :meth:`state_to_dict` saved."""
-        return self.init_state()
+        """The state :meth:`state_to_dict` saved (the default: as it was saved)."""
+        return {**self.init_state(), **doc}
 
     @abstractmethod
     def update(self, state: dict, theta: np.ndarray, loss: Loss, theta_set: ThetaSet,
@@ -101,6 +106,15 @@ def register(cls: type[OnPolicyAlgorithm]) -> type[OnPolicyAlgorithm]:
         raise ValueError(f"an algorithm named {cls.name!r} is already registered ({ALGORITHMS[cls.name].__name__})")
     ALGORITHMS[cls.name] = cls
     return cls
+
+
+def _plain(value) -> bool:
+    """Whether a checkpoint saves ``value`` exactly as it is (JSON values, float64 arrays, lists of them)."""
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype == np.float64
+    return isinstance(value, list) and all(_plain(v) for v in value)
 
 
 def make_algorithm(name: str, **options) -> OnPolicyAlgorithm:
