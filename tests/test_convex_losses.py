@@ -60,6 +60,20 @@ def directions(dim):
     return st.tuples(signs, sizes).map(lambda t: t[0] * t[1])
 
 
+def objective(loss, x):
+    """f(θ) from its definition, written out here (no scipy.special, no code of the loss)."""
+    z = loss.states @ x
+    y, c = loss.labels, loss.weights
+    if isinstance(loss, LogisticLoss):
+        ell = np.log1p(np.exp(-y * z))
+    elif isinstance(loss, HuberLoss):
+        r = z - y
+        ell = np.array([ri**2 if abs(ri) <= loss.delta else 2 * loss.delta * abs(ri) - loss.delta**2 for ri in r])
+    else:
+        ell = np.maximum(0, 1 - y * z)
+    return float(c @ ell + loss.alpha / 2 * x @ x)
+
+
 def fd_grad(f, x, h=1e-6):
     g = np.zeros_like(x)
     for i in range(x.size):
@@ -87,16 +101,7 @@ def off_kinks(loss, x, margin=1e-3):
 def test_value_matches_definition_and_grad_matches_finite_differences(data):
     loss = data.draw(convex_losses())
     x = data.draw(points(loss.dim))
-    z = loss.states @ x
-    y, c = loss.labels, loss.weights
-    if isinstance(loss, LogisticLoss):
-        ell = np.log1p(np.exp(-y * z))
-    elif isinstance(loss, HuberLoss):
-        r = z - y
-        ell = np.array([ri**2 if abs(ri) <= loss.delta else 2 * loss.delta * abs(ri) - loss.delta**2 for ri in r])
-    else:
-        ell = np.maximum(0, 1 - y * z)
-    assert loss.value(x) == pytest.approx(c @ ell + loss.alpha / 2 * x @ x, rel=1e-12, abs=1e-12)
+    assert loss.value(x) == pytest.approx(objective(loss, x), rel=1e-12, abs=1e-12)
     assume(off_kinks(loss, x))
     g = loss.grad(x)
     np.testing.assert_allclose(g, fd_grad(loss.value, x), rtol=1e-5, atol=1e-6 * (1 + np.abs(g).max()))
@@ -220,7 +225,7 @@ def test_argmin_matches_scipy_and_is_certified(data):
     sol = loss.argmin(theta_set)
     cert = sol.certificate
     assert theta_set.contains(sol.theta, tol=1e-12)
-    assert sol.value == pytest.approx(loss.value(sol.theta), rel=1e-14, abs=1e-14)
+    assert sol.value == pytest.approx(objective(loss, sol.theta), rel=1e-12, abs=1e-12)
     ref = scipy_argmin(loss, theta_set)
     f_ref = loss.value(ref)
     scale = 1 + abs(f_ref)
@@ -296,6 +301,20 @@ def test_hinge_certificate_small_at_solution_and_large_when_perturbed(data):
     # the KKT residual with the subgradient at the perturbed point (λ re-read there) is not small
     _, lam_bad = loss.subgradient_from_duals(bad, lam)
     assert loss.kkt_residual(bad, lam_bad, theta_set) > 1e-6
+
+
+@pytest.mark.parametrize("weights", [(0.5, 0.5), (0.0, 1.0), (0.2, 0.05), (0.05, 0.05)])
+def test_hinge_with_repeated_samples_is_solved_exactly(weights):
+    """A repeated sample makes the kink rows linearly dependent (a singular active-set system). In closed
+    form: f(θ) = C max(0, 1 + 2θ) + θ²/2 with C = c_1 + c_2 is minimized over R at max(−1/2, −2C), and
+    over an interval at that point clipped to it (f is convex in one dimension)."""
+    loss = HingeLoss([[2.0], [2.0]], [-1.0, -1.0], 1.0, weights=weights)
+    best = max(-0.5, -2 * sum(weights))
+    for theta_set, lo, hi in ((Free(1), -np.inf, np.inf), (Ball([0.0], 0.3), -0.3, 0.3), (Box([-2.0], [-0.6]), -2, -0.6)):
+        sol = loss.argmin(theta_set)
+        assert sol.theta[0] == pytest.approx(np.clip(best, lo, hi), abs=1e-14), theta_set
+        assert sol.certificate.method.endswith("+active-set") and sol.certificate.duality_gap <= 1e-15
+        assert np.all(sol.multipliers >= 0) and np.all(sol.multipliers <= np.array(weights))
 
 
 # ------------------------------------------------------------------------------------------------
