@@ -1,4 +1,8 @@
-"""Numeric route: forward-mode rollout derivatives vs finite differences and vs the loss; witnesses."""
+"""Numeric route: forward-mode rollout derivatives vs independent computations; witnesses are attained.
+
+Independent references: RidgeLoss (the loss layer's own statistics), finite differences,
+brute force over grids and all vertices.
+"""
 
 import numpy as np
 import pytest
@@ -7,10 +11,11 @@ from hypothesis import given, settings
 from regretlab.errors import InputError
 from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Ball, Box
-from regretlab.testing.strategies import linear_systems
+from regretlab.testing.strategies import linear_systems, random_system
 from regretlab.theory.constants import (gradient_sup_at, jacobian_sup_at, max_affine_norm_ball,
                                         numeric_constants)
-from regretlab.theory.rollout import rollout_derivatives, spectral_radii
+from regretlab.theory.rollout import (chunks, rollout_bytes, rollout_derivatives, spectral_radii,
+                                      spectral_radius_gradient)
 from reference import grid, loss_grad, loss_hessian, loss_jacobian
 
 
@@ -32,14 +37,20 @@ def test_rollout_statistics_match_the_loss(system):
 
 @settings(max_examples=10, deadline=None)
 @given(linear_systems(max_dim=4, max_steps=10, kinds=("stable",)))
-def test_forward_mode_jacobian_matches_finite_differences(system):
+def test_forward_mode_derivatives_match_finite_differences(system):
     th = system.theta1
     x = system.theta_set.project(th - 0.05)
-    J = rollout_derivatives(system, th).jacobian(x)[0]
+    R = rollout_derivatives(system, th, order=2)
     h = 1e-6
     fd = np.stack([(system.loss_at(th + h * e).grad(x) - system.loss_at(th - h * e).grad(x)) / (2 * h)
                    for e in np.eye(system.dim)], axis=1)
+    J = R.jacobian(x)[0]
     np.testing.assert_allclose(J, fd, rtol=1e-5, atol=1e-6 * (1 + np.abs(J).max()))
+    # second order: the θ'-derivative of the (exact) Jacobian
+    dJ = R.jacobian_derivative(x)[0]
+    fd2 = np.stack([(rollout_derivatives(system, th + h * e).jacobian(x)[0]
+                     - rollout_derivatives(system, th - h * e).jacobian(x)[0]) / (2 * h) for e in np.eye(system.dim)])
+    np.testing.assert_allclose(dJ, fd2, rtol=1e-5, atol=1e-6 * (1 + np.abs(dJ).max()))
 
 
 def test_affine_decomposition_of_the_jacobian():
@@ -50,18 +61,33 @@ def test_affine_decomposition_of_the_jacobian():
     np.testing.assert_allclose(J0 + np.einsum("i,nikj->nkj", x, Js), R.jacobian(x), rtol=1e-12, atol=1e-12)
 
 
-def test_box_sup_is_attained_at_a_vertex():
-    s = design_example()
-    P = np.array([[-2.0, -1.0]])
+def test_box_sups_equal_brute_force_over_all_vertices():
+    s = random_system(np.random.default_rng(2), 2, 2, kind="stable", steps=8)
+    P = s.theta_set.lower + np.random.default_rng(3).random((4, s.dim)) * (s.theta_set.upper - s.theta_set.lower)
     val, arg = jacobian_sup_at(s, P)
-    R = rollout_derivatives(s, P)
-    rng = np.random.default_rng(0)
-    inner = s.theta_set.lower + rng.random((300, 2)) * (s.theta_set.upper - s.theta_set.lower)
-    norms = [np.linalg.norm(R.jacobian(x)[0], 2) for x in inner]
-    assert max(norms) <= val[0] * (1 + 1e-12)
-    assert any(np.allclose(arg[0], v) for v in s.theta_set.vertices())
     gval, _ = gradient_sup_at(s, P)
-    assert max(np.linalg.norm(R.grad(x)[0]) for x in inner) <= gval[0] * (1 + 1e-12)
+    for i, th in enumerate(P):
+        loss = s.loss_at(th)
+        fd = []
+        for v in s.theta_set.vertices():
+            h = 1e-6
+            fd.append(np.linalg.norm(np.stack([(s.loss_at(th + h * e).grad(v) - s.loss_at(th - h * e).grad(v)) / (2 * h)
+                                               for e in np.eye(s.dim)], axis=1), 2))
+        assert val[i] == pytest.approx(max(fd), rel=1e-5)
+        assert gval[i] == pytest.approx(max(np.linalg.norm(loss.grad(v)) for v in s.theta_set.vertices()), rel=1e-12)
+        assert any(np.array_equal(arg[i], v) for v in s.theta_set.vertices())
+
+
+def test_vertex_ascent_beyond_enumeration_reaches_an_attained_value():
+    """For 2^d > MAX_VERTICES the sup over θ comes from an ascent: its value is attained at its vertex."""
+    s = random_system(np.random.default_rng(4), 3, 3, kind="stable", steps=6)  # d = 9: 512 vertices
+    th = s.theta1
+    val, arg = jacobian_sup_at(s, th[None])
+    assert np.all((arg[0] == s.theta_set.lower) | (arg[0] == s.theta_set.upper))
+    J = rollout_derivatives(s, th).jacobian(arg[0])[0]
+    assert val[0] == pytest.approx(np.linalg.norm(J, 2), rel=1e-10)
+    brute = max(np.linalg.norm(rollout_derivatives(s, th).jacobian(v)[0], 2) for v in s.theta_set.vertices())
+    assert val[0] <= brute * (1 + 1e-10) and val[0] >= 0.9 * brute
 
 
 def test_trust_region_max_is_exact():
@@ -77,6 +103,7 @@ def test_trust_region_max_is_exact():
         assert sampled <= val * (1 + 1e-10)
         assert val <= sampled * 1.01
         assert np.linalg.norm(y) == pytest.approx(0.8)
+        assert np.linalg.norm(H @ y + g) == pytest.approx(val, rel=1e-12)
 
 
 def test_numeric_constants_on_the_design_example():
@@ -103,14 +130,42 @@ def test_numeric_constants_on_the_design_example():
     assert nc.D == pytest.approx(np.hypot(4.5, 4.5))
 
 
+def test_trust_region_hard_case():
+    """g orthogonal to the top eigenvector: the maximizer puts the rest of the radius along it."""
+    H = np.diag([3.0, 1.0])
+    g = np.array([0.0, 0.1])
+    val, y = max_affine_norm_ball(H, g, 1.0)
+    t = np.linspace(0, 2 * np.pi, 20001)
+    sampled = np.linalg.norm(np.stack([np.cos(t), np.sin(t)], 1) @ H + g, axis=1).max()
+    assert val == pytest.approx(sampled, rel=1e-6)
+
+
+def test_spectral_radius_gradient_matches_finite_differences():
+    s = random_system(np.random.default_rng(7), 3, 2, kind="stable", steps=5)
+    th = s.theta1
+    rho, g = spectral_radius_gradient(s, th)
+    h = 1e-7
+    fd = [(spectral_radii(s, th + h * e)[0] - spectral_radii(s, th - h * e)[0]) / (2 * h) for e in np.eye(s.dim)]
+    assert rho == pytest.approx(spectral_radii(s, th)[0])
+    np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-7)
+
+
 def test_ball_witnesses_and_spectral_radius():
     s = LinearSystem([[0.9, 0.1], [0.0, 0.8]], [[0.0], [1.0]], [[-0.2, -0.3]], [1.0, 1.0], 10, alpha=0.5,
                      theta_set=Ball([-0.2, -0.3], 0.2), theta1=[-0.2, -0.3])
     nc = numeric_constants(s, n_samples=50)
-    assert np.isfinite(nc.beta.value) and np.isfinite(nc.G.value)
     assert np.linalg.norm(nc.beta.theta - s.theta_set.center) <= 0.2 * (1 + 1e-9)
+    assert np.linalg.norm(nc.G.theta - s.theta_set.center) <= 0.2 * (1 + 1e-9)
     rho = spectral_radii(s, [[-0.2, -0.3]])[0]
     assert rho == pytest.approx(np.max(np.abs(np.linalg.eigvals(s.closed_loop([-0.2, -0.3])))))
+
+
+def test_batches_are_chunked_to_the_memory_budget():
+    s = random_system(np.random.default_rng(8), 20, 5, kind="stable", steps=30)  # d = 100
+    per = rollout_bytes(s, 1, order=1)
+    parts = chunks(s, 50, order=1, budget=3 * per)
+    assert sum(p.stop - p.start for p in parts) == 50 and max(p.stop - p.start for p in parts) == 3
+    assert rollout_bytes(s, 1, order=2) > 90 * per  # second order costs ~d times more: refused by callers
 
 
 def test_bad_batch_shape_is_rejected():

@@ -1,4 +1,4 @@
-"""Numeric constants of Assumptions 1–4 over Θ for a :class:`LinearSystem` (Section 8.1) — witnesses.
+"""Numeric constants of Assumptions 1–4 over Θ (Section 8.1) — attained values (witnesses).
 
 Each constant is an extremum over Θ (docs/cli-json.md):
 
@@ -7,27 +7,34 @@ Each constant is an extremum over Θ (docs/cli-json.md):
 * G = sup_{θ,θ'∈Θ} ‖∇f_{θ'}(θ)‖                        (Assumption 2, bounded gradient),
 * β = sup_{θ,θ'∈Θ} ‖∂_{θ'}∇f_{θ'}(θ)‖₂                 (Assumption 4 by the mean value theorem).
 
-This module finds *witnesses*: values attained at explicit points (so α's is an upper bound of the
-true α, the others lower bounds of the true sups), by sampling Θ (its vertices, centre and random
-points) and polishing the best samples by local optimization. All derivatives are exact
-(:mod:`regretlab.theory.rollout`). For fixed θ' the gradient and the Jacobian are affine in θ, so the
-sup over θ of their norms (convex) is attained at a vertex of a box; on a ball the gradient's sup is
-computed exactly (a trust-region problem), the Jacobian's by local optimization on the sphere.
-Rigorous bounds on the other side come from :mod:`regretlab.theory.certified`.
+This module finds *witnesses*: values attained at explicit points, so α's is an upper bound of the
+true α and the others lower bounds of the true sups. Θ is sampled (centre, vertices or axis points,
+random points) and the best samples are polished by gradient ascent with exact derivatives
+(:mod:`regretlab.theory.rollout`): ∂λ_max(∇²f_{θ'})/∂θ'_j = 2uᵀ(∂_jΓ)u, ∂‖J‖₂/∂θ'_k = uᵀ(∂_kJ)v, and
+the eigenvalue gradient of ρ(A + Bθ'ᵀ). For fixed θ' the gradient and the Jacobian are affine in θ,
+so their norms are convex in θ: their sup over a box is at a vertex — all vertices when there are at
+most :data:`MAX_VERTICES`, otherwise the vertex reached by the ascent "maximize the linearization over
+Θ" (each step solves max_{θ∈Θ} gᵀθ exactly and never decreases the norm); on a ball the gradient's
+sup is exact (a trust-region problem) and the Jacobian's comes from the same ascent on the sphere.
+Batches are chunked (:func:`regretlab.theory.rollout.chunks`) so memory stays bounded for any d.
+Rigorous bounds on the other side come from :mod:`regretlab.theory.bounds`.
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import brentq, minimize
 
-from ..problems.linear import LinearSystem
 from ..sets import Ball, Box, Free, ThetaSet
-from .rollout import rollout_derivatives, spectral_radii
+from .rollout import chunks, rollout_bytes, rollout_derivatives, spectral_radii, spectral_radius_gradient
 
-#: the number of vertices beyond which a box's vertices are sampled instead of enumerated
+#: the number of vertices beyond which a box's vertices are not enumerated (ascent instead)
 MAX_VERTICES = 256
+#: memory (bytes) beyond which the θ'-ascent of β (second derivatives of the rollout) is skipped
+SECOND_ORDER_BYTES = 256 * 2 ** 20
 
 
 @dataclass
@@ -37,17 +44,21 @@ class Witness:
     value: float
     theta_gen: np.ndarray
     theta: np.ndarray | None = None
-    how: str = "sampling + local optimization"
+    how: str = "sampling + gradient ascent"
 
     def to_dict(self) -> dict:
         """The witness as a JSON-ready dict."""
-        return {"value": self.value, "theta_gen": self.theta_gen.tolist(),
-                "theta": None if self.theta is None else self.theta.tolist(), "how": self.how}
+        def clean(x):
+            return None if x is None else [float(v) if np.isfinite(v) else None for v in np.ravel(x)]
+
+        v = float(self.value)
+        return {"value": v if np.isfinite(v) else None, "theta_gen": clean(self.theta_gen),
+                "theta": clean(self.theta), "how": self.how}
 
 
 @dataclass
 class NumericConstants:
-    """Witnesses of α (an upper bound of inf), γ, β, G (lower bounds of sups), D and ρ(A + Bθ'ᵀ) range."""
+    """Witnesses of α (an upper bound of inf), γ, β, G (lower bounds of sups), D and the ρ(A + Bθ'ᵀ) range."""
 
     alpha: Witness
     gamma: Witness
@@ -55,18 +66,25 @@ class NumericConstants:
     G: Witness
     D: float
     spectral_radius: tuple[float, float]
+    spectral_radius_at: tuple[np.ndarray, np.ndarray] = (None, None)
     n_evaluations: int = 0
+    seconds: float = 0.0
     notes: list[str] = field(default_factory=list)
 
 
 # -- sampling Θ ----------------------------------------------------------------------------------
 def box_vertices(box: Box, rng=None, limit: int = MAX_VERTICES) -> np.ndarray:
     """The vertices of a box (all of them when 2^d ≤ ``limit``, else ``limit`` random ones)."""
-    if 2 ** box.dim <= limit:
+    if box.dim < 63 and 2 ** box.dim <= limit:
         return box.vertices()
     rng = np.random.default_rng(0) if rng is None else rng
     pick = rng.integers(0, 2, size=(limit, box.dim)).astype(bool)
     return np.where(pick, box.upper, box.lower)
+
+
+def enumerable(theta_set: ThetaSet, limit: int = MAX_VERTICES) -> bool:
+    """Whether Θ is a box whose 2^d vertices can all be visited."""
+    return isinstance(theta_set, Box) and theta_set.dim < 63 and 2 ** theta_set.dim <= limit
 
 
 def sample_theta_set(theta_set: ThetaSet, n: int, rng, around=None) -> np.ndarray:
@@ -77,12 +95,12 @@ def sample_theta_set(theta_set: ThetaSet, n: int, rng, around=None) -> np.ndarra
     d = theta_set.dim
     if isinstance(theta_set, Box):
         centre = (theta_set.lower + theta_set.upper) / 2
-        fixed = np.vstack([centre, box_vertices(theta_set, rng)])
+        fixed = np.vstack([centre, box_vertices(theta_set, rng, limit=max(MAX_VERTICES, n))[:max(n, 1)]])
         rand = theta_set.lower + rng.random((n, d)) * (theta_set.upper - theta_set.lower)
     elif isinstance(theta_set, Ball):
         c, r = theta_set.center, theta_set.radius
         eye = np.eye(d)
-        fixed = np.vstack([c, c + r * eye, c - r * eye])
+        fixed = np.vstack([c, c + r * eye, c - r * eye])[: 2 * n + 1]
         u = rng.normal(size=(n, d))
         u /= np.linalg.norm(u, axis=1, keepdims=True)
         rand = c + r * u * rng.random((n, 1)) ** (1.0 / d)
@@ -94,20 +112,33 @@ def sample_theta_set(theta_set: ThetaSet, n: int, rng, around=None) -> np.ndarra
     return np.vstack([fixed, rand])
 
 
+def _linear_max(theta_set: ThetaSet, g: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """argmax_{θ∈Θ} gᵀθ (a vertex of a box, the boundary point of a ball); ``fallback`` where g = 0."""
+    if isinstance(theta_set, Box):
+        return np.where(g > 0, theta_set.upper, np.where(g < 0, theta_set.lower, fallback))
+    if isinstance(theta_set, Ball):
+        n = float(np.linalg.norm(g))
+        return fallback if n == 0 else theta_set.center + theta_set.radius * g / n
+    return fallback
+
+
 # -- the exact per-θ' functions ------------------------------------------------------------------
-def hessian_extremes(system: LinearSystem, thetas) -> tuple[np.ndarray, np.ndarray]:
-    """(λ_min, λ_max) of ∇²f_{θ'} = 2(G(θ') ⊗ I) + αI for each θ'; NaN where the rollout overflows."""
-    R = rollout_derivatives(system, thetas)
-    ev = R.hessian_eigenvalues()
-    return ev[:, 0], ev[:, -1]
+def hessian_extremes(system, thetas) -> tuple[np.ndarray, np.ndarray]:
+    """(λ_min, λ_max) of ∇²f_{θ'} = 2(Γ(θ') ⊗ I) + αI for each θ'; NaN where the rollout overflows."""
+    P = np.atleast_2d(np.asarray(thetas, dtype=float))
+    lo, hi = np.empty(len(P)), np.empty(len(P))
+    for sl in chunks(system, len(P), order=0):
+        ev = rollout_derivatives(system, P[sl], order=0).hessian_eigenvalues()
+        lo[sl], hi[sl] = ev[:, 0], ev[:, -1]
+    return lo, hi
 
 
 def max_affine_norm_ball(H: np.ndarray, g: np.ndarray, radius: float) -> tuple[float, np.ndarray]:
     """max_{‖y‖≤r} ‖Hy + g‖ for symmetric H, exactly (a trust-region problem), with the maximizer y.
 
-    With H = QΛQᵀ and ĝ = Qᵀg, stationarity gives ŷ_i = λ_i ĝ_i/(μ − λ_i²) for μ ≥ λ_max², where
-    ‖ŷ(μ)‖ = r (secular equation, solved by bisection); in the "hard case" ‖ŷ(λ_max² +)‖ < r the
-    remainder of the radius goes along the top eigenvector.
+    With H = QΛQᵀ and ĝ = Qᵀg, stationarity gives ŷ_i = λ_i ĝ_i/(μ − λ_i²) for μ > λ_max², where
+    ‖ŷ(μ)‖ = r (the secular equation, decreasing in μ, solved by ``scipy.optimize.brentq``); in the
+    "hard case" ‖ŷ(λ_max² +)‖ ≤ r the remainder of the radius goes along a top eigenvector.
     """
     lam, Q = np.linalg.eigh(H)
     gh = Q.T @ g
@@ -115,161 +146,207 @@ def max_affine_norm_ball(H: np.ndarray, g: np.ndarray, radius: float) -> tuple[f
     top = lam2.max()
     num = lam * gh
     in_top = np.isclose(lam2, top, rtol=1e-12, atol=0)
-    if np.all(np.abs(num[in_top]) <= 1e-14 * max(1.0, np.abs(num).max())):
-        # hard case candidate: ŷ on the other eigenvectors at μ = top, rest along the top eigenspace
-        y = np.zeros_like(gh)
-        rest = ~in_top
-        y[rest] = num[rest] / (top - lam2[rest])
-        slack = radius ** 2 - float(y @ y)
-        if slack >= 0:
-            j = int(np.flatnonzero(in_top)[0])
-            best = None
-            for sign in (1.0, -1.0):
-                yy = y.copy()
-                yy[j] = sign * np.sqrt(slack)
-                val = float(np.linalg.norm(lam * yy + gh))
-                if best is None or val > best[0]:
-                    best = (val, Q @ yy)
-            return best
 
-    def norm_y(mu):
-        return float(np.linalg.norm(num / (mu - lam2)))
+    def excess(mu):  # ‖ŷ(μ)‖ − r
+        return float(np.linalg.norm(num / (mu - lam2))) - radius
 
-    lo = top
-    hi = top + max(np.abs(num).max() / radius, 1e-300) * 2 + np.finfo(float).tiny
-    while norm_y(hi) > radius:
-        hi = top + 2 * (hi - top)
-    lo_mu = lo
-    for _ in range(200):
-        mid = 0.5 * (lo_mu + hi)
-        if mid <= lo_mu or mid >= hi:
-            break
-        if mid == top or norm_y(mid) > radius:
-            lo_mu = mid
-        else:
-            hi = mid
-    yh = num / (hi - lam2)
-    yh *= radius / max(float(np.linalg.norm(yh)), np.finfo(float).tiny)
-    return float(np.linalg.norm(lam * yh + gh)), Q @ yh
-
-
-def gradient_sup_at(system: LinearSystem, thetas, theta_set: ThetaSet | None = None):
-    """sup_{θ∈Θ} ‖∇f_{θ'}(θ)‖ for each θ' (exact: vertices of a box, trust region on a ball).
-
-    Returns (values, maximizing θ per row).
-    """
-    theta_set = system.theta_set if theta_set is None else theta_set
-    R = rollout_derivatives(system, thetas)
-    n = len(R.P)
-    if isinstance(theta_set, Box):
-        V = box_vertices(theta_set)
-        norms = np.stack([np.linalg.norm(R.grad(v), axis=1) for v in V], axis=1)
-        arg = np.nanargmax(np.where(np.isfinite(norms), norms, -np.inf), axis=1)
-        return norms[np.arange(n), arg], V[arg]
-    if isinstance(theta_set, Ball):
-        H = R.hessian()
-        vals, args = np.empty(n), np.empty((n, system.dim))
-        for i in range(n):
-            if not R.finite[i]:
-                vals[i], args[i] = np.nan, theta_set.center
-                continue
-            g = H[i] @ theta_set.center - 2.0 * R.C[i].ravel()
-            vals[i], y = max_affine_norm_ball(H[i], g, theta_set.radius)
-            args[i] = theta_set.center + y
-        return vals, args
-    return np.full(n, np.inf), np.tile(np.full(system.dim, np.nan), (n, 1))
-
-
-def jacobian_sup_at(system: LinearSystem, thetas, theta_set: ThetaSet | None = None, rng=None):
-    """sup_{θ∈Θ} ‖∂_{θ'}∇f_{θ'}(θ)‖₂ for each θ' (vertices of a box; local search on a ball's sphere).
-
-    Returns (values, maximizing θ per row).
-    """
-    theta_set = system.theta_set if theta_set is None else theta_set
-    R = rollout_derivatives(system, thetas)
-    n = len(R.P)
-    if isinstance(theta_set, Box):
-        V = box_vertices(theta_set)
-        J0, Js = R.jacobian_affine()
-        Jv = J0[:, None] + np.einsum("vi,nikj->nvkj", V, Js)
-        with np.errstate(invalid="ignore"):
-            norms = np.where(np.isfinite(Jv).all(axis=(2, 3)),
-                             np.linalg.norm(np.nan_to_num(Jv), ord=2, axis=(2, 3)), np.nan)
-        arg = np.argmax(np.where(np.isfinite(norms), norms, -np.inf), axis=1)
-        return norms[np.arange(n), arg], V[arg]
-    if isinstance(theta_set, Ball):
-        rng = np.random.default_rng(0) if rng is None else rng
-        J0, Js = R.jacobian_affine()
-        c, r = theta_set.center, theta_set.radius
-        vals, args = np.empty(n), np.empty((n, system.dim))
-        for i in range(n):
-            if not R.finite[i]:
-                vals[i], args[i] = np.nan, c
-                continue
-            vals[i], args[i] = _max_affine_matrix_norm_ball(J0[i], Js[i], c, r, rng)
-        return vals, args
-    return np.full(n, np.inf), np.tile(np.full(system.dim, np.nan), (n, 1))
-
-
-def _max_affine_matrix_norm_ball(J0, Js, c, r, rng, starts: int = 6):
-    """Local maximization of ‖J₀ + Σ_i θ_i J_i‖₂ over the sphere ‖θ − c‖ = r (a witness)."""
-    Jc = J0 + np.einsum("i,ikj->kj", c, Js)
-    W = Js.reshape(len(c), -1).T  # columns vec(J_i)
-
-    best = (float(np.linalg.norm(Jc, 2)), c.copy())
-    dirs = [rng.normal(size=len(c)) for _ in range(starts)]
-    # the direction that maximizes the linear part in Frobenius norm is a good start
-    dirs.append(np.linalg.svd(W, full_matrices=False)[2][0])
-    for u in dirs:
-        u = u / np.linalg.norm(u)
-        for _ in range(60):  # projected power-like ascent: y ← r·∇/‖∇‖
-            J = Jc + r * np.einsum("i,ikj->kj", u, Js)
-            U, s, Vt = np.linalg.svd(J)
-            grad = np.einsum("k,ikj,j->i", U[:, 0], Js, Vt[0])
-            if np.linalg.norm(grad) == 0:
-                break
-            new = grad / np.linalg.norm(grad)
-            if np.linalg.norm(new - u) < 1e-12:
-                u = new
-                break
-            u = new
-        val = float(np.linalg.norm(Jc + r * np.einsum("i,ikj->kj", u, Js), 2))
-        if val > best[0]:
-            best = (val, c + r * u)
+    lo = np.nextafter(top, np.inf)
+    if excess(lo) > 0:
+        hi = top + float(np.linalg.norm(num)) / radius + np.finfo(float).tiny  # ‖ŷ(μ)‖ ≤ ‖num‖/(μ − top)
+        mu = brentq(excess, lo, hi, xtol=4 * np.finfo(float).eps * hi, rtol=4 * np.finfo(float).eps) \
+            if excess(hi) < 0 else hi
+        yh = num / (mu - lam2)
+        yh *= radius / max(float(np.linalg.norm(yh)), np.finfo(float).tiny)
+        return float(np.linalg.norm(lam * yh + gh)), Q @ yh
+    # hard case: ŷ on the other eigenvectors at μ = top, the rest of the radius along the top eigenspace
+    y = np.zeros_like(gh)
+    rest = ~in_top
+    y[rest] = num[rest] / (top - lam2[rest])
+    j = int(np.flatnonzero(in_top)[0])
+    slack = max(radius ** 2 - float(y @ y), 0.0)
+    best = None
+    for sign in (1.0, -1.0):
+        yy = y.copy()
+        yy[j] = sign * np.sqrt(slack)
+        val = float(np.linalg.norm(lam * yy + gh))
+        if best is None or val > best[0]:
+            best = (val, Q @ yy)
     return best
 
 
-# -- extremes over Θ ------------------------------------------------------------------------------
-def _polish(fun, x0, theta_set: ThetaSet, maxiter: int = 60):
-    """Minimize ``fun`` over Θ locally from x0 (L-BFGS-B on a box, SLSQP on a ball)."""
-    from scipy.optimize import minimize
+def _vertex_ascent(value_grad, theta_set: ThetaSet, starts, max_steps: int = 50):
+    """Local max of a convex function over Θ by θ ← argmax_Θ ∇ᵀθ (monotone; ends at a vertex of a box)."""
+    best = (-np.inf, None)
+    for x in starts:
+        val, g = value_grad(x)
+        for _ in range(max_steps):
+            new = _linear_max(theta_set, g, x)
+            if np.array_equal(new, x):
+                break
+            new_val, new_g = value_grad(new)
+            if not new_val > val:
+                break
+            x, val, g = new, new_val, new_g
+        if val > best[0]:
+            best = (val, x)
+    return best
 
-    def safe(x):
-        v = fun(x)
-        return 1e300 if not np.isfinite(v) else v
+
+def _hessian_row(system, gram: np.ndarray) -> np.ndarray:
+    """H = 2(Γ ⊗ I_p) + αI for one Gram matrix Γ."""
+    return 2.0 * np.kron(gram, np.eye(system.p)) + system.alpha * np.eye(system.dim)
+
+
+def _grad_sup_one(system, R, i, theta_set, rng):
+    """sup_{θ∈Θ} ‖∇f_{θ'}(θ)‖ for row i of R: exact on an enumerable box and on a ball, ascent otherwise."""
+    d = system.dim
+    if isinstance(theta_set, Ball):
+        H = _hessian_row(system, R.gram[i])
+        g = H @ theta_set.center - 2.0 * R.cross[i].ravel()
+        val, y = max_affine_norm_ball(H, g, theta_set.radius)
+        return val, theta_set.center + y
+    H = _hessian_row(system, R.gram[i])
+    b = 2.0 * R.cross[i].ravel()
+    if enumerable(theta_set):
+        V = theta_set.vertices()
+        norms = np.linalg.norm(V @ H.T - b, axis=1)
+        j = int(np.argmax(norms))
+        return float(norms[j]), V[j]
+
+    def vg(x):
+        r = H @ x - b
+        n = float(np.linalg.norm(r))
+        return n, (H @ r) / n if n > 0 else np.zeros(d)
+
+    c = _centre(theta_set)
+    starts = [_linear_max(theta_set, vg(c)[1], c)] + [_linear_max(theta_set, rng.normal(size=d), c) for _ in range(3)]
+    return _vertex_ascent(vg, theta_set, starts)
+
+
+def _jac_sup_one(system, R, i, theta_set, rng, x0=None):
+    """sup_{θ∈Θ} ‖∂_{θ'}∇f_{θ'}(θ)‖₂ for row i of R (all vertices of an enumerable box; else ascent)."""
+    d, m, p = system.dim, system.m, system.p
+    dG = R.dgram[i]
+    dC = R.dcross[i]
+
+    def J_at(x):
+        X = x.reshape(m, p)
+        return (2.0 * (dG @ X - dC)).reshape(d, -1).T
+
+    if enumerable(theta_set):
+        V = theta_set.vertices()
+        Jv = (2.0 * (np.einsum("jab,vbq->vjaq", dG, V.reshape(-1, m, p)) - dC[None])).reshape(len(V), d, d)
+        norms = np.linalg.norm(Jv, ord=2, axis=(1, 2))
+        j = int(np.argmax(norms))
+        return float(norms[j]), V[j]
+
+    def vg(x):
+        sigma, u, v = top_singular(J_at(x))
+        # ∂/∂θ of uᵀJ(θ)v = 2 vec(Σ_j v_j ∂_jΓ U), U = u as an m × p matrix
+        return sigma, 2.0 * np.einsum("j,jab,bq->aq", v, dG, u.reshape(m, p)).ravel()
+
+    c = _centre(theta_set)
+    starts = [c if x0 is None else x0] + [_linear_max(theta_set, rng.normal(size=d), c) for _ in range(3)]
+    return _vertex_ascent(vg, theta_set, starts)
+
+
+def top_singular(J: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """(σ_max, u, v) of J = Σ σ u vᵀ from the top eigenpair of JᵀJ (cheaper than a full SVD)."""
+    lam, V = np.linalg.eigh(J.T @ J)
+    v = V[:, -1]
+    Jv = J @ v
+    sigma = float(np.linalg.norm(Jv))
+    u = Jv / sigma if sigma > 0 else np.zeros(J.shape[0])
+    return sigma, u, v
+
+
+def _centre(theta_set: ThetaSet) -> np.ndarray:
+    if isinstance(theta_set, Box):
+        return 0.5 * (theta_set.lower + theta_set.upper)
+    if isinstance(theta_set, Ball):
+        return theta_set.center.copy()
+    return np.zeros(theta_set.dim)
+
+
+def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None, deadline=None):
+    theta_set = system.theta_set if theta_set is None else theta_set
+    rng = np.random.default_rng(0) if rng is None else rng
+    P = np.atleast_2d(np.asarray(thetas, dtype=float))
+    n, d = len(P), system.dim
+    vals, args = np.full(n, np.nan), np.full((n, d), np.nan)
+    if isinstance(theta_set, Free):
+        return np.full(n, np.inf), args
+    one = _grad_sup_one if which == "G" else _jac_sup_one
+    for sl in chunks(system, n, order=1):
+        if deadline is not None and sl.start > 0 and time.perf_counter() > deadline:
+            break  # out of time: the remaining rows stay NaN (not evaluated)
+        R = rollout_derivatives(system, P[sl], order=1)
+        for i in range(len(R.P)):
+            if R.finite[i]:
+                vals[sl.start + i], args[sl.start + i] = one(system, R, i, theta_set, rng)
+    return vals, args
+
+
+def gradient_sup_at(system, thetas, theta_set: ThetaSet | None = None):
+    """sup_{θ∈Θ} ‖∇f_{θ'}(θ)‖ for each θ' (exact on a ball and on a box with ≤ MAX_VERTICES vertices).
+
+    Returns (values, maximizing θ per row); beyond MAX_VERTICES the value is a local maximum (attained).
+    """
+    return _sup_over_theta(system, thetas, "G", theta_set)
+
+
+def jacobian_sup_at(system, thetas, theta_set: ThetaSet | None = None, rng=None):
+    """sup_{θ∈Θ} ‖∂_{θ'}∇f_{θ'}(θ)‖₂ for each θ' (exact on a box with ≤ MAX_VERTICES vertices).
+
+    Returns (values, maximizing θ per row); otherwise the value is a local maximum (attained).
+    """
+    return _sup_over_theta(system, thetas, "beta", theta_set, rng)
+
+
+# -- extremes over Θ ------------------------------------------------------------------------------
+class _OutOfTime(Exception):
+    pass
+
+
+def _ascend(fun_grad, x0, theta_set: ThetaSet, maxiter: int = 40, deadline: float | None = None):
+    """Maximize f over Θ locally from x0 with its exact gradient: L-BFGS-B on a box, SLSQP on a ball.
+
+    ``fun_grad(x) -> (value, gradient)``; NaN values (overflowing rollouts) are treated as −∞. Stops
+    at ``deadline`` (perf_counter seconds). Returns the best (x, value) evaluated, never worse than x0.
+    """
+    best = [x0, fun_grad(x0)[0]]
+
+    def neg(x):
+        if deadline is not None and time.perf_counter() > deadline:
+            raise _OutOfTime
+        x = theta_set.project(x)
+        v, g = fun_grad(x)
+        if not np.isfinite(v):
+            return 1e300, np.zeros_like(x)
+        if not np.isfinite(best[1]) or v > best[1]:
+            best[0], best[1] = x, v
+        return -v, -np.nan_to_num(g)
 
     try:
         if isinstance(theta_set, Box):
-            res = minimize(safe, x0, method="L-BFGS-B", bounds=list(zip(theta_set.lower, theta_set.upper)),
-                           options={"maxiter": maxiter})
-            x = theta_set.project(res.x)
+            minimize(neg, x0, jac=True, method="L-BFGS-B", bounds=list(zip(theta_set.lower, theta_set.upper)),
+                     options={"maxiter": maxiter})
         elif isinstance(theta_set, Ball):
             c, r = theta_set.center, theta_set.radius
-            cons = [{"type": "ineq", "fun": lambda x: r * r - float((x - c) @ (x - c))}]
-            res = minimize(safe, x0, method="SLSQP", constraints=cons, options={"maxiter": maxiter})
-            x = theta_set.project(res.x)
+            cons = [{"type": "ineq", "fun": lambda x: r * r - float((x - c) @ (x - c)), "jac": lambda x: -2 * (x - c)}]
+            minimize(neg, x0, jac=True, method="SLSQP", constraints=cons, options={"maxiter": maxiter})
         else:
-            res = minimize(safe, x0, method="Nelder-Mead", options={"maxiter": maxiter * 10})
-            x = res.x
-    except (ValueError, np.linalg.LinAlgError, FloatingPointError):
-        return x0, fun(x0)
-    return x, fun(x)
+            minimize(neg, x0, jac=True, method="L-BFGS-B", options={"maxiter": maxiter})
+    except (_OutOfTime, ValueError, np.linalg.LinAlgError, FloatingPointError):
+        pass
+    return best[0], best[1]
 
 
 def extremize(fun_batch, theta_set: ThetaSet, samples: np.ndarray, maximize: bool = True, n_local: int = 3):
-    """The best of ``fun_batch`` over the samples, polished locally from the ``n_local`` best ones.
+    """The best of ``fun_batch`` over the samples, polished locally (derivative-free) from the ``n_local`` best.
 
     ``fun_batch`` maps an (n, d) array to n values (NaN = undefined). Returns (value, argument).
+    For functions with known gradients use :func:`numeric_constants`' gradient ascent instead.
     """
     vals = np.asarray(fun_batch(samples), dtype=float)
     sign = 1.0 if maximize else -1.0
@@ -278,47 +355,181 @@ def extremize(fun_batch, theta_set: ThetaSet, samples: np.ndarray, maximize: boo
     best_val, best_x = vals[order[0]], samples[order[0]]
     if not np.isfinite(score[order[0]]):
         return float("nan"), best_x
+    bounds = list(zip(theta_set.lower, theta_set.upper)) if isinstance(theta_set, Box) else None
 
     def scalar(x):
-        return -sign * float(fun_batch(x[None])[0])
+        v = float(fun_batch(theta_set.project(x)[None])[0])
+        return -sign * v if np.isfinite(v) else 1e300
 
     for idx in order[:n_local]:
         if not np.isfinite(score[idx]):
             continue
-        x, v = _polish(scalar, samples[idx].copy(), theta_set)
-        v = -sign * v
+        try:
+            res = minimize(scalar, samples[idx].copy(), method="L-BFGS-B" if bounds or isinstance(theta_set, Free)
+                           else "Powell", bounds=bounds, options={"maxiter": 60})
+        except (ValueError, np.linalg.LinAlgError, FloatingPointError):
+            continue
+        x = theta_set.project(res.x)
+        v = float(fun_batch(x[None])[0])
         if np.isfinite(v) and sign * v > sign * best_val:
             best_val, best_x = v, x
     return float(best_val), np.asarray(best_x, dtype=float)
 
 
-def numeric_constants(system: LinearSystem, n_samples: int = 200, n_local: int = 3, seed: int = 0) -> NumericConstants:
-    """Witnesses of α, γ, β, G over Θ and the sampled range of the closed-loop spectral radius."""
+# -- gradients of the constants in θ' --------------------------------------------------------------
+def _eig_value_grad(system, which: str):
+    """θ' ↦ (λ_min or λ_max of ∇²f_{θ'}, its gradient 2uᵀ∂_jΓu) — maximized as ±value."""
+    sign = -1.0 if which == "min" else 1.0
+
+    def vg(x):
+        R = rollout_derivatives(system, x, order=1)
+        if not R.finite[0]:
+            return np.nan, np.zeros(system.dim)
+        lam, V = np.linalg.eigh(R.gram[0])
+        u = V[:, 0] if which == "min" else V[:, -1]
+        value = 2.0 * (lam[0] if which == "min" else lam[-1]) + system.alpha
+        return sign * value, sign * 2.0 * np.einsum("a,jab,b->j", u, R.dgram[0], u)
+
+    return vg
+
+
+def _rho_value_grad(system, sign: float):
+    def vg(x):
+        rho, g = spectral_radius_gradient(system, x)
+        return sign * rho, sign * g
+
+    return vg
+
+
+def _beta_value_grad(system, state: dict):
+    """θ' ↦ (sup_θ ‖J(θ', θ)‖₂ at the current inner maximizer, uᵀ∂_kJ v) with the inner θ re-optimized."""
+    rng = np.random.default_rng(1)
+
+    def vg(x):
+        R = rollout_derivatives(system, x, order=2)
+        if not R.finite[0]:
+            return np.nan, np.zeros(system.dim)
+        val, th = _jac_sup_one(system, R, 0, system.theta_set, rng, x0=state.get("theta"))
+        state["theta"] = th
+        if val > state.get("best", (-np.inf,))[0]:
+            state["best"] = (val, np.array(x, dtype=float), th)
+        sigma, u, v = top_singular(R.jacobian(th)[0])
+        dJ = R.jacobian_derivative(th)[0]  # [k, l, j]
+        return sigma, np.einsum("l,klj,j->k", u, dJ, v)
+
+    return vg
+
+
+def _grad_value_grad(system, state: dict):
+    """θ' ↦ (sup_θ ‖∇f_{θ'}(θ)‖, rᵀJ/‖r‖ at the inner maximizer)."""
+    rng = np.random.default_rng(2)
+
+    def vg(x):
+        R = rollout_derivatives(system, x, order=1)
+        if not R.finite[0]:
+            return np.nan, np.zeros(system.dim)
+        val, th = _grad_sup_one(system, R, 0, system.theta_set, rng)
+        if val > state.get("best", (-np.inf,))[0]:
+            state["best"] = (val, np.array(x, dtype=float), th)
+        r = R.grad(th)[0]
+        n = float(np.linalg.norm(r))
+        return n, (R.jacobian(th)[0].T @ r) / n if n > 0 else np.zeros(system.dim)
+
+    return vg
+
+
+def _polish(vg, samples, values, theta_set, n_local, maximize=True, deadline=None):
+    """Gradient ascent from the ``n_local`` best samples; returns (value, θ')."""
+    sign = 1.0 if maximize else -1.0
+    score = np.where(np.isfinite(values), sign * values, -np.inf)
+    order = np.argsort(-score)
+    best_v, best_x = values[order[0]], samples[order[0]]
+    for idx in order[:n_local]:
+        if deadline is not None and time.perf_counter() > deadline:
+            break
+        if not np.isfinite(score[idx]):
+            continue
+        x, v = _ascend(vg, samples[idx].copy(), theta_set, deadline=deadline)
+        v = sign * v if maximize else -v  # vg returns sign·value already for minimizations
+        if np.isfinite(v) and sign * v > sign * best_v:
+            best_v, best_x = v, x
+    return float(best_v), np.asarray(best_x, dtype=float)
+
+
+def default_samples(system) -> int:
+    """Random points of Θ for the witnesses: 200 for small systems, fewer as a rollout costs more."""
+    cost = rollout_bytes(system, 1, order=1)
+    return int(np.clip(2e8 / max(cost, 1), 16, 200))
+
+
+def _with_evaluation_point(value, theta_gen, state, samples, maximizers):
+    """(value, θ', θ) of a β or G witness: the best polished evaluation, else the best sample's maximizer."""
+    best = state.get("best")
+    if best is not None and (not np.isfinite(value) or best[0] >= value):
+        return float(best[0]), best[1], best[2]
+    rows = np.flatnonzero(np.all(samples == theta_gen, axis=1))
+    if not np.isfinite(value) or not len(rows):
+        return value, theta_gen, None
+    return value, theta_gen, maximizers[rows[0]]
+
+
+def default_time_limit(system) -> float:
+    """Seconds for the witnesses' sampling and polishing: 10 + d/2 (a rollout costs more as d grows)."""
+    return 10.0 + 0.5 * system.dim
+
+
+def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, seed: int = 0,
+                      time_limit: float | None = None) -> NumericConstants:
+    """Witnesses of α, γ, β, G over Θ and the attained range of the closed-loop spectral radius.
+
+    ``n_samples`` random points (default :func:`default_samples`) plus the centre and vertices; the
+    ``n_local`` best of each are polished by gradient ascent. ``time_limit`` (seconds, default
+    :func:`default_time_limit`) stops the polishing early (the witnesses stay valid: attained values).
+    """
+    t0 = time.perf_counter()
+    time_limit = default_time_limit(system) if time_limit is None else time_limit
+    deadline = t0 + time_limit
     rng = np.random.default_rng(seed)
     theta_set = system.theta_set
+    n_samples = default_samples(system) if n_samples is None else n_samples
     samples = sample_theta_set(theta_set, n_samples, rng, around=system.theta1)
     notes = []
     if isinstance(theta_set, Free):
         notes.append("Θ = R^d: the sups over Θ are infinite when N ≥ 2 and B ≠ 0 (polynomials in θ'); "
                      "witnesses are from points near θ₁ only")
+    share = time_limit / 8.0  # α, γ, ρ, G polish in turn with one share of the time each, β with three
 
-    def lam_min(P):
-        return hessian_extremes(system, P)[0]
+    def until(shares: float = 1.0):
+        return time.perf_counter() + shares * share
 
-    def lam_max(P):
-        return hessian_extremes(system, P)[1]
-
-    a_val, a_x = extremize(lam_min, theta_set, samples, maximize=False, n_local=n_local)
-    g_val, g_x = extremize(lam_max, theta_set, samples, maximize=True, n_local=n_local)
-    b_val, b_x = extremize(lambda P: jacobian_sup_at(system, P)[0], theta_set, samples, True, n_local)
-    G_val, G_x = extremize(lambda P: gradient_sup_at(system, P)[0], theta_set, samples, True, n_local)
-    b_theta = jacobian_sup_at(system, b_x[None])[1][0]
-    G_theta = gradient_sup_at(system, G_x[None])[1][0]
+    lmin, lmax = hessian_extremes(system, samples)
+    a_val, a_x = _polish(_eig_value_grad(system, "min"), samples, lmin, theta_set, n_local, maximize=False,
+                         deadline=until())
+    g_val, g_x = _polish(_eig_value_grad(system, "max"), samples, lmax, theta_set, n_local, deadline=until())
     rho = spectral_radii(system, samples)
-    r_min, _ = extremize(lambda P: spectral_radii(system, P), theta_set, samples, False, 1)
-    r_max, _ = extremize(lambda P: spectral_radii(system, P), theta_set, samples, True, 1)
+    r_lo, r_lo_x = _polish(_rho_value_grad(system, -1.0), samples, rho, theta_set, 1, maximize=False,
+                           deadline=time.perf_counter() + share / 3)
+    r_hi, r_hi_x = _polish(_rho_value_grad(system, 1.0), samples, rho, theta_set, n_local, deadline=until())
+    # β and G need a sup over θ per sample: fewer samples (the centre, vertices first, then random)
+    few = samples[: max(8, min(len(samples), int(np.ceil(len(samples) / 4))))]
+    bvals, bth = _sup_over_theta(system, few, "beta", rng=rng, deadline=until())
+    state = {}
+    b_val, b_x = (float(np.nanmax(bvals)), few[int(np.nanargmax(bvals))]) if np.any(np.isfinite(bvals)) \
+        else (np.nan, few[0])
+    if rollout_bytes(system, 1, order=2) <= SECOND_ORDER_BYTES:
+        b_val, b_x = _polish(_beta_value_grad(system, state), few, bvals, theta_set, n_local, deadline=until(3.0))
+    else:
+        notes.append(f"β witness not polished in θ': second derivatives of the rollout would take "
+                     f"{rollout_bytes(system, 1, 2) / 2**30:.1f} GiB")
+    Gvals, Gth = _sup_over_theta(system, few, "G", deadline=until())
+    G_state = {}
+    G_val, G_x = _polish(_grad_value_grad(system, G_state), few, Gvals, theta_set, n_local, deadline=until())
+    b_val, b_x, b_theta = _with_evaluation_point(b_val, b_x, state, few, bth)
+    G_val, G_x, G_theta = _with_evaluation_point(G_val, G_x, G_state, few, Gth)
+    lo_r = float(min(r_lo, np.nanmin(rho))) if np.any(np.isfinite(rho)) else float("nan")
+    hi_r = float(max(r_hi, np.nanmax(rho))) if np.any(np.isfinite(rho)) else float("nan")
     return NumericConstants(
         alpha=Witness(a_val, a_x), gamma=Witness(g_val, g_x), beta=Witness(b_val, b_x, b_theta),
-        G=Witness(G_val, G_x, G_theta), D=theta_set.diameter,
-        spectral_radius=(float(min(r_min, np.nanmin(rho))), float(max(r_max, np.nanmax(rho)))),
-        n_evaluations=len(samples), notes=notes)
+        G=Witness(G_val, G_x, G_theta), D=theta_set.diameter, spectral_radius=(lo_r, hi_r),
+        spectral_radius_at=(r_lo_x, r_hi_x), n_evaluations=len(samples), seconds=time.perf_counter() - t0,
+        notes=notes)

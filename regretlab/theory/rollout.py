@@ -1,14 +1,26 @@
-"""Exact derivatives of the LDS rollout in the distribution-generating parameter θ' (Section 8.1).
+"""Exact statistics of the bifunction f_{θ'} and their θ'-derivatives (Section 8.1) — what the theory consumes.
 
-For a batch of θ' the states s_t = (A + Bθ'ᵀ)^{t−1} s_1 and their derivatives are computed by the
-forward-mode recursion (no finite differences)
+The theory of Sections 5–8 needs, for a distribution-generating parameter θ', only the ridge statistics
+of f_{θ'}(θ) = tr(θᵀΓθ) − 2tr(θᵀC) + κ + (α/2)‖θ‖²_F: the Gram matrix Γ(θ') (m × m; the code calls it
+``gram``, never ``G``, which is the gradient bound of Assumption 2) and the cross term C(θ') (m × p).
+From them follow the Hessian H(θ') = 2(Γ ⊗ I_p) + αI, the gradient ∇f_{θ'}(θ) = H(θ')θ − b(θ') with
+b = 2 vec C, and the Jacobian ∂_{θ'}∇f_{θ'}(θ) whose operator norm bounds β (Assumption 4).
 
-    s_{t+1} = M s_t,   ∂_j s_{t+1} = (∂_j M) s_t + M ∂_j s_t,   M = A + Bθ'ᵀ,
+**The interface.** A system is anything with the attributes of :class:`~regretlab.problems.linear.LinearSystem`
+(``A, B, K, k, s1, steps, alpha, weight, theta_set, theta1, m, p, dim``): the closed loop is
+M(θ') = A + Bθ'ᵀ and the statistics are sums over the rollout steps t = 1..steps.
+:func:`rollout_derivatives` — the one place the theory gets Γ, C and their derivatives from — computes
+them for a batch of θ' by forward-mode differentiation of the state recursion (no finite differences)
 
-where θ'_j = θ'[i, q] (row-major, j = i·p + q) and ∂_j M = B[:, q] e_iᵀ is constant. From them follow
-the sufficient statistics of the ridge loss f_{θ'} — G(θ') = c Σ s_t s_tᵀ, C(θ') = c Σ s_t u*_tᵀ — the
-Hessian H(θ') = 2(G ⊗ I_p) + αI, the gradient ∇f_{θ'}(θ) = H(θ')θ − b(θ') and the Jacobian
-∂_{θ'}∇f_{θ'}(θ), the matrix whose operator norm bounds β of Assumption 4 (distribution continuity).
+    s_{t+1} = M s_t,   ∂_j s_{t+1} = E_j s_t + M ∂_j s_t,   ∂_jk s_{t+1} = E_j ∂_k s_t + E_k ∂_j s_t + M ∂_jk s_t,
+
+with ∂_j M = E_j = B[:, q] e_iᵀ (j = i·p + q), O(d·m²) per step. A system with noise (``[noise]``,
+docs/system-format.md) needs the recursion of the second moments P_t = E[s_t s_tᵀ] instead; until it is
+supplied here, :func:`refuse_noise` refuses such systems.
+
+Memory: the derivatives of the states take steps·m·d (first order) and steps·m·d² (second order)
+numbers per θ'; :func:`rollout_bytes` estimates them so that callers split batches
+(:func:`chunks`) or refuse a second-order computation that would not fit.
 """
 
 from __future__ import annotations
@@ -18,10 +30,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..problems.linear import STATE_LIMIT, LinearSystem
+from ..problems.linear import STATE_LIMIT
+
+#: default memory (bytes) one batch of rollout derivatives may take; larger batches are chunked
+CHUNK_BYTES = 64 * 2 ** 20
 
 
-def refuse_noise(system: LinearSystem) -> None:
+def refuse_noise(system) -> None:
     """The derivative recursions here are those of the deterministic rollout: refuse a noisy system."""
     if getattr(system, "noisy", False):
         raise InputError("the constants α, γ, β, G of a system with [noise] are not implemented yet "
@@ -31,7 +46,7 @@ def refuse_noise(system: LinearSystem) -> None:
                          "custom loss= (use the empirical check of any problem instead)")
 
 
-def check_batch(system: LinearSystem, thetas) -> np.ndarray:
+def check_batch(system, thetas) -> np.ndarray:
     """θ' as an (n, d) float array (a single flat θ' becomes a batch of one)."""
     P = np.asarray(thetas, dtype=float)
     if P.ndim == 1:
@@ -43,63 +58,108 @@ def check_batch(system: LinearSystem, thetas) -> np.ndarray:
     return P
 
 
-def closed_loops(system: LinearSystem, P: np.ndarray) -> np.ndarray:
+def closed_loops(system, P: np.ndarray) -> np.ndarray:
     """M(θ') = A + Bθ'ᵀ for each row of P, shape (n, m, m)."""
     T = P.reshape(-1, system.m, system.p)
     return system.A[None] + system.B[None] @ T.transpose(0, 2, 1)
 
 
-def spectral_radii(system: LinearSystem, thetas) -> np.ndarray:
+def spectral_radii(system, thetas) -> np.ndarray:
     """ρ(A + Bθ'ᵀ) for each θ' (a closed loop near or beyond 1 explains large γ and β)."""
     return np.max(np.abs(np.linalg.eigvals(closed_loops(system, check_batch(system, thetas)))), axis=-1)
 
 
+def spectral_radius_gradient(system, theta) -> tuple[float, np.ndarray]:
+    """ρ(M(θ')) and its gradient in θ' (simple dominant eigenvalue λ: ∂_jρ = Re(λ̄ wᴴE_j v)/(ρ wᴴv))."""
+    M = closed_loops(system, check_batch(system, theta))[0]
+    lam, V = np.linalg.eig(M)
+    i = int(np.argmax(np.abs(lam)))
+    lw, W = np.linalg.eig(M.T)
+    w = W[:, int(np.argmin(np.abs(lw - lam[i])))]
+    v = V[:, i]
+    rho = float(abs(lam[i]))
+    # ∂_j λ = (wᵀ E_j v)/(wᵀ v) with E_j = B[:, q] e_iᵀ: (wᵀB)_q v_i (w is a left eigenvector of M: Mᵀw = λw)
+    dlam = np.outer(v, w @ system.B).ravel() / (w @ v)
+    if rho == 0.0:
+        return rho, np.zeros(system.dim)
+    return rho, np.real(np.conj(lam[i]) * dlam) / rho
+
+
+def rollout_bytes(system, n: int = 1, order: int = 1) -> int:
+    """Bytes the derivatives of order ≤ ``order`` take for a batch of ``n`` parameters θ'."""
+    m, p, d, N = system.m, system.p, system.dim, system.steps
+    per_dir = N * m  # the states over time
+    dirs = 1 + (d if order >= 1 else 0) + (d * d if order >= 2 else 0)
+    stats = dirs * (m * m + m * p)
+    return int(8 * n * (dirs * per_dir + 2 * stats))
+
+
+def chunks(system, n: int, order: int = 1, budget: int = CHUNK_BYTES):
+    """Slices of range(n) whose rollout derivatives fit in ``budget`` bytes (at least one row each)."""
+    step = max(1, int(budget // max(rollout_bytes(system, 1, order), 1)))
+    return [slice(i, min(i + step, n)) for i in range(0, n, step)]
+
+
 @dataclass
 class RolloutDerivatives:
-    """S (n,N,m), ∂S (n,d,N,m) and the statistics G, C, ∂G, ∂C of f_{θ'} for a batch of θ'.
+    """Γ (``gram``), C (``cross``) of f_{θ'} and their θ'-derivatives for a batch of θ' (rows of ``P``).
 
-    ``finite[i]`` is False where the rollout of θ'_i exceeded the state limit (overflow); those rows
-    hold NaN.
+    ``dgram[:, j]`` = ∂Γ/∂θ'_j (n, d, m, m), ``dcross`` likewise (n, d, m, p); with ``order=2`` also
+    ``d2gram[:, j, k]`` = ∂²Γ/∂θ'_j∂θ'_k and ``d2cross``. ``finite[i]`` is False where the rollout of
+    θ'_i passed the state limit (an unstable closed loop): those rows hold NaN. ``peak[i]`` is the
+    largest |state| reached, for diagnostics.
     """
 
-    system: LinearSystem
+    system: object
     P: np.ndarray
-    S: np.ndarray
-    dS: np.ndarray
-    G: np.ndarray
-    C: np.ndarray
-    dG: np.ndarray
-    dC: np.ndarray
+    gram: np.ndarray
+    cross: np.ndarray
+    dgram: np.ndarray | None
+    dcross: np.ndarray | None
     finite: np.ndarray
+    peak: np.ndarray
+    d2gram: np.ndarray | None = None
+    d2cross: np.ndarray | None = None
 
     # -- the loss in the evaluation parameter θ ------------------------------------------------
     def hessian(self) -> np.ndarray:
-        """H(θ') = 2(G ⊗ I_p) + αI, shape (n, d, d)."""
+        """H(θ') = 2(Γ ⊗ I_p) + αI, shape (n, d, d)."""
         p, a = self.system.p, self.system.alpha
-        H = 2.0 * np.einsum("nab,qr->naqbr", self.G, np.eye(p)).reshape(len(self.P), self.system.dim, -1)
+        H = 2.0 * np.einsum("nab,qr->naqbr", self.gram, np.eye(p)).reshape(len(self.P), self.system.dim, -1)
         return H + a * np.eye(self.system.dim)
 
     def hessian_eigenvalues(self) -> np.ndarray:
-        """Eigenvalues of H(θ') = 2 eig(G) + α (ascending), shape (n, m) — p-fold repeated in H."""
-        return 2.0 * np.linalg.eigvalsh(self.G) + self.system.alpha
+        """Eigenvalues of H(θ') = 2 eig(Γ) + α (ascending), shape (n, m) — p-fold repeated in H."""
+        return 2.0 * np.linalg.eigvalsh(self.gram) + self.system.alpha
 
     def grad(self, theta) -> np.ndarray:
-        """∇f_{θ'}(θ) = vec(2(Gθ − C) + αθ) for one θ (flat) or one θ per row, shape (n, d)."""
+        """∇f_{θ'}(θ) = vec(2(Γθ − C) + αθ) for one θ (flat) or one θ per row, shape (n, d)."""
         X = self._eval_points(theta)
-        g = 2.0 * (self.G @ X - self.C) + self.system.alpha * X
+        g = 2.0 * (self.gram @ X - self.cross) + self.system.alpha * X
         return g.reshape(len(self.P), -1)
 
     def jacobian(self, theta) -> np.ndarray:
-        """∂_{θ'}∇f_{θ'}(θ): (n, d, d) with [k, j] = ∂∇_k/∂θ'_j = vec(2(∂_jG θ − ∂_jC))_k."""
+        """∂_{θ'}∇f_{θ'}(θ): (n, d, d) with [k, j] = ∂∇_k/∂θ'_j = vec(2(∂_jΓ θ − ∂_jC))_k."""
         X = self._eval_points(theta)
-        cols = 2.0 * (np.einsum("njab,nbq->njaq", self.dG, X) - self.dC)
+        cols = 2.0 * (np.einsum("njab,nbq->njaq", self.dgram, X) - self.dcross)
         return cols.reshape(len(self.P), self.system.dim, -1).transpose(0, 2, 1)
+
+    def jacobian_derivative(self, theta) -> np.ndarray:
+        """∂_{θ'_k} of the Jacobian at θ (needs ``order=2``): (n, k, d, d), [.., k, l, j] = ∂²∇_l/∂θ'_j∂θ'_k."""
+        if self.d2gram is None:
+            raise ValueError("jacobian_derivative needs rollout_derivatives(..., order=2)")
+        X = self._eval_points(theta)
+        d = self.system.dim
+        cols = 2.0 * (np.einsum("njkab,nbq->nkjaq", self.d2gram, X) - self.d2cross.transpose(0, 2, 1, 3, 4))
+        return cols.reshape(len(self.P), d, d, d).transpose(0, 1, 3, 2)
 
     def jacobian_affine(self) -> tuple[np.ndarray, np.ndarray]:
         """J(θ', θ) = J₀(θ') + Σ_i θ_i J_i(θ'): returns (J₀ (n,d,d), Js (n,d,d,d) with Js[:, i] = J_i)."""
-        d = self.system.dim
+        d, m, p = self.system.dim, self.system.m, self.system.p
         J0 = self.jacobian(np.zeros(d))
-        Js = np.stack([self.jacobian(e) - J0 for e in np.eye(d)], axis=1)
+        # J_i[:, j] = vec(2 ∂_jΓ E_i), E_i = e_a e_qᵀ for i = a·p + q
+        cols = 2.0 * np.einsum("njba,qr->naqjbr", self.dgram, np.eye(p))  # [n, a, q, j, b, r]
+        Js = cols.reshape(len(self.P), d, d, m * p).transpose(0, 1, 3, 2)
         return J0, Js
 
     def _eval_points(self, theta) -> np.ndarray:
@@ -112,34 +172,78 @@ class RolloutDerivatives:
         raise InputError(f"θ must be a flat vector of length {d} or one per θ' row, got shape {x.shape}")
 
 
-def rollout_derivatives(system: LinearSystem, thetas) -> RolloutDerivatives:
-    """Forward-mode derivatives of the rollout and of G, C for each θ' (rows of ``thetas``)."""
+def rollout_derivatives(system, thetas, order: int = 1) -> RolloutDerivatives:
+    """Γ, C and their θ'-derivatives up to ``order`` (0, 1 or 2) for each θ' (rows of ``thetas``).
+
+    Exact forward-mode derivatives of the state recursion; a noisy system is refused (:func:`refuse_noise`).
+    """
+    if order not in (0, 1, 2):
+        raise ValueError(f"order must be 0, 1 or 2, got {order}")
     refuse_noise(system)
     P = check_batch(system, thetas)
-    n, m, p, d, N = len(P), system.m, system.p, system.dim, system.steps
-    M = closed_loops(system, P)
-    S = np.empty((n, N, m))
-    dS = np.empty((n, d, N, m))
-    s = np.broadcast_to(system.s1, (n, m)).copy()
-    ds = np.zeros((n, d, m))
-    B = system.B
     with np.errstate(over="ignore", invalid="ignore"):
-        for t in range(N):
-            S[:, t] = s
+        return _state_recursion(system, P, order)
+
+
+def _finite_rows(*arrays) -> np.ndarray:
+    ok = np.ones(len(arrays[0]), dtype=bool)
+    for a in arrays:
+        if a is not None:
+            ok &= np.all(np.abs(a.reshape(len(a), -1)) < STATE_LIMIT, axis=1)
+    return ok
+
+
+def _nan_rows(ok: np.ndarray, *arrays) -> None:
+    for a in arrays:
+        if a is not None:
+            a[~ok] = np.nan
+
+
+def _state_recursion(system, P: np.ndarray, order: int) -> RolloutDerivatives:
+    """States and their forward-mode derivatives, then Γ = c Σ_t s_t s_tᵀ, C = c Σ_t s_t u*_tᵀ and theirs."""
+    n, m, d, N = len(P), system.m, system.dim, system.steps
+    M = closed_loops(system, P)
+    MT = M.transpose(0, 2, 1)
+    B = system.B
+    S = np.empty((n, N, m))
+    dS = np.empty((n, d, N, m)) if order >= 1 else None
+    d2S = np.empty((n, d, d, N, m)) if order >= 2 else None
+    s = np.broadcast_to(system.s1, (n, m)).copy()
+    ds = np.zeros((n, d, m)) if order >= 1 else None
+    d2s = np.zeros((n, d, d, m)) if order >= 2 else None
+    for t in range(N):
+        S[:, t] = s
+        if order >= 1:
             dS[:, :, t] = ds
-            if t + 1 < N:
-                Es = np.einsum("ni,aq->niqa", s, B).reshape(n, d, m)  # (∂_j M) s_t, j = i·p + q
-                ds = Es + np.einsum("nab,njb->nja", M, ds)
-                s = np.einsum("nab,nb->na", M, s)
-        finite = np.all(np.abs(S) < STATE_LIMIT, axis=(1, 2)) & np.all(np.abs(dS) < STATE_LIMIT, axis=(1, 2, 3))
-        S[~finite] = np.nan
-        dS[~finite] = np.nan
-        c = system.weight
-        U = S @ system.K.T + system.k  # supervisor labels u*_t, (n, N, p)
+        if order >= 2:
+            d2S[:, :, :, t] = d2s
+        if t + 1 == N:
+            break
+        if order >= 2:
+            # E_j ∂_k s with j = i·p + q: B[:, q] (∂_k s)_i, symmetrized over (j, k)
+            Eds = np.einsum("nki,aq->nkiqa", ds, B).reshape(n, d, d, m)  # [k, j]
+            d2s = d2s @ MT[:, None] + Eds + Eds.transpose(0, 2, 1, 3)
+        if order >= 1:
+            ds = ds @ MT + np.einsum("ni,aq->niqa", s, B).reshape(n, d, m)
+        s = np.einsum("nab,nb->na", M, s)
+    finite = _finite_rows(S, dS, d2S)
+    peak = np.max(np.abs(np.nan_to_num(S, nan=np.inf)), axis=(1, 2))
+    _nan_rows(finite, S, dS, d2S)
+    c = system.weight
+    U = S @ system.K.T + system.k  # supervisor labels u*_t, (n, N, p)
+    gram = c * np.einsum("nta,ntb->nab", S, S)
+    cross = c * np.einsum("nta,ntq->naq", S, U)
+    dgram = dcross = d2gram = d2cross = None
+    if order >= 1:
         dU = dS @ system.K.T
-        G = c * np.einsum("nta,ntb->nab", S, S)
-        C = c * np.einsum("nta,ntq->naq", S, U)
         X = c * np.einsum("njta,ntb->njab", dS, S)
-        dG = X + X.transpose(0, 1, 3, 2)
-        dC = c * (np.einsum("njta,ntq->njaq", dS, U) + np.einsum("nta,njtq->njaq", S, dU))
-    return RolloutDerivatives(system, P, S, dS, G, C, dG, dC, finite)
+        dgram = X + X.transpose(0, 1, 3, 2)
+        dcross = c * (np.einsum("njta,ntq->njaq", dS, U) + np.einsum("nta,njtq->njaq", S, dU))
+    if order >= 2:
+        d2U = d2S @ system.K.T
+        X2 = c * np.einsum("njkta,ntb->njkab", d2S, S)
+        Y2 = c * np.einsum("njta,nktb->njkab", dS, dS)
+        d2gram = X2 + X2.transpose(0, 1, 2, 4, 3) + Y2 + Y2.transpose(0, 2, 1, 3, 4)
+        d2cross = c * (np.einsum("njkta,ntq->njkaq", d2S, U) + np.einsum("njta,nktq->njkaq", dS, dU)
+                       + np.einsum("nkta,njtq->njkaq", dS, dU) + np.einsum("nta,njktq->njkaq", S, d2U))
+    return RolloutDerivatives(system, P, gram, cross, dgram, dcross, finite, peak, d2gram, d2cross)
