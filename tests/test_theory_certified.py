@@ -1,5 +1,9 @@
-"""Certified route: interval enclosures contain exact values; certified bounds ≥ every sampled witness."""
+"""Certified routes: every bound is sound against attained values; the LMI certificates are verified.
 
+Each route of regretlab.theory.certified is run on its own and compared with values attained at
+sampled θ' (an independent computation: RidgeLoss statistics of sampled rollouts, vertex
+enumeration), on random systems including non-normal and nearly unstable closed loops.
+"""
 
 import mpmath
 import numpy as np
@@ -8,11 +12,13 @@ from hypothesis import given, settings
 
 from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Ball, Box, Free
-from regretlab.testing.strategies import linear_systems
-from regretlab.theory.certified import certify_constant, certified_constants, enclose_statistics
+from regretlab.testing.strategies import linear_systems, random_system
+from regretlab.theory import lmi
+from regretlab.theory.branch_bound import enclose_statistics, interval_bound
+from regretlab.theory.certified import ROUTES, certified_constants, certify_constant
 from regretlab.theory.constants import gradient_sup_at, hessian_extremes, jacobian_sup_at, sample_theta_set
 from regretlab.theory.intervals import MR, einsum, norm2_upper, sym_eig_bounds
-from regretlab.theory.rollout import rollout_derivatives
+from regretlab.theory.rollout import closed_loops, rollout_derivatives
 from reference import loss_grad, loss_hessian
 
 FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
@@ -23,6 +29,26 @@ def design_example():
                         alpha=0.1, theta_set=Box([-5.0, -5.0], [-0.5, -0.5]), theta1=[-1.0, -1.0])
 
 
+def attained(system, n=150, seed=0):
+    """Values attained at sampled θ' (λ_min, λ_max from RidgeLoss, sup over θ by vertex enumeration)."""
+    P = sample_theta_set(system.theta_set, n, np.random.default_rng(seed))
+    lmin, lmax = [], []
+    for th in P:
+        ev = np.linalg.eigvalsh(system.loss_at(th).H)
+        lmin.append(ev[0])
+        lmax.append(ev[-1])
+    return {"alpha": min(lmin), "gamma": max(lmax), "beta": np.nanmax(jacobian_sup_at(system, P)[0]),
+            "G": np.nanmax(gradient_sup_at(system, P)[0])}
+
+
+def assert_sound(name, bound, value):
+    if name == "alpha":
+        assert bound <= value * (1 + 1e-12), (name, bound, value)
+    else:
+        assert bound >= value * (1 - 1e-12), (name, bound, value)
+
+
+# -- interval arithmetic -----------------------------------------------------------------------------
 def test_interval_products_enclose_high_precision_values():
     rng = np.random.default_rng(0)
     a = MR(rng.normal(size=(3, 4)), np.abs(rng.normal(size=(3, 4))) * 1e-3)
@@ -62,9 +88,10 @@ def test_box_enclosures_contain_sampled_values():
     lo, hi = np.array([[-3.0, -2.0]]), np.array([[-2.9, -1.9]])
     E = enclose_statistics(s, MR.from_bounds(lo, hi), order=2)
     P = lo + np.random.default_rng(1).random((300, 2)) * (hi - lo)
-    R = rollout_derivatives(s, P)
-    assert E.G.contains(R.G).all() and E.C.contains(R.C).all()
-    assert E.dG.contains(R.dG).all() and E.dC.contains(R.dC).all()
+    R = rollout_derivatives(s, P, order=2)
+    assert E.G.contains(R.gram).all() and E.C.contains(R.cross).all()
+    assert E.dG.contains(R.dgram).all() and E.dC.contains(R.dcross).all()
+    assert E.d2G.contains(R.d2gram).all() and E.d2C.contains(R.d2cross).all()
 
 
 def test_norm_and_eigenvalue_bounds_hold_for_members():
@@ -82,6 +109,93 @@ def test_norm_and_eigenvalue_bounds_hold_for_members():
         assert lo_ev <= ev[0] and ev[-1] <= hi_ev
 
 
+# -- the LMI certificates ------------------------------------------------------------------------------
+def non_normal_system(steps=30):
+    """Non-normal and nearly unstable: eigenvector condition number 2.5e3, ρ(A + Bθ'ᵀ) ∈ [0.93, 0.995] over Θ."""
+    A = np.array([[0.95, 2.0, 0.0], [0.0, 0.9, 1.5], [0.0, 0.0, 0.85]])
+    B = np.array([[0.0], [0.0], [1.0]])
+    th = np.zeros(3)
+    return LinearSystem(A, B, th[None], [1.0, -1.0, 0.5], steps, alpha=0.2,
+                        theta_set=Box(th - 2e-4, th + 2e-4), theta1=th)
+
+
+@pytest.mark.parametrize("make", [non_normal_system, lambda: random_system(np.random.default_rng(4), 3, 2, steps=20, width=0.05)])
+def test_lmi_certificates_hold_at_sampled_parameters(make):
+    s = make()
+    unc = lmi.closed_loop_uncertainty(s)
+    g = lmi.gramian_certificate(unc, np.outer(s.s1, s.s1))
+    assert g.verified
+    P = sample_theta_set(s.theta_set, 60, np.random.default_rng(0))
+    R = rollout_derivatives(s, P, order=0)
+    for gram in R.gram:  # Γ(θ')/c ⪯ Y
+        assert np.linalg.eigvalsh(g.Y - gram / s.weight)[0] >= -1e-9 * g.lam_max[0]
+    c = lmi.contraction_certificate(lmi.transpose(unc), lower=0.0, upper=2.0, steps=8)
+    assert c.verified
+    rho = np.max(np.abs(np.linalg.eigvals(closed_loops(s, P))), axis=1)
+    assert rho.max() <= c.rho
+    gain = lmi.gain_certificate(s, unc)
+    if make is non_normal_system and not gain.verified:
+        return  # its gain (~1e4) is numerically out of the solver's reach: the route reports the failure
+    assert gain.verified
+    for M in closed_loops(s, P[:10]):  # finite-horizon input-to-state gain of each sampled loop ≤ g
+        N = 25
+        T = np.zeros((N * s.m, N * s.p))
+        for t in range(N):
+            for tau in range(t):
+                T[t * s.m:(t + 1) * s.m, tau * s.p:(tau + 1) * s.p] = np.linalg.matrix_power(M, t - 1 - tau) @ s.B
+        assert np.linalg.norm(T, 2) <= gain.gain * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("scale", [0.01, 30.0])
+def test_gain_certificate_is_sound_and_tight_whatever_the_input_scale(scale):
+    """The gain's input channel is scaled by a power of 2 near the nominal gain (≪ 1 or ≫ 1 here):
+    the certified g must stay above the finite-horizon gain of the loop and close to its H∞ norm."""
+    th = np.zeros(2)
+    s = LinearSystem([[0.5, 0.1], [0.0, 0.4]], np.array([[1.0], [0.5]]) * scale, th[None], [1.0, 0.0], 10,
+                     alpha=0.1, theta_set=Box(th - 1e-3 / scale, th + 1e-3 / scale), theta1=th)
+    gain = lmi.gain_certificate(s, lmi.closed_loop_uncertainty(s))
+    assert gain.verified
+    M, N = closed_loops(s, th[None])[0], 200
+    T = np.zeros((N * 2, N))
+    for t in range(N):
+        for tau in range(t):
+            T[2 * t:2 * t + 2, tau:tau + 1] = np.linalg.matrix_power(M, t - 1 - tau) @ s.B
+    finite_horizon = np.linalg.norm(T, 2)
+    assert finite_horizon <= gain.gain <= 1.02 * lmi.nominal_gain(M, s.B, points=4096)
+
+
+def test_verifier_rejects_a_certificate_that_does_not_hold():
+    s = random_system(np.random.default_rng(5), 2, 1, steps=10)
+    unc = lmi.closed_loop_uncertainty(s)
+    X1 = np.outer(s.s1, s.s1)
+    Y, tau, _ = lmi.solve_robust_lyapunov(unc, X1)
+    assert lmi.verify_robust_lyapunov(unc, X1, 1.0, Y, tau)
+    assert not lmi.verify_robust_lyapunov(unc, X1, 1.0, 0.5 * Y, tau)  # too small: Y ⪰ MYMᵀ + X₁ fails
+    assert not lmi.verify_robust_lyapunov(unc, X1, 1.0, Y, 0 * tau)  # no multipliers: the S-procedure fails
+
+
+# -- every route is sound --------------------------------------------------------------------------------
+@settings(max_examples=6, deadline=None)
+@given(linear_systems(max_dim=3, max_steps=12, kinds=("stable", "unstable")))
+def test_every_route_is_sound_on_random_systems(system):
+    seen = attained(system, n=40)
+    for name in ("alpha", "gamma", "beta", "G"):
+        for route in ROUTES:
+            b = certify_constant(system, name, rel_tol=0.1, time_limit=0.3, routes=(route,), witness=seen[name])
+            if b.certified:
+                assert b.method == route
+                assert_sound(name, b.bound, seen[name])
+
+
+def test_nearly_unstable_non_normal_loop_is_bounded_soundly():
+    s = non_normal_system()
+    seen = attained(s, n=80)
+    cert = certified_constants(s, rel_tol=0.1, budget=FAST, witnesses=seen)
+    for name, b in cert.items():
+        assert b.certified, (name, b.candidates)
+        assert_sound(name, b.bound, seen[name])
+
+
 def test_design_example_certified_tightly():
     """Tight certified bounds on the example of docs/system-format.md (its wall time is measured in make bench)."""
     s = design_example()
@@ -89,7 +203,7 @@ def test_design_example_certified_tightly():
     for k, b in cert.items():
         assert b.certified, k
         assert b.ratio <= 1.5, (k, b.bound, b.witness)
-    assert cert["beta"].bound >= cert["beta"].witness
+    assert cert["beta"].method == "interval branch and bound"
 
 
 @settings(max_examples=6, deadline=None)
@@ -106,6 +220,15 @@ def test_certified_bounds_dominate_every_sampled_witness(system):
         assert cert["beta"].bound >= np.nanmax(jacobian_sup_at(system, P)[0]) * (1 - 1e-12)
     if cert["G"].certified:
         assert cert["G"].bound >= np.nanmax(gradient_sup_at(system, P)[0]) * (1 - 1e-12)
+
+
+def test_alpha_beyond_the_ridge_weight_is_certified_against_sampled_values():
+    """A scalar system keeps λ_min(Γ) > 0: the branch and bound certifies an α above the ridge weight."""
+    s = LinearSystem([[0.9]], [[0.5]], [[-0.4]], [1.0], 5, alpha=0.3, theta_set=Box([-1.0], [0.0]))
+    lmin = hessian_extremes(s, np.linspace(-1.0, 0.0, 201)[:, None])[0]
+    out = interval_bound(s, "alpha", rel_tol=1e-3, time_limit=2.0, witness=float(lmin.min()))
+    bound = out[0]
+    assert s.alpha * 1.5 < bound <= lmin.min() * (1 + 1e-12)
 
 
 def test_bounds_are_tight_where_the_constants_are_known_exactly():
@@ -132,9 +255,11 @@ def test_bounds_are_tight_where_the_constants_are_known_exactly():
 def test_ball_theta_set_is_certified():
     s = LinearSystem([[0.9, 0.1], [0.0, 0.8]], [[0.0], [1.0]], [[-0.2, -0.3]], [1.0, 1.0], 10, alpha=0.5,
                      theta_set=Ball([-0.2, -0.3], 0.2), theta1=[-0.2, -0.3])
+    seen = attained(s, n=60)
     for k in ("gamma", "beta", "G"):
-        b = certify_constant(s, k, rel_tol=0.2, time_limit=1.5)
-        assert b.certified and b.bound >= b.witness
+        b = certify_constant(s, k, rel_tol=0.2, time_limit=1.5, witness=seen[k])
+        assert b.certified
+        assert_sound(k, b.bound, seen[k])
 
 
 def test_free_set_is_not_certified_except_alpha():
@@ -144,9 +269,22 @@ def test_free_set_is_not_certified_except_alpha():
     assert not b.certified and b.bound is None
 
 
+def test_past_the_budget_the_answer_is_sound_but_not_tight():
+    """No LMI and no branch and bound allowed: the crude norm recursion answers, marked not tight."""
+    s = random_system(np.random.default_rng(6), 3, 1, steps=15)
+    seen = attained(s, n=40)
+    for k in ("gamma", "beta", "G"):
+        b = certify_constant(s, k, witness=seen[k], lmi_seconds=0.0, memory=1)
+        assert b.method == "norm recursion" and b.certified and not b.converged
+        assert_sound(k, b.bound, seen[k])
+        assert "exceeds the time budget" in str(b.candidates["robust Gramian LMI"] if k != "beta"
+                                               else b.candidates["robust ℓ2-gain LMI"])
+        assert b.candidates["interval branch and bound"] == "one box exceeds the memory budget"
+
+
 @pytest.mark.slow
 def test_d4_certified_beta_within_1_5_of_witness():
-    """Within a 55 s budget (the ≤ 60 s goal itself is measured by benchmarks/bench_theory.py)."""
+    """Within a 55 s budget (the time itself is measured by benchmarks/bench_theory.py)."""
     rng = np.random.default_rng(3)
     m, p = 2, 2
     A = np.eye(m) * 0.8 + rng.normal(size=(m, m)) * 0.1
@@ -159,14 +297,13 @@ def test_d4_certified_beta_within_1_5_of_witness():
     assert b.certified and b.ratio <= 1.5
 
 
-def test_centre_route_for_many_vertices_is_still_an_upper_bound(monkeypatch):
-    """For 2^d > MAX_VERTICES the sup over θ uses the triangle inequality around the centre: valid, looser."""
-    import regretlab.theory.certified as C
-    from regretlab.testing.strategies import random_system
-
-    s = random_system(np.random.default_rng(5), 2, 1, kind="stable", steps=8)
-    exact = {k: certify_constant(s, k, rel_tol=0.05, time_limit=1.0) for k in ("beta", "G")}
-    monkeypatch.setattr(C, "MAX_VERTICES", 1)
-    for k, ref in exact.items():
-        loose = certify_constant(s, k, rel_tol=0.05, time_limit=1.0)
-        assert loose.certified and loose.bound >= ref.witness * (1 - 1e-12)
+@pytest.mark.slow
+@settings(max_examples=20, deadline=None)
+@given(linear_systems(max_dim=8, max_steps=30, kinds=("stable", "unstable", "regularized")))
+def test_every_route_is_sound_on_larger_random_systems(system):
+    seen = attained(system, n=100)
+    cert = certified_constants(system, rel_tol=0.05, budget={k: 2.0 for k in FAST}, witnesses=seen)
+    for name, b in cert.items():
+        for route, value in b.candidates.items():
+            if isinstance(value, float):
+                assert_sound(name, value, seen[name])

@@ -1,41 +1,65 @@
-"""Certified bounds of α (from below) and γ, β, G (from above) over Θ — interval branch and bound.
+"""Certified bounds of α (from below) and γ, β, G (from above) over Θ: several sound routes, the best kept.
 
-For a batch of boxes X ⊂ Θ in θ' the rollout s_t(θ'), its first and second derivatives (the
-forward-mode recursion of :mod:`regretlab.theory.rollout`, run in interval arithmetic,
-:mod:`regretlab.theory.intervals`) and the statistics G(θ'), C(θ') with their derivatives are
-enclosed. Two enclosures of each quantity q(θ') over X are intersected: the natural extension q(X)
-and the centred (mean-value) form q(c) + Σ_k ∂_k q(X)·[−r_k, r_k], whose overestimation shrinks
-quadratically with the box (the natural one suffers the wrapping effect of the N-step recursion).
+Every route returns a rigorous bound (or nothing); :func:`certify_constant` runs those that fit the
+time and memory budget and keeps the tightest, recording which route certified it (``method``):
 
-* α ≥ inf_X λ_min(H(X)) (Weyl), and α ≥ the ridge weight always (G ⪰ 0);
-* γ ≤ sup_X λ_max(H(X));
-* β ≤ sup_X max_v ‖J(X, v)‖₂ over the vertices v of a box Θ (J is affine in θ, ‖·‖₂ convex), or
-  ‖J(X, c)‖₂ + r‖[vec J_1 … vec J_d]‖₂ on a ball;
-* G ≤ sup_X max_v ‖H(X)v − b(X)‖ on a box, ‖H(X)c − b(X)‖ + r‖H(X)‖₂ on a ball.
+* ``"ridge weight"`` (α only): α ≥ the ridge weight, since Γ(θ') ⪰ 0 — always valid, often tight
+  (Γ is near-singular when the trajectories span few directions);
+* ``"interval branch and bound"`` (:mod:`.branch_bound`): interval enclosures over sub-boxes of Θ,
+  refined until within ``rel_tol`` of an attained value — tight for d ≤ 4, exponential in d, so
+  used up to :data:`INTERVAL_MAX_DIM` (and for β up to :data:`INTERVAL_BETA_MAX_DIM`);
+* ``"robust Gramian LMI"`` (:mod:`.lmi`): one verified LMI over the whole of Θ, polynomial in d.
+  With Y ⪰ Γ(θ')/c for all θ' ∈ Θ (Γ = c Σ_t s_t s_tᵀ the Gram matrix, c the weight):
 
-The branch and bound refines the box with the largest upper bound (bisecting its widest side, in
-batches) until the certified bound is within ``rel_tol`` of the best value attained at a box centre,
-or the time or box budget runs out — the bound is valid at every stage, only its tightness improves.
-A ball Θ is covered by its bounding box, dropping boxes that miss the ball. Θ = R^d cannot be
-certified (the sups are infinite).
+    γ ≤ 2cλ_max(Y) + α,
+    G ≤ (2cλ_max(Y) + α)·sup‖Θ − Kᵀ‖_F + α‖K‖_F + 2c√N·(tr Y)^{1/2}‖k‖,
+
+  from ∇f = vec((2Γ + α)(Θ − Kᵀ) + αKᵀ − 2c(Σ_t s_t)kᵀ), since C = ΓKᵀ + c Σ_t s_t kᵀ; and with the
+  Gramian [[Y_ss, ·], [·, Y_zz]] of the state and its derivative along a unit direction Δ',
+  ∂_{Δ'}Γ = O + Oᵀ with O = c Σ_t ∂s_t s_tᵀ, ‖O‖₂ ≤ c(λ_max(Y_ss)λ_max(Y_zz))^{1/2}, so
+
+    β ≤ 2(2c(λ_max(Y_ss)λ_max(Y_zz))^{1/2}·sup‖Θ − Kᵀ‖_F + c√N (tr Y_zz)^{1/2}‖k‖),
+
+  from ∂_{θ'}∇f[Δ'] = vec(2(∂_{Δ'}Γ(Θ − Kᵀ) − c(Σ_t ∂s_t)kᵀ));
+* ``"norm recursion"``: the same formulas with ‖s_t‖ ≤ L^{t−1}‖s_1‖, ‖∂s_t‖ ≤ (t−1)L^{t−2}‖B‖‖s_1‖
+  for L ≥ sup_Θ ‖A + Bθ'ᵀ‖₂ (rigorous, O(m³), finite for every N but loose when L ≥ 1) — the
+  answer of last resort, so that ``check`` always answers.
+
+``tight`` (``converged``) is true when the bound is within ``rel_tol`` of the best attained value.
+Θ = R^d cannot be certified (the sups are infinite) except α ≥ the ridge weight.
 """
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..problems.linear import LinearSystem
-from ..sets import Ball, Box, Free, ThetaSet
-from .constants import MAX_VERTICES, box_vertices
-from .intervals import ETA, MR, U, apply_matrix, einsum, gamma_n, norm2_upper, sym_eig_bounds, vector_norm_upper
+from ..sets import Box, Free
+from . import lmi
+from .branch_bound import BATCH_BYTES, interval_bound
+from .intervals import U, einsum, norm2_upper
+from .rollout import refuse_noise
+
+#: the routes, in the order they are tried (``routes=`` of :func:`certify_constant` selects among them)
+ROUTES = ("ridge weight", "robust Gramian LMI", "robust ℓ2-gain LMI", "robust derivative-Gramian LMI",
+          "interval branch and bound", "norm recursion")
+#: default time budgets (seconds) per constant; β needs the most refinement
+DEFAULT_BUDGET = {"alpha": 3.0, "gamma": 8.0, "beta": 25.0, "G": 10.0}
+#: the interval branch and bound is tried up to this dimension (γ, G, α) …
+INTERVAL_MAX_DIM = 8
+#: … and for β up to this one (beyond, its bound on the second derivatives is loose)
+INTERVAL_BETA_MAX_DIM = 4
+#: an LMI is attempted only if its estimated solve time is below this many seconds (the certificates are
+#: shared by the constants and cached, so they are budgeted apart from the per-constant budgets)
+LMI_SECONDS = 60.0
 
 
 @dataclass
 class CertifiedBound:
-    """A rigorous one-sided bound ``bound`` of a constant and the best attained value ``witness``."""
+    """A rigorous one-sided bound ``bound`` of a constant, the route that gave it and the best attained value."""
 
     name: str
     side: str  # "upper" (γ, β, G) or "lower" (α)
@@ -46,474 +70,321 @@ class CertifiedBound:
     seconds: float
     converged: bool
     note: str = ""
+    method: str = ""
+    candidates: dict = field(default_factory=dict)  # every route tried: its bound (None = failed) or why not
 
     @property
     def ratio(self) -> float:
         """bound/witness (upper side) or witness/bound (lower side): ≥ 1, the certificate's slack."""
-        if self.bound is None or not np.isfinite(self.bound) or self.witness in (0.0, None):
+        if self.bound is None or not np.isfinite(self.bound) or not self.witness or not np.isfinite(self.witness):
             return float("inf")
         return self.bound / self.witness if self.side == "upper" else self.witness / self.bound
 
 
-# -- the enclosures --------------------------------------------------------------------------------
-@dataclass
-class BoxEnclosure:
-    """Enclosures over each box of G, C (n,m,·), ∂G, ∂C (n,d,m,·), ∂²G, ∂²C (n,d,d,m,·) (order 2)."""
-
-    G: MR
-    C: MR
-    dG: MR
-    dC: MR
-    d2G: MR | None
-    d2C: MR | None
+# -- shared quantities -----------------------------------------------------------------------------
+def _up(x: float) -> float:
+    return float(np.nextafter(x, np.inf))
 
 
-def enclose_statistics(system: LinearSystem, box: MR, order: int = 2) -> BoxEnclosure:
-    """Interval enclosures of G, C and their θ'-derivatives over boxes ``box`` (MR of shape (n, d))."""
-    from .rollout import refuse_noise
+def _sup_frobenius(system, offset: np.ndarray) -> float:
+    """A rigorous upper bound of sup_{θ∈Θ} ‖θ − offset‖_F (flat vectors)."""
+    ts = system.theta_set
+    if isinstance(ts, Box):
+        mag = np.maximum(np.abs(ts.upper - offset), np.abs(ts.lower - offset)) * (1 + 2 * U)
+        return _up(float(np.linalg.norm(mag)) * (1 + 4 * (len(mag) + 2) * U))
+    return _up((float(np.linalg.norm(np.abs(ts.center - offset) * (1 + 2 * U))) * (1 + 4 * (ts.dim + 2) * U)
+                + ts.radius) * (1 + 2 * U))
 
-    refuse_noise(system)
-    n = box.shape[0]
-    m, p, d, N = system.m, system.p, system.dim, system.steps
-    B, K = system.B, system.K
-    # M(X) = A + B Θᵀ
-    Theta = box.reshape(n, m, p)
-    M = einsum("aq,nbq->nab", B, Theta, p) + system.A[None]
-    nd = 1 + d + (d * d if order >= 2 else 0)
-    z0 = np.zeros((n, nd, m))
-    z0[:, 0] = system.s1
-    ball = _BallRollout(M, z0)
-    Z = ball.componentwise()
-    k_vec = np.zeros((1, 1, nd, p))
-    k_vec[0, 0, 0] = system.k
-    mids, rads = [], []
-    for t in range(N):
-        mids.append(Z.mid)
-        rads.append(Z.rad)
-        if t + 1 == N:
+
+def _witness_known(witness) -> bool:
+    return witness is not None and np.isfinite(witness)
+
+
+# -- routes ---------------------------------------------------------------------------------------
+def _lmi_seconds(unc: lmi.Uncertainty) -> float:
+    """Rough solve time of the LMI (interior point: ~25 iterations of a dense (k(k+1)/2)³ factorization)."""
+    n = unc.size * (unc.size + 1) / 2
+    return 2.5e-9 * n ** 3
+
+
+def _gramian(system, lmi_seconds: float, cache: dict):
+    """The verified robust Gramian of the state (cached per system); None if it does not fit or fails."""
+    if "gramian" in cache:
+        return cache["gramian"]
+    out = None
+    why = []
+    for structure in ("entries", "rows"):
+        unc = lmi.closed_loop_uncertainty(system, structure=structure)
+        if lmi.lmi_bytes(unc) > lmi.LMI_BYTES:
+            why.append(f"{structure}: LMI of order {unc.size} exceeds the memory budget")
+            continue
+        if _lmi_seconds(unc) > lmi_seconds:
+            why.append(f"{structure}: LMI of order {unc.size} (~{_lmi_seconds(unc):.0f} s) exceeds the time budget")
+            continue
+        cert = lmi.gramian_certificate(unc, einsum("a,b->ab", system.s1, system.s1, 1))
+        if cert.verified:
+            out = cert
             break
-        s = Z[:, 0]
-        # forcing terms of Z_{t+1} = M Z_t + F_t: E_j x = B[:, q] x[i] for j = i·p + q
-        F = MR(np.zeros((n, nd, m)))
-        F = _set_slice(F, slice(1, 1 + d), einsum("ni,aq->niqa", s, B, 1).reshape(n, d, m))
-        if order >= 2:
-            Eds = einsum("nki,aq->nkiqa", Z[:, 1:1 + d], B, 1).reshape(n, d, d, m)  # [k, j] = E_j ds_k
-            F = _set_slice(F, slice(1 + d, None), (Eds + Eds.swapaxes(1, 2)).reshape(n, d * d, m))
-        Z_nat = apply_matrix(M, Z, m) + F  # natural extension, intersected with the ball form
-        Z = ball.step(F).intersect(Z_nat)
-        ball.tighten(Z)
-    # sums over t = 1..N in one contraction each (N-term rounding bounds)
-    Zt = MR(np.stack(mids, axis=1), np.stack(rads, axis=1))  # (n, N, nd, m)
-    Zu = apply_matrix(np.broadcast_to(K, (n, p, m)), Zt.reshape(n, N * nd, m), m).reshape(n, N, nd, p) + k_vec
-    s = Zt[:, :, 0]
-    acc_G = einsum("ntKa,ntb->nKab", Zt, s, N)  # Σ_t Z_K sᵀ
-    acc_C = einsum("ntKa,ntq->nKaq", Zt, Zu[:, :, 0], N)  # Σ_t Z_K uᵀ
-    acc_C = _set_slice(acc_C, slice(1, None), acc_C[:, 1:] + einsum("nta,ntKq->nKaq", s, Zu[:, :, 1:], N))
-    if order >= 2:
-        ds = Zt[:, :, 1:1 + d]
-        acc_dd_G = einsum("ntja,ntkb->njkab", ds, ds, N)
-        acc_dd_C = einsum("ntja,ntkq->njkaq", ds, Zu[:, :, 1:1 + d], N)
-    # G-derivatives: K-th term + its transpose (for K ≥ 1), cross terms ds_j ds_kᵀ symmetrized
-    c = MR(np.array(system.weight), np.array(abs(system.weight) * 2 * U))
-    G = acc_G[:, 0].scale(c)
-    dGr = acc_G[:, 1:1 + d]
-    dG = (dGr + dGr.swapaxes(-1, -2)).scale(c)
-    C = acc_C[:, 0].scale(c)
-    dC = acc_C[:, 1:1 + d].scale(c)
-    d2G = d2C = None
-    if order >= 2:
-        raw = acc_G[:, 1 + d:].reshape(n, d, d, m, m)
-        cross = acc_dd_G + acc_dd_G.transpose(0, 2, 1, 3, 4)  # ds_j ds_kᵀ + ds_k ds_jᵀ
-        d2G = (raw + raw.swapaxes(-1, -2) + cross).scale(c)
-        rawC = acc_C[:, 1 + d:].reshape(n, d, d, m, p)
-        crossC = acc_dd_C + acc_dd_C.transpose(0, 2, 1, 3, 4)  # ds_j du_kᵀ + ds_k du_jᵀ
-        d2C = (rawC + crossC).scale(c)
-    return BoxEnclosure(G, C, dG, dC, d2G, d2C)
+        why.append(f"{structure}: {cert.status}")
+        if cert.status == "infeasible":
+            break  # a coarser structure is a relaxation: infeasible as well
+    cache["gramian"] = out
+    cache["gramian_why"] = "; ".join(why)
+    return out
 
 
-class _BallRollout:
-    """The recursion z_{t+1} = M z_t + f_t over a box, in norm balls that avoid the wrapping effect.
+def _derivative_gramian(system, lmi_seconds: float, cache: dict):
+    """The verified robust Gramian of (s_t, ∂s_t) along unit directions."""
+    if "dgramian" in cache:
+        return cache["dgramian"]
+    out, why = None, []
+    m = system.m
+    weight = _block_weight(system)
+    for structure in ("entries", "rows"):
+        unc = lmi.derivative_uncertainty(system, lmi.closed_loop_uncertainty(system, structure=structure))
+        if lmi.lmi_bytes(unc) > lmi.LMI_BYTES:
+            why.append(f"{structure}: LMI of order {unc.size} exceeds the memory budget")
+            continue
+        if _lmi_seconds(unc) > lmi_seconds:
+            why.append(f"{structure}: LMI of order {unc.size} (~{_lmi_seconds(unc):.0f} s) exceeds the time budget")
+            continue
+        x1 = np.concatenate([system.s1, np.zeros(m)])
+        cert = lmi.gramian_certificate(unc, einsum("a,b->ab", x1, x1, 1),
+                                       groups=[np.arange(m), np.arange(m, 2 * m)], weights=[1.0, weight])
+        if cert.verified:
+            out = cert
+            break
+        why.append(f"{structure}: {cert.status}")
+        if cert.status == "infeasible":
+            break
+    cache["dgramian"] = out
+    cache["dgramian_why"] = "; ".join(why)
+    return out
 
-    Each vector is held as z = ẑ + W⁻¹e with ‖e‖₂ ≤ ρ, where ẑ is the floating-point nominal
-    trajectory of the centre matrix M̂ and W = T⁻¹ for the real eigenvector basis T of M̂, in which
-    ‖W M̂ W⁻¹‖₂ = ρ(M̂) (rotation–scaling blocks) instead of the ρ(|M̂|) that componentwise intervals
-    pay per step. Then ρ_{t+1} ≤ ‖|W|(rad f + rad M |ẑ| + rounding)‖ + L ρ_t with
-    L ≥ ‖W M W⁻¹‖₂ over the box. W⁻¹ is only approximated by T: with E = WT − I (enclosed),
-    W⁻¹ = T(I + E)⁻¹ and ‖(I + E)⁻¹‖ ≤ 1/(1 − ‖E‖). An ill-conditioned T falls back to W = I.
+
+def _gain(system, lmi_seconds: float, cache: dict):
+    """The verified robust ℓ2 gain of x⁺ = M(θ')x + Bu over Θ."""
+    if "gain" in cache:
+        return cache["gain"]
+    out, why = None, []
+    for structure in ("entries", "rows"):
+        unc = lmi.closed_loop_uncertainty(system, structure=structure)
+        size = unc.size + system.p
+        est = _lmi_seconds(unc) * ((size / unc.size) ** 6)
+        if 8 * size ** 2 * (unc.unknowns() + 1) > lmi.LMI_BYTES:
+            why.append(f"{structure}: LMI of order {size} exceeds the memory budget")
+            continue
+        if est > lmi_seconds:
+            why.append(f"{structure}: LMI of order {size} (~{est:.0f} s) exceeds the time budget")
+            continue
+        cert = lmi.gain_certificate(system, unc)
+        if cert.verified:
+            out = cert
+            break
+        why.append(f"{structure}: {cert.status}")
+        if cert.status == "infeasible":
+            break
+    cache["gain"] = out
+    cache["gain_why"] = "; ".join(why)
+    return out
+
+
+def _block_weight(system) -> float:
+    """Weight of λ_max(Y_zz) against λ_max(Y_ss) in the derivative Gramian's objective.
+
+    min λ_ss + wλ_zz is closest to min √(λ_ss λ_zz) when w = λ_ss/λ_zz; both are estimated at Θ's
+    centre: λ_max(Σ_t s_t s_tᵀ) and λ_max(Σ_t Σ_j ∂_j s_t ∂_j s_tᵀ) (≥ the worst unit direction).
     """
-
-    def __init__(self, M: MR, z0: np.ndarray):
-        n, m, _ = M.shape
-        self.Mh, self.Mr = M.mid, M.rad
-        W = np.broadcast_to(np.eye(m), (n, m, m)).copy()
-        T = W.copy()
-        with np.errstate(all="ignore"):
-            ok = np.isfinite(self.Mh).all(axis=(1, 2))
-            lam, V = np.linalg.eig(np.where(ok[:, None, None], self.Mh, 0.0))
-            Tc = np.empty((n, m, m))
-            for b in range(n):  # real basis: (Re v, Im v) for each conjugate pair
-                j, cols = 0, []
-                order = np.argsort(-np.abs(lam[b].imag) * 0 + np.arange(m))
-                used = np.zeros(m, dtype=bool)
-                for j in order:
-                    if used[j]:
-                        continue
-                    used[j] = True
-                    v = V[b][:, j]
-                    if abs(lam[b][j].imag) > 1e-14 * max(1.0, abs(lam[b][j])):
-                        cols.extend([v.real, v.imag])
-                        partner = np.argmin(np.abs(lam[b] - lam[b][j].conj()) + used * 1e300)
-                        used[partner] = True
-                    else:
-                        cols.append(v.real)
-                Tc[b] = np.array(cols[:m]).T
-            cond = np.linalg.cond(Tc)
-            good = ok & np.isfinite(cond) & (cond < 1e8)
-            Wc = np.linalg.inv(np.where(good[:, None, None], Tc, np.eye(m)))
-        W[good], T[good] = Wc[good], Tc[good]
-        E = einsum("nab,nbc->nac", W, T, m) - np.eye(m)
-        e = norm2_upper(E.mid, E.rad)
-        bad = ~(e < 0.25)
-        W[bad], T[bad] = np.eye(m), np.eye(m)
-        e[bad] = 0.0
-        inv_factor = 1.0 / np.nextafter(1.0 - e, 0.0) * (1 + 4 * U)
-        WMT = einsum("nab,nbc->nac", einsum("nab,nbc->nac", W, self.Mh, m), T, m)
-        absW, absT = np.abs(W), np.abs(T)
-        spread = np.einsum("nab,nbc,ncd->nad", absW, self.Mr, absT) * (1 + 4 * (2 * m + 2) * U)
-        self.L = (norm2_upper(WMT.mid, WMT.rad + spread)) * inv_factor
-        self.absW = absW
-        # componentwise: |(W⁻¹e)_i| ≤ ‖row_i T‖ ‖(I+E)⁻¹‖ ρ
-        self.rows = np.sqrt(np.sum(T * T, axis=2)) * (1 + 4 * (m + 2) * U) * inv_factor[:, None]
-        self.zh = z0.copy()
-        self.rho = np.zeros(z0.shape[:2])
-
-    def componentwise(self) -> MR:
-        """Interval enclosure of the current vectors (n, K, m)."""
-        with np.errstate(over="ignore", invalid="ignore"):
-            rad = self.rows[:, None, :] * self.rho[:, :, None] * (1 + 4 * U)
-        return MR(self.zh, rad)
-
-    def tighten(self, Z: MR) -> None:
-        """ρ ← min(ρ, ‖|W|(|mid Z − ẑ| + rad Z)‖): use a tighter componentwise enclosure Z."""
-        m = self.Mh.shape[-1]
-        with np.errstate(over="ignore", invalid="ignore"):
-            dev = (np.abs(Z.mid - self.zh) + Z.rad) * (1 + 4 * U)
-            Wd = dev @ np.swapaxes(self.absW, 1, 2)
-            alt = np.sqrt(np.sum(Wd * Wd, axis=-1)) * (1 + 4 * (2 * m + 4) * U) + ETA
-            self.rho = np.where(np.isfinite(alt), np.minimum(self.rho, alt), self.rho)
-
-    def step(self, F: MR) -> MR:
-        """Advance z ← M z + F and return the componentwise enclosure of the new vectors."""
-        m = self.Mh.shape[-1]
-        with np.errstate(over="ignore", invalid="ignore"):
-            new = self.zh @ np.swapaxes(self.Mh, 1, 2) + F.mid
-            absz = np.abs(self.zh)
-            rnd = 2 * gamma_n(m + 2) * (absz @ np.swapaxes(np.abs(self.Mh), 1, 2) + np.abs(F.mid))
-            v = (F.rad + absz @ np.swapaxes(self.Mr, 1, 2) + rnd) * (1 + 4 * (m + 3) * U)
-            Wv = v @ np.swapaxes(self.absW, 1, 2)
-            forcing = np.sqrt(np.sum(Wv * Wv, axis=-1)) * (1 + 4 * (2 * m + 4) * U)
-            self.rho = (forcing + self.L[:, None] * self.rho) * (1 + 4 * U) + ETA
-            self.zh = new
-            self.rho = np.where(np.isfinite(self.rho), self.rho, np.inf)
-        return self.componentwise()
+    ts = system.theta_set
+    c = 0.5 * (ts.lower + ts.upper) if isinstance(ts, Box) else np.asarray(ts.center, dtype=float)
+    M = system.A + system.B @ c.reshape(system.m, system.p).T
+    s, ds = system.s1.copy(), np.zeros((system.dim, system.m))
+    S = np.zeros((system.m, system.m))
+    F = np.zeros((system.m, system.m))
+    with np.errstate(all="ignore"):
+        for _ in range(system.steps):
+            S += np.outer(s, s)
+            F += ds.T @ ds
+            ds = ds @ M.T + np.einsum("i,aq->iqa", s, system.B).reshape(system.dim, system.m)
+            s = M @ s
+        lam_s, lam_z = np.linalg.eigvalsh(S)[-1], np.linalg.eigvalsh(F)[-1]
+    if not (np.isfinite(lam_s) and np.isfinite(lam_z)) or lam_s <= 0 or lam_z <= 0:
+        return 1.0
+    return float(np.clip(lam_s / lam_z, 1e-8, 1e8))
 
 
-def _set_slice(x: MR, sl: slice, value: MR) -> MR:
-    """A copy of x with x[:, sl] replaced by ``value``."""
-    mid, rad = x.mid.copy(), x.rad.copy()
-    mid[:, sl], rad[:, sl] = value.mid, value.rad
-    return MR(mid, rad)
+def _lmi_bounds(system, which: str, cache: dict, lmi_seconds: float = LMI_SECONDS, routes=ROUTES) -> dict:
+    """{route: bound or why not} from the robust LMIs (module docstring for the formulas)."""
+    c = system.weight
+    N = system.steps
+    supD = _sup_frobenius(system, system.K.T.ravel())
+    kn = _up(float(np.linalg.norm(system.k)) * (1 + 4 * (system.p + 2) * U))
+    up = 1 + 32 * U
+    out = {}
+    names = {"robust Gramian LMI", "robust ℓ2-gain LMI", "robust derivative-Gramian LMI"} & set(routes)
+    if not names:
+        return out
+    rho = cache.get("spectral_radius")
+    if rho is not None and rho >= 1:
+        why = f"Θ contains a closed loop with ρ(A + Bθ'ᵀ) = {rho:.4g} ≥ 1: no robust Gramian exists"
+        return {k: why for k in names if (k == "robust Gramian LMI") == (which != "beta")}
+    g = _gramian(system, lmi_seconds, cache)
+    if which in ("gamma", "G"):
+        if g is None:
+            return {"robust Gramian LMI": cache.get("gramian_why", "")}
+        lam, tr = g.lam_max[0], g.trace[0]
+        if which == "gamma":
+            return {"robust Gramian LMI": _up((2 * c * lam + system.alpha) * up)}
+        Kn = _up(float(np.linalg.norm(system.K)) * (1 + 4 * (system.dim + 2) * U))
+        supT = _sup_frobenius(system, np.zeros(system.dim))
+        a = (2 * c * lam + system.alpha) * supD + system.alpha * Kn
+        b = 2 * c * lam * supD + system.alpha * supT
+        k_term = 2 * c * math.sqrt(N) * math.sqrt(tr) * kn
+        return {"robust Gramian LMI": _up((min(a, b) + k_term) * up)}
+    if which != "beta":
+        return {}
+    gain = _gain(system, lmi_seconds, cache) if "robust ℓ2-gain LMI" in routes else None
+    if "robust ℓ2-gain LMI" not in routes:
+        pass
+    elif gain is None or g is None:
+        out["robust ℓ2-gain LMI"] = cache.get("gain_why", "") if gain is None else cache.get("gramian_why", "")
+    else:
+        lam = g.lam_max[0]
+        out["robust ℓ2-gain LMI"] = _up(2 * (2 * c * gain.gain * lam * supD
+                                             + c * math.sqrt(N) * gain.gain * math.sqrt(lam) * kn) * up)
+    if "robust derivative-Gramian LMI" not in routes:
+        return out
+    dg = _derivative_gramian(system, lmi_seconds / 4, cache)
+    if dg is None:
+        out["robust derivative-Gramian LMI"] = cache.get("dgramian_why", "")
+    else:
+        lss, lzz = dg.lam_max
+        out["robust derivative-Gramian LMI"] = _up(2 * (2 * c * math.sqrt(lss * lzz) * supD
+                                                        + c * math.sqrt(N) * math.sqrt(dg.trace[1]) * kn) * up)
+    return out
 
 
-def _kron_eye(G: MR, p: int) -> MR:
-    """G ⊗ I_p for interval G of shape (..., m, m) (exact re-indexing)."""
-    eye = np.eye(p)
-    shp = G.shape[:-2]
-    m = G.shape[-1]
-    mid = np.einsum("...ab,qr->...aqbr", G.mid, eye).reshape(*shp, m * p, m * p)
-    rad = np.einsum("...ab,qr->...aqbr", G.rad, eye).reshape(*shp, m * p, m * p)
-    return MR(mid, rad)
-
-
-def _hessian(system: LinearSystem, G: MR) -> MR:
-    """H = 2(G ⊗ I_p) + αI."""
-    H = _kron_eye(G, system.p).scale(2.0)
-    return H + system.alpha * np.eye(system.dim)
-
-
-def _grad_at(system, G: MR, C: MR, V: np.ndarray) -> MR:
-    """∇f = vec(2(G θ − C) + αθ) at each exact θ (rows of V): shape (n, nv, d)."""
-    m, p = system.m, system.p
-    X = V.reshape(-1, m, p)
-    GX = einsum("nab,vbq->nvaq", G, X, m)
-    g = (GX - MR(C.mid[:, None], C.rad[:, None])).scale(2.0) + system.alpha * X[None]
-    return g.reshape(G.shape[0], len(V), m * p)
-
-
-def _jac_at(system, dG: MR, dC: MR, V: np.ndarray) -> MR:
-    """J(θ', θ)[k, j] = vec(2(∂_jG θ − ∂_jC))_k at each exact θ (rows of V): shape (n, nv, d, d)."""
-    m, p, d = system.m, system.p, system.dim
-    X = V.reshape(-1, m, p)
-    cols = (einsum("njab,vbq->nvjaq", dG, X, m) - MR(dC.mid[:, None], dC.rad[:, None])).scale(2.0)
-    return cols.reshape(dG.shape[0], len(V), d, d).swapaxes(-1, -2)
-
-
-def _djac_at(system, d2G: MR, d2C: MR, V: np.ndarray) -> MR:
-    """∂_{θ'_k} J(θ', θ) at each θ in V: shape (n, nv, k, d, d)."""
-    m, p, d = system.m, system.p, system.dim
-    X = V.reshape(-1, m, p)
-    cols = (einsum("njkab,vbq->nvkjaq", d2G, X, m)
-            - MR(d2C.mid[:, None].swapaxes(2, 3), d2C.rad[:, None].swapaxes(2, 3))).scale(2.0)
-    return cols.reshape(d2G.shape[0], len(V), d, d, d).swapaxes(-1, -2)
-
-
-def _dgrad_at(system, dG: MR, dC: MR, V: np.ndarray) -> MR:
-    """∂_{θ'_k}∇f at each θ in V: shape (n, nv, k, d) (= J's columns)."""
-    return _jac_at(system, dG, dC, V).swapaxes(-1, -2)
-
-
-def _centred(point: MR, deriv: MR, radius: np.ndarray, axis_k: int) -> MR:
-    """q(c) + Σ_k ∂_k q(X)·[−r_k, r_k]; ``deriv`` has the k axis at ``axis_k``, radius (n, d)."""
-    mag = deriv.mag()
-    shape = [1] * mag.ndim
-    shape[0], shape[axis_k] = radius.shape
-    spread = np.sum(mag * radius.reshape(shape), axis=axis_k)
-    k = radius.shape[1]
-    with np.errstate(over="ignore", invalid="ignore"):
-        spread = spread * (1 + 2 * (k + 2) * U)
-    return MR(point.mid, point.rad + spread)
-
-
-def _boxes_mr(lo: np.ndarray, hi: np.ndarray) -> tuple[MR, MR, np.ndarray]:
-    """(box as MR, its centre as a point MR, radii rounded up) for endpoint arrays (n, d)."""
-    box = MR.from_bounds(lo, hi)
-    centre = MR(box.mid)
-    return box, centre, box.rad
-
-
-# -- per-constant bounds over a batch of boxes ---------------------------------------------------
-class _Objective:
-    """Upper bounds (certified) and centre values (witnesses) of one constant over boxes."""
-
-    def __init__(self, system: LinearSystem, which: str):
-        self.system = system
-        self.which = which
-        ts = system.theta_set
-        # sup over θ of a convex function: at the vertices of a box when they can be enumerated
-        # (2^d ≤ MAX_VERTICES); otherwise (and on a ball) the triangle inequality around the centre
-        self.enumerate = isinstance(ts, Box) and 2 ** ts.dim <= MAX_VERTICES
-        self.vertices = box_vertices(ts) if self.enumerate else None
-        if isinstance(ts, Box):
-            self.centre, self.half = 0.5 * (ts.lower + ts.upper), np.nextafter(0.5 * (ts.upper - ts.lower), np.inf)
+def _norm_recursion_bound(system, which: str):
+    """(bound, note) from ‖s_t‖ ≤ L^{t−1}‖s_1‖ with L ≥ sup_Θ ‖A + Bθ'ᵀ‖₂ (rigorous, crude)."""
+    unc = lmi.closed_loop_uncertainty(system, structure="block")
+    Lc = float(norm2_upper(unc.Ac.mid, unc.Ac.rad))
+    Bn = float(norm2_upper(system.B, np.zeros_like(system.B)))
+    L = _up((Lc + Bn * unc.r[0]) * (1 + 4 * U))
+    c, N, alpha = system.weight, system.steps, system.alpha
+    s1 = _up(float(np.linalg.norm(system.s1)) * (1 + 4 * (system.m + 2) * U))
+    with np.errstate(over="ignore"):
+        t = np.arange(N, dtype=float)
+        states = s1 * L ** t                                   # ‖s_t‖ ≤ L^{t−1}‖s_1‖ (index t − 1)
+        second = states ** 2
+        # ‖∂s_t‖ ≤ (t − 1)L^{t−2}‖B‖‖s_1‖ for a unit direction (∂s_{t+1} = BΔ'ᵀs_t + M∂s_t, ∂s_1 = 0)
+        derivs = t * np.concatenate([[0.0], L ** t[:-1]]) * Bn * s1
+        supD = _sup_frobenius(system, system.K.T.ravel())
+        kn = float(np.linalg.norm(system.k)) * (1 + 4 * (system.p + 2) * U)
+        lam = c * float(np.sum(second)) * (1 + 4 * (N + 2) * U)
+        if which == "gamma":
+            bound = 2 * lam + alpha
+        elif which == "G":
+            Kn = float(np.linalg.norm(system.K)) * (1 + 4 * (system.dim + 2) * U)
+            bound = (2 * lam + alpha) * supD + alpha * Kn + 2 * c * math.sqrt(N) * math.sqrt(lam / c) * kn
+        elif which == "beta":
+            bound = 2 * (2 * c * float(np.sum(derivs * states)) * supD + c * float(np.sum(derivs)) * kn)
         else:
-            self.centre, self.half = ts.center, None
-
-    def __call__(self, lo, hi) -> tuple[np.ndarray, np.ndarray]:
-        s = self.system
-        box, centre, rad = _boxes_mr(lo, hi)
-        order = 2 if self.which == "beta" else 1
-        E = enclose_statistics(s, box, order=order)
-        Ec = enclose_statistics(s, centre, order=1)
-        ts = s.theta_set
-        if self.which in ("alpha", "gamma"):
-            H_nat = _hessian(s, E.G)
-            H_c = _centred(_hessian(s, Ec.G), _hessian_derivs(s, E.dG), rad, 1)
-            H = H_nat.intersect(H_c)
-            lo_ev, hi_ev = sym_eig_bounds(H.mid, H.rad)
-            ev_c = np.linalg.eigvalsh(np.nan_to_num(_hessian(s, Ec.G).mid))  # centre values (witnesses)
-            cen_lo, cen_hi = ev_c[:, 0], ev_c[:, -1]
-            if self.which == "alpha":
-                return -lo_ev, -cen_lo  # maximize −λ_min
-            return hi_ev, cen_hi
-        if self.which == "beta":
-            if self.enumerate:
-                V = self.vertices
-                J_nat = _jac_at(s, E.dG, E.dC, V)
-                J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, V), _djac_at(s, E.d2G, E.d2C, V), rad, 2)
-                J = J_nat.intersect(J_c)
-                ub = norm2_upper(J.mid, J.rad).max(axis=1)
-                wit = np.linalg.norm(np.nan_to_num(J_c.mid), ord=2, axis=(-2, -1)).max(axis=1)
-                return ub, wit
-            c = self.centre
-            J_nat = _jac_at(s, E.dG, E.dC, c[None])
-            J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, c[None]), _djac_at(s, E.d2G, E.d2C, c[None]), rad, 2)
-            J = J_nat.intersect(J_c)
-            J0 = _jac_at(s, E.dG, E.dC, np.zeros((1, s.dim)))
-            Jv = _jac_at(s, E.dG, E.dC, np.eye(s.dim))
-            Wm = (Jv.mid - J0.mid).reshape(len(lo), s.dim, -1).swapaxes(1, 2)
-            Wr = (Jv.rad + J0.rad).reshape(len(lo), s.dim, -1).swapaxes(1, 2) * (1 + 4 * U)
-            if self.half is None:
-                # ball: ‖Σ y_i J_i‖₂ ≤ min(‖W y‖, Σ|y_i|‖J_i‖₂) ≤ r·min(‖W‖₂, (Σ‖J_i‖₂²)^{1/2}), W = [vec J_1 … vec J_d]
-                each = norm2_upper(Jv.mid - J0.mid, (Jv.rad + J0.rad) * (1 + 4 * U))
-                alt = np.sqrt(np.sum(each * each, axis=1)) * (1 + 4 * (s.dim + 2) * U)
-                spread = ts.radius * np.minimum(norm2_upper(Wm, Wr), alt) * (1 + 4 * U)
-            else:  # box: ‖Σ y_i J_i‖₂ ≤ Σ_i h_i ‖J_i‖₂
-                Jim, Jir = Jv.mid - J0.mid, Jv.rad + J0.rad
-                spread = np.sum(self.half * norm2_upper(Jim, Jir * (1 + 4 * U)), axis=1) * (1 + 4 * (s.dim + 2) * U)
-            ub = norm2_upper(J.mid[:, 0], J.rad[:, 0]) + spread
-            wit = np.linalg.norm(np.nan_to_num(J_c.mid[:, 0]), ord=2, axis=(-2, -1))
-            return ub, wit
-        # gradient bound G
-        if self.enumerate:
-            V = self.vertices
-            g_nat = _grad_at(s, E.G, E.C, V)
-            g_c = _centred(_grad_at(s, Ec.G, Ec.C, V), _dgrad_at(s, E.dG, E.dC, V), rad, 2)
-            g = g_nat.intersect(g_c)
-            ub = vector_norm_upper(g.mid, g.rad).max(axis=1)
-            wit = np.linalg.norm(np.nan_to_num(g_c.mid), axis=-1).max(axis=1)
-            return ub, wit
-        c = self.centre
-        r = ts.radius if self.half is None else float(np.nextafter(np.linalg.norm(self.half) * (1 + 4 * s.dim * U), np.inf))
-        g_nat = _grad_at(s, E.G, E.C, c[None])
-        g_c = _centred(_grad_at(s, Ec.G, Ec.C, c[None]), _dgrad_at(s, E.dG, E.dC, c[None]), rad, 2)
-        g = g_nat.intersect(g_c)
-        H = _hessian(s, E.G)
-        _, hmax = sym_eig_bounds(H.mid, H.rad)
-        ub = vector_norm_upper(g.mid[:, 0], g.rad[:, 0]) + r * hmax * (1 + 4 * U)
-        wit = np.linalg.norm(np.nan_to_num(g_c.mid[:, 0]), axis=-1)
-        return ub, wit
+            return None, "not a norm-recursion constant"
+    bound = _up(bound * (1 + 64 * N * U))
+    if not np.isfinite(bound):
+        return None, f"overflow: sup‖A + Bθ'ᵀ‖₂ ≤ {L:.3g} over {N} steps"
+    return bound, f"L = sup‖A + Bθ'ᵀ‖₂ ≤ {L:.4g}"
 
 
-def _hessian_derivs(system: LinearSystem, dG: MR) -> MR:
-    """∂_k H = 2(∂_kG ⊗ I_p), shape (n, k, d, d)."""
-    return _kron_eye(dG, system.p).scale(2.0)
+# -- the entry points ------------------------------------------------------------------------------
+def certify_constant(system, which: str, rel_tol: float = 0.05, time_limit: float | None = None,
+                     max_boxes: int = 200_000, witness: float | None = None, cache: dict | None = None,
+                     memory: int = BATCH_BYTES, lmi_seconds: float = LMI_SECONDS,
+                     routes: tuple | None = None) -> CertifiedBound:
+    """A certified bound of one constant (``alpha``, ``gamma``, ``beta`` or ``G``) over Θ, from the best route.
 
-
-# -- branch and bound ------------------------------------------------------------------------------
-def _initial_box(theta_set: ThetaSet) -> tuple[np.ndarray, np.ndarray]:
-    if isinstance(theta_set, Box):
-        return theta_set.lower.copy(), theta_set.upper.copy()
-    c, r = theta_set.center, theta_set.radius
-    return np.nextafter(c - r, -np.inf), np.nextafter(c + r, np.inf)
-
-
-def _misses_ball(lo, hi, ball: Ball) -> np.ndarray:
-    """Boxes (rows) that certainly do not intersect the ball (with a safety margin)."""
-    gap = np.maximum(0.0, np.maximum(lo - ball.center, ball.center - hi))
-    return np.sum(gap * gap, axis=1) > ball.radius ** 2 * (1 + 1e-9) + 1e-300
-
-
-def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time_limit: float = 10.0,
-                     max_boxes: int = 200_000, batch: int = 96, cap: float | None = None,
-                     abs_tol: float = 0.0, initial_best: float | None = None) -> tuple[float, float, int, bool]:
-    """Certified max over Θ of a function given by ``objective(lo, hi) -> (upper bounds, centre values)``.
-
-    Returns (certified upper bound, best centre value, boxes evaluated, converged). ``cap`` is an
-    a-priori valid upper bound (e.g. −α for the maximization of −λ_min), applied to every box;
-    ``initial_best`` an attained value known beforehand (it only affects pruning and stopping).
+    ``witness`` (e.g. from :func:`regretlab.theory.constants.numeric_constants`) is the best attained
+    value known: the branch and bound stops once within ``rel_tol`` of it. ``cache`` shares LMI
+    certificates between the constants of one system. ``memory`` (bytes per batch of boxes) and
+    ``lmi_seconds`` (estimated seconds per LMI) bound the routes' cost; ``routes`` (names from
+    :data:`ROUTES`, default all) restricts them — the norm recursion runs anyway when nothing else
+    gave a bound and is allowed, so that there is always an answer.
     """
-    start = time.perf_counter()
-    lo0, hi0 = _initial_box(theta_set)
-    span = np.maximum(hi0 - lo0, np.finfo(float).tiny)
-    los, his = lo0[None], hi0[None]
-    ubs, wits = objective(los, his)
-    ubs = np.where(np.isnan(ubs), np.inf, ubs)
-    if cap is not None:
-        ubs = np.minimum(ubs, cap)
-    best = float(np.nanmax(wits)) if np.any(np.isfinite(wits)) else -np.inf
-    if initial_best is not None and np.isfinite(initial_best):
-        best = max(best, float(initial_best))  # an attained value found elsewhere (e.g. at a vertex)
-    evaluated = 1
-    discarded = -np.inf
-    converged = False
-    while True:
-        top = float(np.max(ubs)) if len(ubs) else discarded
-        bound = max(top, discarded)
-        if np.isfinite(bound) and bound <= best + rel_tol * abs(best) + abs_tol:
-            converged = True
-            break
-        if time.perf_counter() - start > time_limit or evaluated >= max_boxes:
-            break
-        # split the `batch` boxes with the largest bounds along their widest relative side
-        k = min(batch, len(ubs))
-        idx = np.argpartition(-ubs, k - 1)[:k]
-        keep = np.ones(len(ubs), dtype=bool)
-        keep[idx] = False
-        plo, phi = los[idx], his[idx]
-        axis = np.argmax((phi - plo) / span, axis=1)
-        mid = 0.5 * (plo[np.arange(k), axis] + phi[np.arange(k), axis])
-        lo_a, hi_a = plo.copy(), phi.copy()
-        hi_a[np.arange(k), axis] = mid
-        lo_b, hi_b = plo.copy(), phi.copy()
-        lo_b[np.arange(k), axis] = mid
-        clo = np.vstack([lo_a, lo_b])
-        chi = np.vstack([hi_a, hi_b])
-        if isinstance(theta_set, Ball):
-            inside = ~_misses_ball(clo, chi, theta_set)
-            clo, chi = clo[inside], chi[inside]
-        if len(clo):
-            cub, cwit = objective(clo, chi)
-            cub = np.where(np.isnan(cub), np.inf, cub)
-            if cap is not None:
-                cub = np.minimum(cub, cap)
-            evaluated += len(clo)
-            if isinstance(theta_set, Ball):
-                # centre values count as witnesses only when the centre lies in the ball
-                ok = np.linalg.norm(0.5 * (clo + chi) - theta_set.center, axis=1) <= theta_set.radius
-                cwit = np.where(ok, cwit, -np.inf)
-            if np.any(np.isfinite(cwit)):
-                best = max(best, float(np.nanmax(np.where(np.isfinite(cwit), cwit, -np.inf))))
-        else:
-            cub = np.empty(0)
-        los = np.vstack([los[keep], clo])
-        his = np.vstack([his[keep], chi])
-        ubs = np.concatenate([ubs[keep], cub])
-        # boxes that cannot beat the best witness are done: remember their bound
-        done = ubs <= best
-        if np.any(done):
-            discarded = max(discarded, float(np.max(ubs[done])))
-            los, his, ubs = los[~done], his[~done], ubs[~done]
-    top = float(np.max(ubs)) if len(ubs) else -np.inf
-    return max(top, discarded), best, evaluated, converged
-
-
-#: default time budgets (seconds) per constant; β needs the most refinement
-DEFAULT_BUDGET = {"alpha": 3.0, "gamma": 8.0, "beta": 25.0, "G": 10.0}
-
-
-def certify_constant(system: LinearSystem, which: str, rel_tol: float = 0.05, time_limit: float | None = None,
-                     max_boxes: int = 200_000, witness: float | None = None) -> CertifiedBound:
-    """A certified bound of one constant (``alpha``, ``gamma``, ``beta`` or ``G``) over Θ.
-
-    ``witness`` (e.g. from :func:`regretlab.theory.constants.numeric_constants`) seeds the stopping
-    rule: the search stops once the bound is within ``rel_tol`` of the best attained value.
-    """
+    routes = ROUTES if routes is None else tuple(routes)
+    unknown = set(routes) - set(ROUTES)
+    if unknown:
+        raise ValueError(f"unknown routes {sorted(unknown)}; choose from {ROUTES}")
     if which not in DEFAULT_BUDGET:
         raise ValueError(f"unknown constant {which!r}; choose from {sorted(DEFAULT_BUDGET)}")
+    refuse_noise(system)
+    cache = {} if cache is None else cache
     side = "lower" if which == "alpha" else "upper"
     ts = system.theta_set
     t0 = time.perf_counter()
+    limit = DEFAULT_BUDGET[which] if time_limit is None else time_limit
+    deadline = t0 + limit
+    cand = {}
+    best_witness = witness if _witness_known(witness) else (np.nan if which != "alpha" else np.nan)
     if isinstance(ts, Free):
         if which == "alpha":
             return CertifiedBound(which, side, system.alpha, float("nan"), True, 0, 0.0, False,
-                                  "α ≥ ridge weight since G(θ') ⪰ 0")
+                                  "α ≥ ridge weight since Γ(θ') ⪰ 0", "ridge weight", {"ridge weight": system.alpha})
         return CertifiedBound(which, side, None, float("nan"), False, 0, 0.0, False,
-                              "Θ = R^d is unbounded: no finite certified bound")
-    limit = DEFAULT_BUDGET[which] if time_limit is None else time_limit
-    obj = _Objective(system, which)
-    cap = -system.alpha if which == "alpha" else None
-    # for α, −λ_min ≤ −ridge weight: stop when the bound is close to the witness
-    seed = None
-    if witness is not None and np.isfinite(witness):
-        seed = -witness if which == "alpha" else witness
-    ub, best, boxes, converged = branch_and_bound(obj, ts, rel_tol=rel_tol, time_limit=limit,
-                                                  max_boxes=max_boxes, cap=cap, initial_best=seed)
-    secs = time.perf_counter() - t0
+                              "Θ = R^d is unbounded: no finite certified bound", "", {})
+    boxes, converged = 0, False
     if which == "alpha":
-        bound = -ub
-        wit = -best
-        finite = np.isfinite(bound)
-        return CertifiedBound(which, side, float(bound) if finite else None, float(wit), bool(finite), boxes, secs,
-                              converged, "interval λ_min(H(X)) bound, floored by the ridge weight")
-    finite = bool(np.isfinite(ub))
-    return CertifiedBound(which, side, float(ub) if finite else None, float(best), finite, boxes, secs, converged,
-                          "" if finite else "enclosures overflow (unstable closed loops over Θ?)")
+        if "ridge weight" in routes:
+            cand["ridge weight"] = system.alpha
+    else:
+        cand.update({k: v for k, v in _lmi_bounds(system, which, cache, lmi_seconds, routes).items() if k in routes})
+    interval_ok = system.dim <= (INTERVAL_BETA_MAX_DIM if which == "beta" else INTERVAL_MAX_DIM)
+    remaining = deadline - time.perf_counter()
+    if "interval branch and bound" not in routes:
+        pass
+    elif not interval_ok:
+        cand["interval branch and bound"] = f"not tried beyond d = {INTERVAL_BETA_MAX_DIM if which == 'beta' else INTERVAL_MAX_DIM}"
+    elif remaining > 0 and (which != "alpha" or not _witness_known(witness) or witness > system.alpha * (1 + rel_tol)
+                            or "ridge weight" not in routes):
+        out = interval_bound(system, which, rel_tol=rel_tol, time_limit=remaining, max_boxes=max_boxes,
+                             witness=witness, memory=memory)
+        if out is None:
+            cand["interval branch and bound"] = "one box exceeds the memory budget"
+        else:
+            bound, bb_best, boxes, converged = out
+            cand["interval branch and bound"] = float(bound) if np.isfinite(bound) else "enclosures overflow"
+            if np.isfinite(bb_best):
+                best_witness = bb_best if not _witness_known(best_witness) else (
+                    min(best_witness, bb_best) if which == "alpha" else max(best_witness, bb_best))
+    if which != "alpha" and "norm recursion" in routes:
+        if not any(isinstance(v, float) and np.isfinite(v) for v in cand.values()):
+            b, why = _norm_recursion_bound(system, which)
+            cand["norm recursion"] = b if b is not None else why
+    numeric = {k: v for k, v in cand.items() if isinstance(v, float) and np.isfinite(v)}
+    secs = time.perf_counter() - t0
+    if not numeric:
+        return CertifiedBound(which, side, None, float(best_witness), False, boxes, secs, False,
+                              "no route gave a finite bound: " + "; ".join(f"{k}: {v}" for k, v in cand.items()),
+                              "", cand)
+    method = (max if which == "alpha" else min)(numeric, key=numeric.get)
+    bound = numeric[method]
+    tight = _witness_known(best_witness) and (
+        best_witness <= bound * (1 + rel_tol) if which == "alpha" else bound <= best_witness * (1 + rel_tol))
+    note = "" if method != "norm recursion" else "only the crude norm recursion fitted the budget"
+    return CertifiedBound(which, side, float(bound), float(best_witness), True, boxes, secs, bool(tight or converged),
+                          note, method, cand)
 
 
-def certified_constants(system: LinearSystem, rel_tol: float = 0.05, budget: dict | None = None,
+def certified_constants(system, rel_tol: float = 0.05, budget: dict | None = None,
                         witnesses: dict | None = None) -> dict[str, CertifiedBound]:
-    """Certified bounds of α (lower) and γ, β, G (upper) over Θ, as {name: :class:`CertifiedBound`}."""
+    """Certified bounds of α (lower) and γ, β, G (upper) over Θ, as {name: :class:`CertifiedBound`}.
+
+    ``witnesses`` maps constant names to attained values; its optional ``spectral_radius`` entry (an
+    attained ρ(A + Bθ'ᵀ)) lets the routes skip LMIs that cannot be feasible.
+    """
     budget = {**DEFAULT_BUDGET, **(budget or {})}
     witnesses = witnesses or {}
-    return {k: certify_constant(system, k, rel_tol=rel_tol, time_limit=budget[k], witness=witnesses.get(k))
+    cache = {}
+    if witnesses.get("spectral_radius") is not None:  # an attained ρ(A + Bθ'ᵀ) ≥ 1 rules the LMIs out
+        cache["spectral_radius"] = float(witnesses["spectral_radius"])
+    return {k: certify_constant(system, k, rel_tol=rel_tol, time_limit=budget[k], witness=witnesses.get(k), cache=cache)
             for k in ("alpha", "gamma", "beta", "G")}

@@ -1,0 +1,489 @@
+"""Certified bounds of α (from below) and γ, β, G (from above) over Θ by interval branch and bound.
+
+For a batch of boxes X ⊂ Θ in θ' the rollout s_t(θ'), its first and second derivatives (the
+forward-mode recursion of :mod:`regretlab.theory.rollout`, run in interval arithmetic,
+:mod:`regretlab.theory.intervals`) and the statistics Γ(θ'), C(θ') with their derivatives are
+enclosed. Two enclosures of each quantity q(θ') over X are intersected: the natural extension q(X)
+and the centred (mean-value) form q(c) + Σ_k ∂_k q(X)·[−r_k, r_k], whose overestimation shrinks
+quadratically with the box (the natural one suffers the wrapping effect of the N-step recursion).
+
+* α ≥ inf_X λ_min(H(X)) (Weyl), and α ≥ the ridge weight always (Γ ⪰ 0);
+* γ ≤ sup_X λ_max(H(X));
+* β ≤ sup_X max_v ‖J(X, v)‖₂ over the vertices v of a box Θ (J is affine in θ, ‖·‖₂ convex), or
+  ‖J(X, c)‖₂ + r‖[vec J_1 … vec J_d]‖₂ on a ball;
+* G ≤ sup_X max_v ‖H(X)v − b(X)‖ on a box, ‖H(X)c − b(X)‖ + r‖H(X)‖₂ on a ball.
+
+The branch and bound refines the box with the largest upper bound (bisecting its widest side, in
+batches) until the certified bound is within ``rel_tol`` of the best value attained at a box centre,
+or the time or box budget runs out — the bound is valid at every stage, only its tightness improves.
+A ball Θ is covered by its bounding box, dropping boxes that miss the ball. The cost of a box grows
+like d² (second derivatives) times the number of vertices: :func:`box_bytes` estimates it, and the
+batch is sized to :data:`BATCH_BYTES`; this route is tight for d ≤ 4 and is used up to small d only
+(:mod:`regretlab.theory.certified` chooses the routes).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import cdf2rdf
+
+from ..sets import Ball, Box, ThetaSet
+from .constants import MAX_VERTICES, box_vertices
+from .intervals import ETA, MR, U, apply_matrix, einsum, gamma_n, norm2_upper, sym_eig_bounds, vector_norm_upper
+
+#: memory (bytes) one batch of boxes may take; the batch shrinks to fit (at least one box)
+BATCH_BYTES = 256 * 2 ** 20
+
+
+# -- the enclosures --------------------------------------------------------------------------------
+@dataclass
+class BoxEnclosure:
+    """Enclosures over each box of G, C (n,m,·), ∂G, ∂C (n,d,m,·), ∂²G, ∂²C (n,d,d,m,·) (order 2)."""
+
+    G: MR
+    C: MR
+    dG: MR
+    dC: MR
+    d2G: MR | None
+    d2C: MR | None
+
+
+def enclose_statistics(system, box: MR, order: int = 2) -> BoxEnclosure:
+    """Interval enclosures of G, C and their θ'-derivatives over boxes ``box`` (MR of shape (n, d))."""
+    n = box.shape[0]
+    m, p, d, N = system.m, system.p, system.dim, system.steps
+    B, K = system.B, system.K
+    # M(X) = A + B Θᵀ
+    Theta = box.reshape(n, m, p)
+    M = einsum("aq,nbq->nab", B, Theta, p) + system.A[None]
+    nd = 1 + d + (d * d if order >= 2 else 0)
+    z0 = np.zeros((n, nd, m))
+    z0[:, 0] = system.s1
+    ball = _BallRollout(M, z0)
+    Z = ball.componentwise()
+    k_vec = np.zeros((1, 1, nd, p))
+    k_vec[0, 0, 0] = system.k
+    mids, rads = [], []
+    for t in range(N):
+        mids.append(Z.mid)
+        rads.append(Z.rad)
+        if t + 1 == N:
+            break
+        s = Z[:, 0]
+        # forcing terms of Z_{t+1} = M Z_t + F_t: E_j x = B[:, q] x[i] for j = i·p + q
+        F = MR(np.zeros((n, nd, m)))
+        F = _set_slice(F, slice(1, 1 + d), einsum("ni,aq->niqa", s, B, 1).reshape(n, d, m))
+        if order >= 2:
+            Eds = einsum("nki,aq->nkiqa", Z[:, 1:1 + d], B, 1).reshape(n, d, d, m)  # [k, j] = E_j ds_k
+            F = _set_slice(F, slice(1 + d, None), (Eds + Eds.swapaxes(1, 2)).reshape(n, d * d, m))
+        Z_nat = apply_matrix(M, Z, m) + F  # natural extension, intersected with the ball form
+        Z = ball.step(F).intersect(Z_nat)
+        ball.tighten(Z)
+    # sums over t = 1..N in one contraction each (N-term rounding bounds)
+    Zt = MR(np.stack(mids, axis=1), np.stack(rads, axis=1))  # (n, N, nd, m)
+    Zu = apply_matrix(np.broadcast_to(K, (n, p, m)), Zt.reshape(n, N * nd, m), m).reshape(n, N, nd, p) + k_vec
+    s = Zt[:, :, 0]
+    acc_G = einsum("ntKa,ntb->nKab", Zt, s, N)  # Σ_t Z_K sᵀ
+    acc_C = einsum("ntKa,ntq->nKaq", Zt, Zu[:, :, 0], N)  # Σ_t Z_K uᵀ
+    acc_C = _set_slice(acc_C, slice(1, None), acc_C[:, 1:] + einsum("nta,ntKq->nKaq", s, Zu[:, :, 1:], N))
+    if order >= 2:
+        ds = Zt[:, :, 1:1 + d]
+        acc_dd_G = einsum("ntja,ntkb->njkab", ds, ds, N)
+        acc_dd_C = einsum("ntja,ntkq->njkaq", ds, Zu[:, :, 1:1 + d], N)
+    # G-derivatives: K-th term + its transpose (for K ≥ 1), cross terms ds_j ds_kᵀ symmetrized
+    c = MR(np.array(system.weight), np.array(abs(system.weight) * 2 * U))
+    G = acc_G[:, 0].scale(c)
+    dGr = acc_G[:, 1:1 + d]
+    dG = (dGr + dGr.swapaxes(-1, -2)).scale(c)
+    C = acc_C[:, 0].scale(c)
+    dC = acc_C[:, 1:1 + d].scale(c)
+    d2G = d2C = None
+    if order >= 2:
+        raw = acc_G[:, 1 + d:].reshape(n, d, d, m, m)
+        cross = acc_dd_G + acc_dd_G.transpose(0, 2, 1, 3, 4)  # ds_j ds_kᵀ + ds_k ds_jᵀ
+        d2G = (raw + raw.swapaxes(-1, -2) + cross).scale(c)
+        rawC = acc_C[:, 1 + d:].reshape(n, d, d, m, p)
+        crossC = acc_dd_C + acc_dd_C.transpose(0, 2, 1, 3, 4)  # ds_j du_kᵀ + ds_k du_jᵀ
+        d2C = (rawC + crossC).scale(c)
+    return BoxEnclosure(G, C, dG, dC, d2G, d2C)
+
+
+def _real_eigenbasis(lam: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """Real bases T with M T = T·(rotation–scaling blocks) from ``np.linalg.eig`` output (``cdf2rdf``).
+
+    Where the conjugate pairs are not recognized (a defective M̂), T = I: no change of basis.
+    """
+    try:
+        return cdf2rdf(lam, V)[1]
+    except ValueError:
+        out = np.broadcast_to(np.eye(lam.shape[-1]), V.shape).copy()
+        for b in range(len(lam)):
+            try:
+                out[b] = cdf2rdf(lam[b], V[b])[1]
+            except ValueError:
+                pass
+        return out
+
+
+class _BallRollout:
+    """The recursion z_{t+1} = M z_t + f_t over a box, in norm balls that avoid the wrapping effect.
+
+    Each vector is held as z = ẑ + W⁻¹e with ‖e‖₂ ≤ ρ, where ẑ is the floating-point nominal
+    trajectory of the centre matrix M̂ and W = T⁻¹ for the real eigenvector basis T of M̂, in which
+    ‖W M̂ W⁻¹‖₂ = ρ(M̂) (rotation–scaling blocks) instead of the ρ(|M̂|) that componentwise intervals
+    pay per step. Then ρ_{t+1} ≤ ‖|W|(rad f + rad M |ẑ| + rounding)‖ + L ρ_t with
+    L ≥ ‖W M W⁻¹‖₂ over the box. W⁻¹ is only approximated by T: with E = WT − I (enclosed),
+    W⁻¹ = T(I + E)⁻¹ and ‖(I + E)⁻¹‖ ≤ 1/(1 − ‖E‖). An ill-conditioned T falls back to W = I.
+    """
+
+    def __init__(self, M: MR, z0: np.ndarray):
+        n, m, _ = M.shape
+        self.Mh, self.Mr = M.mid, M.rad
+        W = np.broadcast_to(np.eye(m), (n, m, m)).copy()
+        T = W.copy()
+        with np.errstate(all="ignore"):
+            ok = np.isfinite(self.Mh).all(axis=(1, 2))
+            lam, V = np.linalg.eig(np.where(ok[:, None, None], self.Mh, 0.0))
+            Tc = _real_eigenbasis(lam, V)
+            cond = np.linalg.cond(Tc)
+            good = ok & np.isfinite(cond) & (cond < 1e8)
+            Wc = np.linalg.inv(np.where(good[:, None, None], Tc, np.eye(m)))
+        W[good], T[good] = Wc[good], Tc[good]
+        E = einsum("nab,nbc->nac", W, T, m) - np.eye(m)
+        e = norm2_upper(E.mid, E.rad)
+        bad = ~(e < 0.25)
+        W[bad], T[bad] = np.eye(m), np.eye(m)
+        e[bad] = 0.0
+        inv_factor = 1.0 / np.nextafter(1.0 - e, 0.0) * (1 + 4 * U)
+        WMT = einsum("nab,nbc->nac", einsum("nab,nbc->nac", W, self.Mh, m), T, m)
+        absW, absT = np.abs(W), np.abs(T)
+        spread = np.einsum("nab,nbc,ncd->nad", absW, self.Mr, absT) * (1 + 4 * (2 * m + 2) * U)
+        self.L = (norm2_upper(WMT.mid, WMT.rad + spread)) * inv_factor
+        self.absW = absW
+        # componentwise: |(W⁻¹e)_i| ≤ ‖row_i T‖ ‖(I+E)⁻¹‖ ρ
+        self.rows = np.sqrt(np.sum(T * T, axis=2)) * (1 + 4 * (m + 2) * U) * inv_factor[:, None]
+        self.zh = z0.copy()
+        self.rho = np.zeros(z0.shape[:2])
+
+    def componentwise(self) -> MR:
+        """Interval enclosure of the current vectors (n, K, m)."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            rad = self.rows[:, None, :] * self.rho[:, :, None] * (1 + 4 * U)
+        return MR(self.zh, rad)
+
+    def tighten(self, Z: MR) -> None:
+        """ρ ← min(ρ, ‖|W|(|mid Z − ẑ| + rad Z)‖): use a tighter componentwise enclosure Z."""
+        m = self.Mh.shape[-1]
+        with np.errstate(over="ignore", invalid="ignore"):
+            dev = (np.abs(Z.mid - self.zh) + Z.rad) * (1 + 4 * U)
+            Wd = dev @ np.swapaxes(self.absW, 1, 2)
+            alt = np.sqrt(np.sum(Wd * Wd, axis=-1)) * (1 + 4 * (2 * m + 4) * U) + ETA
+            self.rho = np.where(np.isfinite(alt), np.minimum(self.rho, alt), self.rho)
+
+    def step(self, F: MR) -> MR:
+        """Advance z ← M z + F and return the componentwise enclosure of the new vectors."""
+        m = self.Mh.shape[-1]
+        with np.errstate(over="ignore", invalid="ignore"):
+            new = self.zh @ np.swapaxes(self.Mh, 1, 2) + F.mid
+            absz = np.abs(self.zh)
+            rnd = 2 * gamma_n(m + 2) * (absz @ np.swapaxes(np.abs(self.Mh), 1, 2) + np.abs(F.mid))
+            v = (F.rad + absz @ np.swapaxes(self.Mr, 1, 2) + rnd) * (1 + 4 * (m + 3) * U)
+            Wv = v @ np.swapaxes(self.absW, 1, 2)
+            forcing = np.sqrt(np.sum(Wv * Wv, axis=-1)) * (1 + 4 * (2 * m + 4) * U)
+            self.rho = (forcing + self.L[:, None] * self.rho) * (1 + 4 * U) + ETA
+            self.zh = new
+            self.rho = np.where(np.isfinite(self.rho), self.rho, np.inf)
+        return self.componentwise()
+
+
+def _set_slice(x: MR, sl: slice, value: MR) -> MR:
+    """A copy of x with x[:, sl] replaced by ``value``."""
+    mid, rad = x.mid.copy(), x.rad.copy()
+    mid[:, sl], rad[:, sl] = value.mid, value.rad
+    return MR(mid, rad)
+
+
+def _kron_eye(G: MR, p: int) -> MR:
+    """G ⊗ I_p for interval G of shape (..., m, m) (exact re-indexing)."""
+    eye = np.eye(p)
+    shp = G.shape[:-2]
+    m = G.shape[-1]
+    mid = np.einsum("...ab,qr->...aqbr", G.mid, eye).reshape(*shp, m * p, m * p)
+    rad = np.einsum("...ab,qr->...aqbr", G.rad, eye).reshape(*shp, m * p, m * p)
+    return MR(mid, rad)
+
+
+def _hessian(system, G: MR) -> MR:
+    """H = 2(G ⊗ I_p) + αI."""
+    H = _kron_eye(G, system.p).scale(2.0)
+    return H + system.alpha * np.eye(system.dim)
+
+
+def _grad_at(system, G: MR, C: MR, V: np.ndarray) -> MR:
+    """∇f = vec(2(G θ − C) + αθ) at each exact θ (rows of V): shape (n, nv, d)."""
+    m, p = system.m, system.p
+    X = V.reshape(-1, m, p)
+    GX = einsum("nab,vbq->nvaq", G, X, m)
+    g = (GX - MR(C.mid[:, None], C.rad[:, None])).scale(2.0) + system.alpha * X[None]
+    return g.reshape(G.shape[0], len(V), m * p)
+
+
+def _jac_at(system, dG: MR, dC: MR, V: np.ndarray) -> MR:
+    """J(θ', θ)[k, j] = vec(2(∂_jG θ − ∂_jC))_k at each exact θ (rows of V): shape (n, nv, d, d)."""
+    m, p, d = system.m, system.p, system.dim
+    X = V.reshape(-1, m, p)
+    cols = (einsum("njab,vbq->nvjaq", dG, X, m) - MR(dC.mid[:, None], dC.rad[:, None])).scale(2.0)
+    return cols.reshape(dG.shape[0], len(V), d, d).swapaxes(-1, -2)
+
+
+def _djac_at(system, d2G: MR, d2C: MR, V: np.ndarray) -> MR:
+    """∂_{θ'_k} J(θ', θ) at each θ in V: shape (n, nv, k, d, d)."""
+    m, p, d = system.m, system.p, system.dim
+    X = V.reshape(-1, m, p)
+    cols = (einsum("njkab,vbq->nvkjaq", d2G, X, m)
+            - MR(d2C.mid[:, None].swapaxes(2, 3), d2C.rad[:, None].swapaxes(2, 3))).scale(2.0)
+    return cols.reshape(d2G.shape[0], len(V), d, d, d).swapaxes(-1, -2)
+
+
+def _dgrad_at(system, dG: MR, dC: MR, V: np.ndarray) -> MR:
+    """∂_{θ'_k}∇f at each θ in V: shape (n, nv, k, d) (= J's columns)."""
+    return _jac_at(system, dG, dC, V).swapaxes(-1, -2)
+
+
+def _centred(point: MR, deriv: MR, radius: np.ndarray, axis_k: int) -> MR:
+    """q(c) + Σ_k ∂_k q(X)·[−r_k, r_k]; ``deriv`` has the k axis at ``axis_k``, radius (n, d)."""
+    mag = deriv.mag()
+    shape = [1] * mag.ndim
+    shape[0], shape[axis_k] = radius.shape
+    spread = np.sum(mag * radius.reshape(shape), axis=axis_k)
+    k = radius.shape[1]
+    with np.errstate(over="ignore", invalid="ignore"):
+        spread = spread * (1 + 2 * (k + 2) * U)
+    return MR(point.mid, point.rad + spread)
+
+
+def _boxes_mr(lo: np.ndarray, hi: np.ndarray) -> tuple[MR, MR, np.ndarray]:
+    """(box as MR, its centre as a point MR, radii rounded up) for endpoint arrays (n, d)."""
+    box = MR.from_bounds(lo, hi)
+    centre = MR(box.mid)
+    return box, centre, box.rad
+
+
+# -- per-constant bounds over a batch of boxes ---------------------------------------------------
+class _Objective:
+    """Upper bounds (certified) and centre values (witnesses) of one constant over boxes."""
+
+    def __init__(self, system, which: str):
+        self.system = system
+        self.which = which
+        ts = system.theta_set
+        # sup over θ of a convex function: at the vertices of a box when they can be enumerated
+        # (2^d ≤ MAX_VERTICES); otherwise (and on a ball) the triangle inequality around the centre
+        self.enumerate = isinstance(ts, Box) and 2 ** ts.dim <= MAX_VERTICES
+        self.vertices = box_vertices(ts) if self.enumerate else None
+        if isinstance(ts, Box):
+            self.centre, self.half = 0.5 * (ts.lower + ts.upper), np.nextafter(0.5 * (ts.upper - ts.lower), np.inf)
+        else:
+            self.centre, self.half = ts.center, None
+
+    def __call__(self, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+        s = self.system
+        box, centre, rad = _boxes_mr(lo, hi)
+        order = 2 if self.which == "beta" else 1
+        E = enclose_statistics(s, box, order=order)
+        Ec = enclose_statistics(s, centre, order=1)
+        ts = s.theta_set
+        if self.which in ("alpha", "gamma"):
+            H_nat = _hessian(s, E.G)
+            H_c = _centred(_hessian(s, Ec.G), _hessian_derivs(s, E.dG), rad, 1)
+            H = H_nat.intersect(H_c)
+            lo_ev, hi_ev = sym_eig_bounds(H.mid, H.rad)
+            ev_c = np.linalg.eigvalsh(np.nan_to_num(_hessian(s, Ec.G).mid))  # centre values (witnesses)
+            cen_lo, cen_hi = ev_c[:, 0], ev_c[:, -1]
+            if self.which == "alpha":
+                return -lo_ev, -cen_lo  # maximize −λ_min
+            return hi_ev, cen_hi
+        if self.which == "beta":
+            if self.enumerate:
+                V = self.vertices
+                J_nat = _jac_at(s, E.dG, E.dC, V)
+                J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, V), _djac_at(s, E.d2G, E.d2C, V), rad, 2)
+                J = J_nat.intersect(J_c)
+                ub = norm2_upper(J.mid, J.rad).max(axis=1)
+                wit = np.linalg.norm(np.nan_to_num(J_c.mid), ord=2, axis=(-2, -1)).max(axis=1)
+                return ub, wit
+            c = self.centre
+            J_nat = _jac_at(s, E.dG, E.dC, c[None])
+            J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, c[None]), _djac_at(s, E.d2G, E.d2C, c[None]), rad, 2)
+            J = J_nat.intersect(J_c)
+            J0 = _jac_at(s, E.dG, E.dC, np.zeros((1, s.dim)))
+            Jv = _jac_at(s, E.dG, E.dC, np.eye(s.dim))
+            Wm = (Jv.mid - J0.mid).reshape(len(lo), s.dim, -1).swapaxes(1, 2)
+            Wr = (Jv.rad + J0.rad).reshape(len(lo), s.dim, -1).swapaxes(1, 2) * (1 + 4 * U)
+            if self.half is None:
+                # ball: ‖Σ y_i J_i‖₂ ≤ min(‖W y‖, Σ|y_i|‖J_i‖₂) ≤ r·min(‖W‖₂, (Σ‖J_i‖₂²)^{1/2}), W = [vec J_1 … vec J_d]
+                each = norm2_upper(Jv.mid - J0.mid, (Jv.rad + J0.rad) * (1 + 4 * U))
+                alt = np.sqrt(np.sum(each * each, axis=1)) * (1 + 4 * (s.dim + 2) * U)
+                spread = ts.radius * np.minimum(norm2_upper(Wm, Wr), alt) * (1 + 4 * U)
+            else:  # box: ‖Σ y_i J_i‖₂ ≤ Σ_i h_i ‖J_i‖₂
+                Jim, Jir = Jv.mid - J0.mid, Jv.rad + J0.rad
+                spread = np.sum(self.half * norm2_upper(Jim, Jir * (1 + 4 * U)), axis=1) * (1 + 4 * (s.dim + 2) * U)
+            ub = norm2_upper(J.mid[:, 0], J.rad[:, 0]) + spread
+            wit = np.linalg.norm(np.nan_to_num(J_c.mid[:, 0]), ord=2, axis=(-2, -1))
+            return ub, wit
+        # gradient bound G
+        if self.enumerate:
+            V = self.vertices
+            g_nat = _grad_at(s, E.G, E.C, V)
+            g_c = _centred(_grad_at(s, Ec.G, Ec.C, V), _dgrad_at(s, E.dG, E.dC, V), rad, 2)
+            g = g_nat.intersect(g_c)
+            ub = vector_norm_upper(g.mid, g.rad).max(axis=1)
+            wit = np.linalg.norm(np.nan_to_num(g_c.mid), axis=-1).max(axis=1)
+            return ub, wit
+        c = self.centre
+        r = ts.radius if self.half is None else float(np.nextafter(np.linalg.norm(self.half) * (1 + 4 * s.dim * U), np.inf))
+        g_nat = _grad_at(s, E.G, E.C, c[None])
+        g_c = _centred(_grad_at(s, Ec.G, Ec.C, c[None]), _dgrad_at(s, E.dG, E.dC, c[None]), rad, 2)
+        g = g_nat.intersect(g_c)
+        H = _hessian(s, E.G)
+        _, hmax = sym_eig_bounds(H.mid, H.rad)
+        ub = vector_norm_upper(g.mid[:, 0], g.rad[:, 0]) + r * hmax * (1 + 4 * U)
+        wit = np.linalg.norm(np.nan_to_num(g_c.mid[:, 0]), axis=-1)
+        return ub, wit
+
+
+def _hessian_derivs(system, dG: MR) -> MR:
+    """∂_k H = 2(∂_kG ⊗ I_p), shape (n, k, d, d)."""
+    return _kron_eye(dG, system.p).scale(2.0)
+
+
+# -- branch and bound ------------------------------------------------------------------------------
+def _initial_box(theta_set: ThetaSet) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(theta_set, Box):
+        return theta_set.lower.copy(), theta_set.upper.copy()
+    c, r = theta_set.center, theta_set.radius
+    return np.nextafter(c - r, -np.inf), np.nextafter(c + r, np.inf)
+
+
+def _misses_ball(lo, hi, ball: Ball) -> np.ndarray:
+    """Boxes (rows) that certainly do not intersect the ball (with a safety margin)."""
+    gap = np.maximum(0.0, np.maximum(lo - ball.center, ball.center - hi))
+    return np.sum(gap * gap, axis=1) > ball.radius ** 2 * (1 + 1e-9) + 1e-300
+
+
+def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time_limit: float = 10.0,
+                     max_boxes: int = 200_000, batch: int = 96, cap: float | None = None,
+                     abs_tol: float = 0.0, initial_best: float | None = None) -> tuple[float, float, int, bool]:
+    """Certified max over Θ of a function given by ``objective(lo, hi) -> (upper bounds, centre values)``.
+
+    Returns (certified upper bound, best centre value, boxes evaluated, converged). ``cap`` is an
+    a-priori valid upper bound (e.g. −α for the maximization of −λ_min), applied to every box;
+    ``initial_best`` an attained value known beforehand (it only affects pruning and stopping).
+    """
+    start = time.perf_counter()
+    lo0, hi0 = _initial_box(theta_set)
+    span = np.maximum(hi0 - lo0, np.finfo(float).tiny)
+    los, his = lo0[None], hi0[None]
+    ubs, wits = objective(los, his)
+    ubs = np.where(np.isnan(ubs), np.inf, ubs)
+    if cap is not None:
+        ubs = np.minimum(ubs, cap)
+    best = float(np.nanmax(wits)) if np.any(np.isfinite(wits)) else -np.inf
+    if initial_best is not None and np.isfinite(initial_best):
+        best = max(best, float(initial_best))  # an attained value found elsewhere (e.g. at a vertex)
+    evaluated = 1
+    discarded = -np.inf
+    converged = False
+    while True:
+        top = float(np.max(ubs)) if len(ubs) else discarded
+        bound = max(top, discarded)
+        if np.isfinite(bound) and bound <= best + rel_tol * abs(best) + abs_tol:
+            converged = True
+            break
+        if time.perf_counter() - start > time_limit or evaluated >= max_boxes:
+            break
+        # split the `batch` boxes with the largest bounds along their widest relative side
+        k = min(batch, len(ubs))
+        idx = np.argpartition(-ubs, k - 1)[:k]
+        keep = np.ones(len(ubs), dtype=bool)
+        keep[idx] = False
+        plo, phi = los[idx], his[idx]
+        axis = np.argmax((phi - plo) / span, axis=1)
+        mid = 0.5 * (plo[np.arange(k), axis] + phi[np.arange(k), axis])
+        lo_a, hi_a = plo.copy(), phi.copy()
+        hi_a[np.arange(k), axis] = mid
+        lo_b, hi_b = plo.copy(), phi.copy()
+        lo_b[np.arange(k), axis] = mid
+        clo = np.vstack([lo_a, lo_b])
+        chi = np.vstack([hi_a, hi_b])
+        if isinstance(theta_set, Ball):
+            inside = ~_misses_ball(clo, chi, theta_set)
+            clo, chi = clo[inside], chi[inside]
+        if len(clo):
+            cub, cwit = objective(clo, chi)
+            cub = np.where(np.isnan(cub), np.inf, cub)
+            if cap is not None:
+                cub = np.minimum(cub, cap)
+            evaluated += len(clo)
+            if isinstance(theta_set, Ball):
+                # centre values count as witnesses only when the centre lies in the ball
+                ok = np.linalg.norm(0.5 * (clo + chi) - theta_set.center, axis=1) <= theta_set.radius
+                cwit = np.where(ok, cwit, -np.inf)
+            if np.any(np.isfinite(cwit)):
+                best = max(best, float(np.nanmax(np.where(np.isfinite(cwit), cwit, -np.inf))))
+        else:
+            cub = np.empty(0)
+        los = np.vstack([los[keep], clo])
+        his = np.vstack([his[keep], chi])
+        ubs = np.concatenate([ubs[keep], cub])
+        # boxes that cannot beat the best witness are done: remember their bound
+        done = ubs <= best
+        if np.any(done):
+            discarded = max(discarded, float(np.max(ubs[done])))
+            los, his, ubs = los[~done], his[~done], ubs[~done]
+    top = float(np.max(ubs)) if len(ubs) else -np.inf
+    return max(top, discarded), best, evaluated, converged
+
+
+
+def box_bytes(system, which: str) -> int:
+    """Bytes one box of the branch and bound for constant ``which`` takes (enclosures + objective)."""
+    m, p, d, N = system.m, system.p, system.dim, system.steps
+    order = 2 if which == "beta" else 1
+    nd = 1 + d + (d * d if order == 2 else 0)
+    ts = system.theta_set
+    nv = len(box_vertices(ts)) if isinstance(ts, Box) and d < 63 and 2 ** d <= MAX_VERTICES else 1
+    enclosure = 2 * (N * nd * (m + p) + nd * m * (m + p)) + (2 * d * d * m * (m + p) if order == 2 else 0)
+    if which in ("alpha", "gamma"):
+        objective = 2 * (d * d + d * d * d)
+    elif which == "beta":
+        objective = 2 * nv * (d * d + d * d * d) + (d ** 3 if nv == 1 else 0)
+    else:
+        objective = 2 * nv * (d + d * d) + 2 * (d * d + d * d * d)
+    return int(8 * 4 * (enclosure + objective))  # ×4: midpoint, radius and temporaries
+
+
+def interval_bound(system, which: str, rel_tol: float = 0.05, time_limit: float = 10.0, max_boxes: int = 200_000,
+                   witness: float | None = None, memory: int = BATCH_BYTES):
+    """Branch-and-bound bound of one constant: (bound, best box-centre value, boxes, converged), or None.
+
+    None when a single box would take more than ``memory`` bytes (use another route). The bound is an
+    upper bound of γ, β, G and of −α's… i.e. for ``alpha`` the returned bound is a lower bound of α.
+    """
+    per_box = box_bytes(system, which)
+    if per_box > memory:
+        return None
+    batch = int(max(1, min(96, memory // per_box)))
+    obj = _Objective(system, which)
+    cap = -system.alpha if which == "alpha" else None  # −λ_min ≤ −ridge weight
+    seed = None
+    if witness is not None and np.isfinite(witness):
+        seed = -witness if which == "alpha" else witness
+    ub, best, boxes, converged = branch_and_bound(obj, system.theta_set, rel_tol=rel_tol, time_limit=time_limit,
+                                                  max_boxes=max_boxes, cap=cap, initial_best=seed, batch=batch)
+    if which == "alpha":
+        return -ub, -best, boxes, converged
+    return ub, best, boxes, converged
