@@ -17,13 +17,26 @@ CONST_KEYS = {"alpha", "gamma", "beta", "G", "D"}
 
 
 def assert_contract(doc, dim):
-    assert set(doc) == {"dimension", "constants", "lambda", "psi", "contraction_modulus", "fixed_points",
+    """The keys of docs/cli-json.md, exactly as named (keys may be added, never renamed or removed)."""
+    assert set(doc) >= {"dimension", "constants", "lambda", "psi", "contraction_modulus", "fixed_points",
                         "fixed_point_search", "conditions", "step_sizes"}
     assert doc["dimension"] == dim
     assert set(doc["constants"]) == CONST_KEYS
     for k in ("alpha", "gamma", "beta", "G"):
-        assert set(doc["constants"][k]) == {"lower", "upper", "certified"}
-        assert isinstance(doc["constants"][k]["certified"], bool)
+        c = doc["constants"][k]
+        assert set(c) >= {"lower", "upper", "certified"}
+        assert isinstance(c["certified"], bool)
+        # added: the route that certified the bound, whether it is tight, and the attained witness
+        assert isinstance(c["method"], str) and isinstance(c["tight"], bool)
+        if c["witness"] is not None and c["witness"]["value"] is not None:
+            attained = c["upper"] if k == "alpha" else c["lower"]
+            assert (c["witness"]["value"] >= attained) if k == "alpha" else (c["witness"]["value"] <= attained)
+            assert len(c["witness"]["theta_gen"]) == dim
+    sr = doc["closed_loop_spectral_radius"]
+    if sr is not None and sr["lower"] is not None:
+        assert sr["lower"] <= sr["upper"]
+        assert sr["certified_upper"] is None or sr["certified_upper"] >= sr["upper"]
+    assert all(isinstance(m, str) for m in doc["diagnosis"])
     for k in ("lambda", "psi", "contraction_modulus"):
         assert set(doc[k]) == {"lower", "upper"}
     for p in doc["fixed_points"]:
@@ -133,3 +146,16 @@ def test_alpha_interval_is_ordered_when_the_witness_rounds_below_the_ridge_weigh
     a = doc["constants"]["alpha"]
     assert a["lower"] <= a["upper"] and a["lower"] == alpha == a["upper"]
     assert doc["psi"]["lower"] <= doc["psi"]["upper"] and doc["lambda"]["lower"] <= doc["lambda"]["upper"]
+
+
+def test_ill_conditioned_theta_is_diagnosed_not_blamed_on_alpha():
+    """States of ~1e12 make the Hessian numerically singular although α > 0: say so, never "alpha = 0"."""
+    s = LinearSystem([[1.6, 0.0], [0.3, 0.5]], [[1.0], [0.0]], [[-1.0, 0.0]], [1.0, 1.0], 60, alpha=0.1,
+                     theta_set=Box([-0.1, -0.1], [0.1, 0.1]), theta1=[0.0, 0.0])
+    doc = check_system(s, budget=FAST)
+    assert doc["dimension"] == 2 and doc["fixed_point_search"]["method"].startswith("failed")
+    text = " ".join(doc["diagnosis"])
+    assert "condition number" in text and "although α = 0.1 > 0" in text and "shrink Θ or N" in text
+    assert "not asymptotically stable" in text  # ρ(A + Bθ'ᵀ) ≥ 1.5 over Θ
+    assert "this happens when alpha = 0" not in text
+    assert doc["closed_loop_spectral_radius"]["upper"] >= 1.5

@@ -6,9 +6,11 @@ report (how each constant was obtained, which results apply and why, the spectra
 
 Interval semantics (docs/cli-json.md): each constant's true value over Θ lies in [lower, upper]. α's upper
 and γ's, β's, G's lower ends are attained values (witnesses); the other ends are certified bounds
-from interval branch and bound when ``certified`` is true. A ``null`` end is unknown (e.g. infinite
+(:mod:`regretlab.theory.certified`) when ``certified`` is true. A ``null`` end is unknown (e.g. infinite
 on Θ = R^d). ``conditions`` are true only when certified, false when refuted by witnesses, null
-otherwise.
+otherwise. Beyond these keys each constant reports the ``method`` that certified it, its ``witness``
+(the attained value and where), and ``tight`` (bound within ``rel_tol`` of the witness); the top level
+adds the closed-loop spectral-radius range over Θ and a ``diagnosis`` (:mod:`regretlab.theory.diagnosis`).
 """
 
 from __future__ import annotations
@@ -19,11 +21,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import RegretlabError
 from ..problems.linear import LinearSystem
 from ..sets import Free
 from . import theorems as T
 from .certified import CertifiedBound, certified_constants
-from .constants import NumericConstants, numeric_constants
+from .constants import NumericConstants, Witness, numeric_constants
+from .diagnosis import Diagnosis, SpectralRange, diagnose, spectral_radius_range
 from .fixedpoint import FixedPoint, FixedPointSearch, Modulus, contraction_modulus, search_fixed_points
 
 #: a witness must exceed a threshold by this relative margin to refute a condition
@@ -33,12 +37,16 @@ REFUTE_MARGIN = 1e-9
 @dataclass
 class Interval:
     """An interval [lower, upper] containing a constant (None: that end is unknown); ``certified`` when
-    the rigorous end comes from :mod:`regretlab.theory.certified`, ``how`` says how the ends were found."""
+    the rigorous end comes from :mod:`regretlab.theory.certified`, ``method`` names the route that gave
+    it, ``witness`` is the attained other end, ``how`` says how the ends were found."""
 
     lower: float | None
     upper: float | None
     certified: bool = False
     how: str = ""
+    method: str = ""
+    witness: Witness | None = None
+    tight: bool = False
 
 
 @dataclass
@@ -58,6 +66,8 @@ class TheoryReport:
     step_sizes: dict[str, float | int | None]
     seconds: dict[str, float] = field(default_factory=dict)
     symbolic: str | None = None
+    spectral: SpectralRange | None = None
+    diagnosis: Diagnosis = field(default_factory=Diagnosis)
 
     @property
     def fixed_points(self) -> list[FixedPoint]:
@@ -89,7 +99,9 @@ class TheoryReport:
         return {
             "dimension": self.system.dim,
             "constants": {
-                **{k: {"lower": _num(c[k].lower), "upper": _num(c[k].upper), "certified": bool(c[k].certified)}
+                **{k: {"lower": _num(c[k].lower), "upper": _num(c[k].upper), "certified": bool(c[k].certified),
+                       "method": c[k].method, "tight": bool(c[k].tight),
+                       "witness": None if c[k].witness is None else c[k].witness.to_dict()}
                    for k in ("alpha", "gamma", "beta", "G")},
                 "D": _num(D),
             },
@@ -101,6 +113,8 @@ class TheoryReport:
             "fixed_point_search": {**self.search.to_dict(), "all_found": self.all_fixed_points_found},
             "conditions": dict(self.conditions),
             "step_sizes": {k: (_num(v) if isinstance(v, float) else v) for k, v in self.step_sizes.items()},
+            "closed_loop_spectral_radius": None if self.spectral is None else self.spectral.to_dict(),
+            "diagnosis": list(self.diagnosis.messages),
             **({"symbolic": self.symbolic} if self.symbolic is not None else {}),
         }
 
@@ -155,7 +169,7 @@ def _unbounded(system: LinearSystem) -> bool:
 
 
 def analyze(system: LinearSystem, symbolic: bool = False, budget: dict | None = None, rel_tol: float = 0.05,
-            seed: int = 0, n_samples: int = 200) -> TheoryReport:
+            seed: int = 0, n_samples: int | None = None) -> TheoryReport:
     """Constants (numeric witnesses + certified bounds), λ, ψ, contraction modulus, fixed points, conditions."""
     with np.errstate(all="ignore"):  # unstable closed loops overflow some samples: they become NaN, not noise
         return _analyze(system, symbolic, budget, rel_tol, seed, n_samples)
@@ -167,28 +181,16 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples) -> TheoryReport
     num = numeric_constants(system, n_samples=n_samples, seed=seed)
     secs["numeric"] = time.perf_counter() - t
     t = time.perf_counter()
-    wit = {"alpha": num.alpha.value, "gamma": num.gamma.value, "beta": num.beta.value, "G": num.G.value}
+    wit = {"alpha": num.alpha.value, "gamma": num.gamma.value, "beta": num.beta.value, "G": num.G.value,
+           "spectral_radius": num.spectral_radius[1]}
     cert = certified_constants(system, rel_tol=rel_tol, budget=budget, witnesses=wit)
     secs["certified"] = time.perf_counter() - t
+    t = time.perf_counter()
+    spectral = spectral_radius_range(system, num)
+    secs["spectral radius"] = time.perf_counter() - t
 
     free = isinstance(system.theta_set, Free)
-    constants = {}
-    a = cert["alpha"]
-    a_wit = _finite(min(v for v in (num.alpha.value, a.witness) if v is not None and np.isfinite(v))) \
-        if np.isfinite(num.alpha.value) else None
-    constants["alpha"] = Interval(a.bound if a.certified else system.alpha, a_wit, a.certified,
-                                  f"lower: {'interval branch and bound' if not free else 'ridge weight (G ⪰ 0)'}; "
-                                  "upper: attained λ_min")
-    for k in ("gamma", "beta", "G"):
-        cb = cert[k]
-        w = max(v for v in (getattr(num, k).value, cb.witness) if v is not None and np.isfinite(v)) \
-            if np.isfinite(getattr(num, k).value) else None
-        constants[k] = Interval(_finite(w), cb.bound if cb.certified else None, cb.certified,
-                                f"lower: attained value; upper: "
-                                f"{'interval branch and bound, ' + str(cb.boxes) + ' boxes' if cb.certified else 'none (' + cb.note + ')'}")
-    if free and _unbounded(system):
-        for k in ("gamma", "beta", "G"):
-            constants[k].upper = None
+    constants = {k: _interval(system, k, getattr(num, k), cert[k], free) for k in ("alpha", "gamma", "beta", "G")}
     for k, iv in constants.items():
         _order_within_rounding(iv, "lower" if k == "alpha" else "upper")
     al, au = constants["alpha"].lower, constants["alpha"].upper
@@ -198,18 +200,45 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples) -> TheoryReport
     psi = Interval(_div(al, gu), _div(au, gl))
 
     t = time.perf_counter()
-    modulus = contraction_modulus(system, seed=seed) if not free else Modulus(float("nan"), system.theta1, 0)
-    search = search_fixed_points(system, seed=seed)
+    failures = []
+    try:
+        modulus = contraction_modulus(system, seed=seed) if not free else Modulus(float("nan"), system.theta1, 0)
+    except (RegretlabError, np.linalg.LinAlgError, FloatingPointError) as exc:
+        failures.append(("the contraction modulus", exc))
+        modulus = Modulus(float("nan"), system.theta1, 0)
+    try:
+        search = search_fixed_points(system, seed=seed)
+    except (RegretlabError, np.linalg.LinAlgError, FloatingPointError) as exc:
+        failures.append(("the fixed-point search", exc))
+        search = FixedPointSearch([], f"failed ({type(exc).__name__})", 0, 0, 0, False)
     secs["fixed_points"] = time.perf_counter() - t
 
     conditions, reasons = _conditions(system, constants, lam)
-    report = TheoryReport(system, num, cert, constants, lam, psi, modulus, search, conditions, reasons, {}, secs)
+    report = TheoryReport(system, num, cert, constants, lam, psi, modulus, search, conditions, reasons, {}, secs,
+                          spectral=spectral, diagnosis=diagnose(system, num, spectral, failures))
     report.step_sizes = _step_sizes(report)
     if symbolic:
         from .symbolic import describe_symbolic
 
         report.symbolic = describe_symbolic(system)
     return report
+
+
+def _interval(system, k: str, wit: Witness, cb: CertifiedBound, free: bool) -> Interval:
+    """The reported interval of one constant: attained value on one side, certified bound on the other."""
+    w = wit.value if np.isfinite(wit.value) else None
+    if cb.witness is not None and np.isfinite(cb.witness):  # a box centre of the branch and bound
+        w = cb.witness if w is None else (min(w, cb.witness) if k == "alpha" else max(w, cb.witness))
+    bound = cb.bound if cb.certified else None
+    how = f"{'lower' if k == 'alpha' else 'upper'}: {cb.method or 'none (' + cb.note + ')'}; " \
+          f"{'upper' if k == 'alpha' else 'lower'}: attained ({wit.how})"
+    if k == "alpha":
+        return Interval(bound if bound is not None else system.alpha, w, bool(cb.certified), how,
+                        cb.method or "ridge weight", wit, cb.converged)
+    iv = Interval(_finite(w), bound, cb.certified, how, cb.method, wit, cb.converged)
+    if free and _unbounded(system):
+        iv.upper = None
+    return iv
 
 
 def _conditions(system, c, lam) -> tuple[dict, dict]:
@@ -300,14 +329,20 @@ def format_report(report: TheoryReport) -> str:
     s = report.system
     lines = [f"System: m = {s.m}, p = {s.p}, d = {s.dim}, N = {s.steps}, ridge α = {s.alpha}, "
              f"reduction = {s.reduction}, Θ = {s.theta_set.to_dict()}"]
-    lo, hi = report.numeric.spectral_radius
-    lines.append(f"Closed-loop spectral radius ρ(A + Bθ'ᵀ) over Θ (sampled): [{lo:.4g}, {hi:.4g}]"
+    sp = report.spectral
+    lo, hi = report.numeric.spectral_radius if sp is None else (sp.lower, sp.upper)
+    cert = "" if sp is None or sp.certified_upper is None else f", certified ≤ {sp.certified_upper:.4g}"
+    lines.append(f"Closed-loop spectral radius ρ(A + Bθ'ᵀ) over Θ: attained [{lo:.4g}, {hi:.4g}]{cert}"
                  + ("  — unstable policies in Θ inflate γ, β and G" if hi >= 1 else ""))
     lines.append("")
-    lines.append(f"{'constant':<10}{'lower':>14}{'upper':>14}  certified  how")
+    lines.append(f"{'constant':<10}{'lower':>13}{'upper':>13}  {'certified':<9}  {'tight':<5}  "
+                 f"{'bound/witness':>13}  certified by")
     for k, name in (("alpha", "α"), ("gamma", "γ"), ("beta", "β"), ("G", "G")):
         iv = report.constants[k]
-        lines.append(f"{name:<10}{_fmt(iv.lower):>14}{_fmt(iv.upper):>14}  {str(iv.certified):<9}  {iv.how}")
+        ratio = _div(iv.lower, iv.upper) if k == "alpha" else _div(iv.upper, iv.lower)
+        ratio = None if ratio is None else (1.0 / ratio if k == "alpha" else ratio)
+        lines.append(f"{name:<10}{_fmt(iv.lower):>13}{_fmt(iv.upper):>13}  {str(iv.certified):<9}  "
+                     f"{str(iv.tight):<5}  {_fmt(ratio):>13}  {iv.method or '—'}")
     lines.append(f"{'D':<10}{_fmt(_finite(s.theta_set.diameter)):>14}")
     lines.append(f"{'λ = β/α':<10}{_fmt(report.lam.lower):>14}{_fmt(report.lam.upper):>14}")
     lines.append(f"{'ψ = α/γ':<10}{_fmt(report.psi.lower):>14}{_fmt(report.psi.upper):>14}")
@@ -351,6 +386,10 @@ def format_report(report: TheoryReport) -> str:
         lines.append(f"  θ* = {np.array2string(p.theta, precision=6)}  residual {p.residual:.2e}  "
                      f"ρ(J_F) = {p.spectral_radius:.4g}  ‖J_F‖₂ = {p.modulus:.4g}  {_stability(p)}  "
                      f"v(θ*) = f(θ*) − min f = {p.merit:.2e}  [{p.method}]")
+    if report.diagnosis.messages:
+        lines.append("")
+        lines.append("Diagnosis:")
+        lines.extend(f"  - {m}" for m in report.diagnosis.messages)
     lines.append("")
     lines.append("Timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in report.seconds.items()))
     if report.symbolic:
