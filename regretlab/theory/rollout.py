@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..losses.ridge import ridge_hessian
 from ..problems.linear import STATE_LIMIT
 
 #: default memory (bytes) one batch of rollout derivatives may take; larger batches are chunked
@@ -123,10 +124,8 @@ class RolloutDerivatives:
 
     # -- the loss in the evaluation parameter θ ------------------------------------------------
     def hessian(self) -> np.ndarray:
-        """H(θ') = 2(Γ ⊗ I_p) + αI, shape (n, d, d)."""
-        p, a = self.system.p, self.system.alpha
-        H = 2.0 * np.einsum("nab,qr->naqbr", self.gram, np.eye(p)).reshape(len(self.P), self.system.dim, -1)
-        return H + a * np.eye(self.system.dim)
+        """H(θ') = 2(Γ ⊗ I_p) + αI, shape (n, d, d) (:func:`regretlab.losses.ridge.ridge_hessian`)."""
+        return ridge_hessian(self.gram, self.system.p, self.system.alpha)
 
     def hessian_eigenvalues(self) -> np.ndarray:
         """Eigenvalues of H(θ') = 2 eig(Γ) + α (ascending), shape (n, m) — p-fold repeated in H."""
