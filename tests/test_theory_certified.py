@@ -226,8 +226,7 @@ def test_alpha_beyond_the_ridge_weight_is_certified_against_sampled_values():
     """A scalar system keeps λ_min(Γ) > 0: the branch and bound certifies an α above the ridge weight."""
     s = LinearSystem([[0.9]], [[0.5]], [[-0.4]], [1.0], 5, alpha=0.3, theta_set=Box([-1.0], [0.0]))
     lmin = hessian_extremes(s, np.linspace(-1.0, 0.0, 201)[:, None])[0]
-    out = interval_bound(s, "alpha", rel_tol=1e-3, time_limit=2.0, witness=float(lmin.min()))
-    bound = out[0]
+    bound = interval_bound(s, "alpha", rel_tol=1e-3, max_boxes=4000, witness=float(lmin.min())).bound
     assert s.alpha * 1.5 < bound <= lmin.min() * (1 + 1e-12)
 
 
@@ -280,6 +279,17 @@ def test_past_the_budget_the_answer_is_sound_but_not_tight():
         assert "exceeds the time budget" in str(b.candidates["robust Gramian LMI"] if k != "beta"
                                                else b.candidates["robust ℓ2-gain LMI"])
         assert b.candidates["interval branch and bound"] == "one box exceeds the memory budget"
+
+
+def test_budgets_count_work_and_a_time_limit_that_stops_the_search_is_reported():
+    """The box budget decides the answer (same boxes, same bound); a wall-clock limit that cuts the
+    search short is said in the note and the bound is not called tight."""
+    s = design_example()
+    a = certify_constant(s, "gamma", max_boxes=300, time_limit=1e9)
+    b = certify_constant(s, "gamma", max_boxes=300, time_limit=1e9)
+    assert (a.bound, a.boxes, a.witness) == (b.bound, b.boxes, b.witness) and a.boxes <= 300 + 2 * 96
+    cut = certify_constant(s, "gamma", time_limit=0.0, routes=("interval branch and bound",))
+    assert cut.certified and not cut.converged and "stopped by the time limit" in cut.note
 
 
 @pytest.mark.slow

@@ -15,7 +15,8 @@ quadratically with the box (the natural one suffers the wrapping effect of the N
 
 The branch and bound refines the box with the largest upper bound (bisecting its widest side, in
 batches) until the certified bound is within ``rel_tol`` of the best value attained at a box centre,
-or the time or box budget runs out — the bound is valid at every stage, only its tightness improves.
+or the box budget runs out (work, not seconds: the result depends on the inputs only) — the bound is
+valid at every stage, only its tightness improves.
 A ball Θ is covered by its bounding box, dropping boxes that miss the ball. The cost of a box grows
 like d² (second derivatives) times the number of vertices: :func:`box_bytes` estimates it, and the
 batch is sized to :data:`BATCH_BYTES`; this route is tight for d ≤ 4 and is used up to small d only
@@ -368,20 +369,38 @@ def _initial_box(theta_set: ThetaSet) -> tuple[np.ndarray, np.ndarray]:
     return np.nextafter(c - r, -np.inf), np.nextafter(c + r, np.inf)
 
 
+@dataclass
+class BranchAndBound:
+    """A certified ``bound`` (max over Θ), the ``best`` attained centre value, boxes evaluated and why it stopped."""
+
+    bound: float
+    best: float
+    boxes: int
+    stopped: str  # "tolerance", "box budget" or "time limit"
+
+    @property
+    def converged(self) -> bool:
+        """The bound is within the tolerance of an attained value."""
+        return self.stopped == "tolerance"
+
+
 def _misses_ball(lo, hi, ball: Ball) -> np.ndarray:
     """Boxes (rows) that certainly do not intersect the ball (with a safety margin)."""
     gap = np.maximum(0.0, np.maximum(lo - ball.center, ball.center - hi))
     return np.sum(gap * gap, axis=1) > ball.radius ** 2 * (1 + 1e-9) + 1e-300
 
 
-def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time_limit: float = 10.0,
-                     max_boxes: int = 200_000, batch: int = 96, cap: float | None = None,
-                     abs_tol: float = 0.0, initial_best: float | None = None) -> tuple[float, float, int, bool]:
+def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, max_boxes: int = 20_000,
+                     time_limit: float | None = None, batch: int = 96, cap: float | None = None,
+                     abs_tol: float = 0.0, initial_best: float | None = None) -> BranchAndBound:
     """Certified max over Θ of a function given by ``objective(lo, hi) -> (upper bounds, centre values)``.
 
-    Returns (certified upper bound, best centre value, boxes evaluated, converged). ``cap`` is an
-    a-priori valid upper bound (e.g. −α for the maximization of −λ_min), applied to every box;
-    ``initial_best`` an attained value known beforehand (it only affects pruning and stopping).
+    The search stops when the bound is within ``rel_tol`` of the best centre value or after
+    ``max_boxes`` box evaluations — a budget counted in work, so the result is a function of the
+    inputs only. ``time_limit`` (seconds, default none) is an outer safety net; when it stops the
+    search the result says so (``stopped = "time limit"``) and depends on the machine's speed.
+    ``cap`` is an a-priori valid upper bound (e.g. −α for the maximization of −λ_min), applied to every
+    box; ``initial_best`` an attained value known beforehand (it only affects pruning and stopping).
     """
     start = time.perf_counter()
     lo0, hi0 = _initial_box(theta_set)
@@ -396,14 +415,17 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time
         best = max(best, float(initial_best))  # an attained value found elsewhere (e.g. at a vertex)
     evaluated = 1
     discarded = -np.inf
-    converged = False
     while True:
         top = float(np.max(ubs)) if len(ubs) else discarded
         bound = max(top, discarded)
         if np.isfinite(bound) and bound <= best + rel_tol * abs(best) + abs_tol:
-            converged = True
+            stopped = "tolerance"
             break
-        if time.perf_counter() - start > time_limit or evaluated >= max_boxes:
+        if evaluated >= max_boxes:
+            stopped = "box budget"
+            break
+        if time_limit is not None and time.perf_counter() - start > time_limit:
+            stopped = "time limit"
             break
         # split the `batch` boxes with the largest bounds along their widest relative side
         k = min(batch, len(ubs))
@@ -445,7 +467,7 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, time
             discarded = max(discarded, float(np.max(ubs[done])))
             los, his, ubs = los[~done], his[~done], ubs[~done]
     top = float(np.max(ubs)) if len(ubs) else -np.inf
-    return max(top, discarded), best, evaluated, converged
+    return BranchAndBound(max(top, discarded), best, evaluated, stopped)
 
 
 
@@ -466,12 +488,13 @@ def box_bytes(system, which: str) -> int:
     return int(8 * 4 * (enclosure + objective))  # ×4: midpoint, radius and temporaries
 
 
-def interval_bound(system, which: str, rel_tol: float = 0.05, time_limit: float = 10.0, max_boxes: int = 200_000,
-                   witness: float | None = None, memory: int = BATCH_BYTES):
-    """Branch-and-bound bound of one constant: (bound, best box-centre value, boxes, converged), or None.
+def interval_bound(system, which: str, rel_tol: float = 0.05, max_boxes: int = 20_000,
+                   time_limit: float | None = None, witness: float | None = None,
+                   memory: int = BATCH_BYTES) -> BranchAndBound | None:
+    """Branch-and-bound bound of one constant, or None when one box would take more than ``memory`` bytes.
 
-    None when a single box would take more than ``memory`` bytes (use another route). The bound is an
-    upper bound of γ, β, G and of −α's… i.e. for ``alpha`` the returned bound is a lower bound of α.
+    For ``alpha`` the result is a lower bound of α (``bound``) and ``best`` an attained λ_min (the
+    search maximizes −λ_min); for γ, β, G an upper bound and an attained value.
     """
     per_box = box_bytes(system, which)
     if per_box > memory:
@@ -482,8 +505,8 @@ def interval_bound(system, which: str, rel_tol: float = 0.05, time_limit: float 
     seed = None
     if witness is not None and np.isfinite(witness):
         seed = -witness if which == "alpha" else witness
-    ub, best, boxes, converged = branch_and_bound(obj, system.theta_set, rel_tol=rel_tol, time_limit=time_limit,
-                                                  max_boxes=max_boxes, cap=cap, initial_best=seed, batch=batch)
+    out = branch_and_bound(obj, system.theta_set, rel_tol=rel_tol, max_boxes=max_boxes, time_limit=time_limit,
+                           cap=cap, initial_best=seed, batch=batch)
     if which == "alpha":
-        return -ub, -best, boxes, converged
-    return ub, best, boxes, converged
+        out.bound, out.best = -out.bound, -out.best
+    return out

@@ -46,8 +46,11 @@ from .rollout import refuse_noise
 #: the routes, in the order they are tried (``routes=`` of :func:`certify_constant` selects among them)
 ROUTES = ("ridge weight", "robust Gramian LMI", "robust ℓ2-gain LMI", "robust derivative-Gramian LMI",
           "interval branch and bound", "norm recursion")
-#: default time budgets (seconds) per constant; β needs the most refinement
-DEFAULT_BUDGET = {"alpha": 3.0, "gamma": 8.0, "beta": 25.0, "G": 10.0}
+#: box budgets of the branch and bound per constant at d ≤ 4 (β needs the most refinement); they shrink
+#: like (4/d)² beyond (:func:`default_boxes`). Work, not seconds: the answer depends on the inputs only.
+DEFAULT_BOXES = {"alpha": 20_000, "gamma": 20_000, "beta": 30_000, "G": 20_000}
+#: the outer safety net (seconds) per constant: a search it stops is reported as "stopped by the time limit"
+DEFAULT_BUDGET = {"alpha": 60.0, "gamma": 60.0, "beta": 120.0, "G": 60.0}
 #: the interval branch and bound is tried up to this dimension (γ, G, α) …
 INTERVAL_MAX_DIM = 8
 #: … and for β up to this one (beyond, its bound on the second derivatives is loose)
@@ -297,14 +300,21 @@ def _norm_recursion_bound(system, which: str):
 
 
 # -- the entry points ------------------------------------------------------------------------------
+def default_boxes(system, which: str) -> int:
+    """The branch and bound's box budget: :data:`DEFAULT_BOXES` up to d = 4, ×(4/d)² beyond (a box costs ~d²)."""
+    return max(1, int(DEFAULT_BOXES[which] * min(1.0, (4.0 / system.dim) ** 2)))
+
+
 def certify_constant(system, which: str, rel_tol: float = 0.05, time_limit: float | None = None,
-                     max_boxes: int = 200_000, witness: float | None = None, cache: dict | None = None,
+                     max_boxes: int | None = None, witness: float | None = None, cache: dict | None = None,
                      memory: int = BATCH_BYTES, lmi_seconds: float = LMI_SECONDS,
                      routes: tuple | None = None) -> CertifiedBound:
     """A certified bound of one constant (``alpha``, ``gamma``, ``beta`` or ``G``) over Θ, from the best route.
 
     ``witness`` (e.g. from :func:`regretlab.theory.constants.numeric_constants`) is the best attained
-    value known: the branch and bound stops once within ``rel_tol`` of it. ``cache`` shares LMI
+    value known: the branch and bound stops once within ``rel_tol`` of it or after ``max_boxes`` boxes
+    (default :func:`default_boxes`); ``time_limit`` (seconds, default :data:`DEFAULT_BUDGET`) is only
+    a safety net, reported in ``note`` when it stopped the search. ``cache`` shares LMI
     certificates between the constants of one system. ``memory`` (bytes per batch of boxes) and
     ``lmi_seconds`` (estimated seconds per LMI) bound the routes' cost; ``routes`` (names from
     :data:`ROUTES`, default all) restricts them — the norm recursion runs anyway when nothing else
@@ -322,39 +332,43 @@ def certify_constant(system, which: str, rel_tol: float = 0.05, time_limit: floa
     ts = system.theta_set
     t0 = time.perf_counter()
     limit = DEFAULT_BUDGET[which] if time_limit is None else time_limit
-    deadline = t0 + limit
+    max_boxes = default_boxes(system, which) if max_boxes is None else max_boxes
     cand = {}
-    best_witness = witness if _witness_known(witness) else (np.nan if which != "alpha" else np.nan)
+    notes = []
+    best_witness = witness if _witness_known(witness) else np.nan
     if isinstance(ts, Free):
         if which == "alpha":
             return CertifiedBound(which, side, system.alpha, float("nan"), True, 0, 0.0, False,
                                   "α ≥ ridge weight since Γ(θ') ⪰ 0", "ridge weight", {"ridge weight": system.alpha})
         return CertifiedBound(which, side, None, float("nan"), False, 0, 0.0, False,
                               "Θ = R^d is unbounded: no finite certified bound", "", {})
-    boxes, converged = 0, False
+    boxes = 0
     if which == "alpha":
         if "ridge weight" in routes:
             cand["ridge weight"] = system.alpha
     else:
         cand.update({k: v for k, v in _lmi_bounds(system, which, cache, lmi_seconds, routes).items() if k in routes})
     interval_ok = system.dim <= (INTERVAL_BETA_MAX_DIM if which == "beta" else INTERVAL_MAX_DIM)
-    remaining = deadline - time.perf_counter()
     if "interval branch and bound" not in routes:
         pass
     elif not interval_ok:
         cand["interval branch and bound"] = f"not tried beyond d = {INTERVAL_BETA_MAX_DIM if which == 'beta' else INTERVAL_MAX_DIM}"
-    elif remaining > 0 and (which != "alpha" or not _witness_known(witness) or witness > system.alpha * (1 + rel_tol)
-                            or "ridge weight" not in routes):
-        out = interval_bound(system, which, rel_tol=rel_tol, time_limit=remaining, max_boxes=max_boxes,
-                             witness=witness, memory=memory)
+    elif _tight(which, _best(which, cand), witness, rel_tol):
+        cand["interval branch and bound"] = "not needed: another route is within the tolerance"
+    else:
+        out = interval_bound(system, which, rel_tol=rel_tol, max_boxes=max_boxes,
+                             time_limit=limit - (time.perf_counter() - t0), witness=witness, memory=memory)
         if out is None:
             cand["interval branch and bound"] = "one box exceeds the memory budget"
         else:
-            bound, bb_best, boxes, converged = out
-            cand["interval branch and bound"] = float(bound) if np.isfinite(bound) else "enclosures overflow"
-            if np.isfinite(bb_best):
-                best_witness = bb_best if not _witness_known(best_witness) else (
-                    min(best_witness, bb_best) if which == "alpha" else max(best_witness, bb_best))
+            boxes = out.boxes
+            cand["interval branch and bound"] = float(out.bound) if np.isfinite(out.bound) else "enclosures overflow"
+            if out.stopped == "time limit":
+                notes.append(f"the branch and bound was stopped by the time limit ({limit:g} s) after {boxes} "
+                             "boxes: sound, but not a function of the inputs alone")
+            if np.isfinite(out.best):
+                best_witness = out.best if not _witness_known(best_witness) else (
+                    min(best_witness, out.best) if which == "alpha" else max(best_witness, out.best))
     if which != "alpha" and "norm recursion" in routes:
         if not any(isinstance(v, float) and np.isfinite(v) for v in cand.values()):
             b, why = _norm_recursion_bound(system, which)
@@ -367,16 +381,32 @@ def certify_constant(system, which: str, rel_tol: float = 0.05, time_limit: floa
                               "", cand)
     method = (max if which == "alpha" else min)(numeric, key=numeric.get)
     bound = numeric[method]
-    tight = _witness_known(best_witness) and (
-        best_witness <= bound * (1 + rel_tol) if which == "alpha" else bound <= best_witness * (1 + rel_tol))
-    note = "" if method != "norm recursion" else "only the crude norm recursion fitted the budget"
-    return CertifiedBound(which, side, float(bound), float(best_witness), True, boxes, secs, bool(tight or converged),
-                          note, method, cand)
+    tight = _tight(which, bound, best_witness, rel_tol)
+    if method == "norm recursion":
+        notes.append("only the crude norm recursion fitted the budget")
+    return CertifiedBound(which, side, float(bound), float(best_witness), True, boxes, secs,
+                          bool(tight) and not any("time limit" in n for n in notes), "; ".join(notes), method, cand)
+
+
+def _best(which: str, cand: dict) -> float | None:
+    """The best finite bound among the candidates so far (None if there is none)."""
+    vals = [v for v in cand.values() if isinstance(v, float) and np.isfinite(v)]
+    return (max(vals) if which == "alpha" else min(vals)) if vals else None
+
+
+def _tight(which: str, bound: float | None, witness: float | None, rel_tol: float) -> bool:
+    """The bound is within ``rel_tol`` of the attained value."""
+    if bound is None or not _witness_known(witness):
+        return False
+    return witness <= bound * (1 + rel_tol) if which == "alpha" else bound <= witness * (1 + rel_tol)
 
 
 def certified_constants(system, rel_tol: float = 0.05, budget: dict | None = None,
-                        witnesses: dict | None = None) -> dict[str, CertifiedBound]:
+                        witnesses: dict | None = None, boxes: dict | None = None) -> dict[str, CertifiedBound]:
     """Certified bounds of α (lower) and γ, β, G (upper) over Θ, as {name: :class:`CertifiedBound`}.
+
+    ``boxes`` (box budgets, default :func:`default_boxes`) and ``budget`` (safety-net seconds, default
+    :data:`DEFAULT_BUDGET`) map constant names to the limits of :func:`certify_constant`.
 
     ``witnesses`` maps constant names to attained values; its optional ``spectral_radius`` entry (an
     attained ρ(A + Bθ'ᵀ)) lets the routes skip LMIs that cannot be feasible.
@@ -386,5 +416,7 @@ def certified_constants(system, rel_tol: float = 0.05, budget: dict | None = Non
     cache = {}
     if witnesses.get("spectral_radius") is not None:  # an attained ρ(A + Bθ'ᵀ) ≥ 1 rules the LMIs out
         cache["spectral_radius"] = float(witnesses["spectral_radius"])
-    return {k: certify_constant(system, k, rel_tol=rel_tol, time_limit=budget[k], witness=witnesses.get(k), cache=cache)
+    boxes = boxes or {}
+    return {k: certify_constant(system, k, rel_tol=rel_tol, time_limit=budget[k], max_boxes=boxes.get(k),
+                                witness=witnesses.get(k), cache=cache)
             for k in ("alpha", "gamma", "beta", "G")}

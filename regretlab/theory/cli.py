@@ -52,7 +52,8 @@ def register(subparsers) -> argparse.ArgumentParser:
                         "or scalar systems; with the exact map F for scalar systems); with --json they are "
                         "the added key \"symbolic\"")
     p.add_argument("--budget", type=positive_float, default=None, metavar="SECONDS",
-                   help="time budget of the certified β search (default 25; α 3, γ 8, G 10 s)")
+                   help="safety-net time limit of the certified β search (default 120 s): the search stops at "
+                        "its box budget first; if this limit stops it, β's note says so and tight is false")
     p.add_argument("--rel-tol", type=positive_float, default=0.05, metavar="R",
                    help="stop refining a certified bound once within R of the best witness (default 0.05)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the sampling, an integer ≥ 0 (default 0)")

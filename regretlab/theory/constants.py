@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq, minimize
 
+from ..losses.ridge import ridge_hessian
 from ..sets import Ball, Box, Free, ThetaSet
 from .rollout import chunks, rollout_bytes, rollout_derivatives, spectral_radii, spectral_radius_gradient
 
@@ -192,20 +193,15 @@ def _vertex_ascent(value_grad, theta_set: ThetaSet, starts, max_steps: int = 50)
     return best
 
 
-def _hessian_row(system, gram: np.ndarray) -> np.ndarray:
-    """H = 2(Γ ⊗ I_p) + αI for one Gram matrix Γ."""
-    return 2.0 * np.kron(gram, np.eye(system.p)) + system.alpha * np.eye(system.dim)
-
-
 def _grad_sup_one(system, R, i, theta_set, rng):
     """sup_{θ∈Θ} ‖∇f_{θ'}(θ)‖ for row i of R: exact on an enumerable box and on a ball, ascent otherwise."""
     d = system.dim
     if isinstance(theta_set, Ball):
-        H = _hessian_row(system, R.gram[i])
+        H = ridge_hessian(R.gram[i], system.p, system.alpha)
         g = H @ theta_set.center - 2.0 * R.cross[i].ravel()
         val, y = max_affine_norm_ball(H, g, theta_set.radius)
         return val, theta_set.center + y
-    H = _hessian_row(system, R.gram[i])
+    H = ridge_hessian(R.gram[i], system.p, system.alpha)
     b = 2.0 * R.cross[i].ravel()
     if enumerable(theta_set):
         V = theta_set.vertices()
@@ -268,7 +264,7 @@ def _centre(theta_set: ThetaSet) -> np.ndarray:
     return np.zeros(theta_set.dim)
 
 
-def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None, deadline=None):
+def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None):
     theta_set = system.theta_set if theta_set is None else theta_set
     rng = np.random.default_rng(0) if rng is None else rng
     P = np.atleast_2d(np.asarray(thetas, dtype=float))
@@ -278,8 +274,6 @@ def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None, deadli
         return np.full(n, np.inf), args
     one = _grad_sup_one if which == "G" else _jac_sup_one
     for sl in chunks(system, n, order=1):
-        if deadline is not None and sl.start > 0 and time.perf_counter() > deadline:
-            break  # out of time: the remaining rows stay NaN (not evaluated)
         R = rollout_derivatives(system, P[sl], order=1)
         for i in range(len(R.P)):
             if R.finite[i]:
@@ -304,21 +298,24 @@ def jacobian_sup_at(system, thetas, theta_set: ThetaSet | None = None, rng=None)
 
 
 # -- extremes over Θ ------------------------------------------------------------------------------
-class _OutOfTime(Exception):
+class _OutOfEvaluations(Exception):
     pass
 
 
-def _ascend(fun_grad, x0, theta_set: ThetaSet, maxiter: int = 40, deadline: float | None = None):
+def _ascend(fun_grad, x0, theta_set: ThetaSet, maxiter: int = 40, max_evals: int = 60):
     """Maximize f over Θ locally from x0 with its exact gradient: L-BFGS-B on a box, SLSQP on a ball.
 
     ``fun_grad(x) -> (value, gradient)``; NaN values (overflowing rollouts) are treated as −∞. Stops
-    at ``deadline`` (perf_counter seconds). Returns the best (x, value) evaluated, never worse than x0.
+    after ``maxiter`` iterations or ``max_evals`` evaluations (work, not seconds: the result is a
+    function of the inputs). Returns the best (x, value) evaluated, never worse than x0.
     """
     best = [x0, fun_grad(x0)[0]]
+    count = [1]
 
     def neg(x):
-        if deadline is not None and time.perf_counter() > deadline:
-            raise _OutOfTime
+        if count[0] >= max_evals:
+            raise _OutOfEvaluations
+        count[0] += 1
         x = theta_set.project(x)
         v, g = fun_grad(x)
         if not np.isfinite(v):
@@ -337,7 +334,7 @@ def _ascend(fun_grad, x0, theta_set: ThetaSet, maxiter: int = 40, deadline: floa
             minimize(neg, x0, jac=True, method="SLSQP", constraints=cons, options={"maxiter": maxiter})
         else:
             minimize(neg, x0, jac=True, method="L-BFGS-B", options={"maxiter": maxiter})
-    except (_OutOfTime, ValueError, np.linalg.LinAlgError, FloatingPointError):
+    except (_OutOfEvaluations, ValueError, np.linalg.LinAlgError, FloatingPointError):
         pass
     return best[0], best[1]
 
@@ -438,18 +435,16 @@ def _grad_value_grad(system, state: dict):
     return vg
 
 
-def _polish(vg, samples, values, theta_set, n_local, maximize=True, deadline=None):
-    """Gradient ascent from the ``n_local`` best samples; returns (value, θ')."""
+def _polish(vg, samples, values, theta_set, n_local, maximize=True, max_evals: int = 60):
+    """Gradient ascent from the ``n_local`` best samples, ``max_evals`` evaluations each; returns (value, θ')."""
     sign = 1.0 if maximize else -1.0
     score = np.where(np.isfinite(values), sign * values, -np.inf)
     order = np.argsort(-score)
     best_v, best_x = values[order[0]], samples[order[0]]
     for idx in order[:n_local]:
-        if deadline is not None and time.perf_counter() > deadline:
-            break
         if not np.isfinite(score[idx]):
             continue
-        x, v = _ascend(vg, samples[idx].copy(), theta_set, deadline=deadline)
+        x, v = _ascend(vg, samples[idx].copy(), theta_set, max_evals=max_evals)
         v = sign * v if maximize else -v  # vg returns sign·value already for minimizations
         if np.isfinite(v) and sign * v > sign * best_v:
             best_v, best_x = v, x
@@ -473,22 +468,19 @@ def _with_evaluation_point(value, theta_gen, state, samples, maximizers):
     return value, theta_gen, maximizers[rows[0]]
 
 
-def default_time_limit(system) -> float:
-    """Seconds for the witnesses' sampling and polishing: 10 + d/2 (a rollout costs more as d grows)."""
-    return 10.0 + 0.5 * system.dim
+def default_evaluations(system, order: int = 1) -> int:
+    """Evaluations per polishing start: 60, fewer when one evaluation (rollout derivatives of ``order``)
+    is large — at least 8. Counted in work, so the witnesses do not depend on the machine's load."""
+    return int(np.clip(60 * 2e6 / max(rollout_bytes(system, 1, order=order), 1), 8, 60))
 
 
-def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, seed: int = 0,
-                      time_limit: float | None = None) -> NumericConstants:
+def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, seed: int = 0) -> NumericConstants:
     """Witnesses of α, γ, β, G over Θ and the attained range of the closed-loop spectral radius.
 
     ``n_samples`` random points (default :func:`default_samples`) plus the centre and vertices; the
-    ``n_local`` best of each are polished by gradient ascent. ``time_limit`` (seconds, default
-    :func:`default_time_limit`) stops the polishing early (the witnesses stay valid: attained values).
+    ``n_local`` best of each are polished by gradient ascent with :func:`default_evaluations` each.
     """
     t0 = time.perf_counter()
-    time_limit = default_time_limit(system) if time_limit is None else time_limit
-    deadline = t0 + time_limit
     rng = np.random.default_rng(seed)
     theta_set = system.theta_set
     n_samples = default_samples(system) if n_samples is None else n_samples
@@ -497,33 +489,29 @@ def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, se
     if isinstance(theta_set, Free):
         notes.append("Θ = R^d: the sups over Θ are infinite when N ≥ 2 and B ≠ 0 (polynomials in θ'); "
                      "witnesses are from points near θ₁ only")
-    share = time_limit / 8.0  # α, γ, ρ, G polish in turn with one share of the time each, β with three
-
-    def until(shares: float = 1.0):
-        return time.perf_counter() + shares * share
-
+    evals, evals2 = default_evaluations(system, 0), default_evaluations(system, 2)
     lmin, lmax = hessian_extremes(system, samples)
     a_val, a_x = _polish(_eig_value_grad(system, "min"), samples, lmin, theta_set, n_local, maximize=False,
-                         deadline=until())
-    g_val, g_x = _polish(_eig_value_grad(system, "max"), samples, lmax, theta_set, n_local, deadline=until())
+                         max_evals=evals)
+    g_val, g_x = _polish(_eig_value_grad(system, "max"), samples, lmax, theta_set, n_local, max_evals=evals)
     rho = spectral_radii(system, samples)
     r_lo, r_lo_x = _polish(_rho_value_grad(system, -1.0), samples, rho, theta_set, 1, maximize=False,
-                           deadline=time.perf_counter() + share / 3)
-    r_hi, r_hi_x = _polish(_rho_value_grad(system, 1.0), samples, rho, theta_set, n_local, deadline=until())
+                           max_evals=evals)
+    r_hi, r_hi_x = _polish(_rho_value_grad(system, 1.0), samples, rho, theta_set, n_local, max_evals=evals)
     # β and G need a sup over θ per sample: fewer samples (the centre, vertices first, then random)
     few = samples[: max(8, min(len(samples), int(np.ceil(len(samples) / 4))))]
-    bvals, bth = _sup_over_theta(system, few, "beta", rng=rng, deadline=until())
+    bvals, bth = _sup_over_theta(system, few, "beta", rng=rng)
     state = {}
     b_val, b_x = (float(np.nanmax(bvals)), few[int(np.nanargmax(bvals))]) if np.any(np.isfinite(bvals)) \
         else (np.nan, few[0])
     if rollout_bytes(system, 1, order=2) <= SECOND_ORDER_BYTES:
-        b_val, b_x = _polish(_beta_value_grad(system, state), few, bvals, theta_set, n_local, deadline=until(3.0))
+        b_val, b_x = _polish(_beta_value_grad(system, state), few, bvals, theta_set, n_local, max_evals=evals2)
     else:
         notes.append(f"β witness not polished in θ': second derivatives of the rollout would take "
                      f"{rollout_bytes(system, 1, 2) / 2**30:.1f} GiB")
-    Gvals, Gth = _sup_over_theta(system, few, "G", deadline=until())
+    Gvals, Gth = _sup_over_theta(system, few, "G")
     G_state = {}
-    G_val, G_x = _polish(_grad_value_grad(system, G_state), few, Gvals, theta_set, n_local, deadline=until())
+    G_val, G_x = _polish(_grad_value_grad(system, G_state), few, Gvals, theta_set, n_local, max_evals=default_evaluations(system, 1))
     b_val, b_x, b_theta = _with_evaluation_point(b_val, b_x, state, few, bth)
     G_val, G_x, G_theta = _with_evaluation_point(G_val, G_x, G_state, few, Gth)
     lo_r = float(min(r_lo, np.nanmin(rho))) if np.any(np.isfinite(rho)) else float("nan")

@@ -47,6 +47,7 @@ class Interval:
     method: str = ""
     witness: Witness | None = None
     tight: bool = False
+    note: str = ""
 
 
 @dataclass
@@ -100,7 +101,7 @@ class TheoryReport:
             "dimension": self.system.dim,
             "constants": {
                 **{k: {"lower": _num(c[k].lower), "upper": _num(c[k].upper), "certified": bool(c[k].certified),
-                       "method": c[k].method, "tight": bool(c[k].tight),
+                       "method": c[k].method, "tight": bool(c[k].tight), "note": c[k].note,
                        "witness": None if c[k].witness is None else c[k].witness.to_dict()}
                    for k in ("alpha", "gamma", "beta", "G")},
                 "D": _num(D),
@@ -234,8 +235,8 @@ def _interval(system, k: str, wit: Witness, cb: CertifiedBound, free: bool) -> I
           f"{'upper' if k == 'alpha' else 'lower'}: attained ({wit.how})"
     if k == "alpha":
         return Interval(bound if bound is not None else system.alpha, w, bool(cb.certified), how,
-                        cb.method or "ridge weight", wit, cb.converged)
-    iv = Interval(_finite(w), bound, cb.certified, how, cb.method, wit, cb.converged)
+                        cb.method or "ridge weight", wit, cb.converged, cb.note)
+    iv = Interval(_finite(w), bound, cb.certified, how, cb.method, wit, cb.converged, cb.note)
     if free and _unbounded(system):
         iv.upper = None
     return iv
@@ -343,6 +344,9 @@ def format_report(report: TheoryReport) -> str:
         ratio = None if ratio is None else (1.0 / ratio if k == "alpha" else ratio)
         lines.append(f"{name:<10}{_fmt(iv.lower):>13}{_fmt(iv.upper):>13}  {str(iv.certified):<9}  "
                      f"{str(iv.tight):<5}  {_fmt(ratio):>13}  {iv.method or '—'}")
+    for k, name in (("alpha", "α"), ("gamma", "γ"), ("beta", "β"), ("G", "G")):
+        if report.constants[k].note:
+            lines.append(f"  {name}: {report.constants[k].note}")
     lines.append(f"{'D':<10}{_fmt(_finite(s.theta_set.diameter)):>14}")
     lines.append(f"{'λ = β/α':<10}{_fmt(report.lam.lower):>14}{_fmt(report.lam.upper):>14}")
     lines.append(f"{'ψ = α/γ':<10}{_fmt(report.psi.lower):>14}{_fmt(report.psi.upper):>14}")
