@@ -37,8 +37,8 @@ def test_zero_noise_equals_the_deterministic_rollout(system):
     th = np.vstack([system.theta1, system.theta_set.project(system.theta1 + 0.1)])
     R = rollout_derivatives(system, th)
     S = moment_recursion(system, th, order=1)
-    scale = 1.0 + np.abs(R.G).max()
-    for a, b in ((S.gram, R.G), (S.cross, R.C), (S.dgram, R.dG), (S.dcross, R.dC)):
+    scale = 1.0 + np.abs(R.gram).max()
+    for a, b in ((S.gram, R.gram), (S.cross, R.cross), (S.dgram, R.dgram), (S.dcross, R.dcross)):
         np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-12 * scale)
 
 
@@ -73,8 +73,8 @@ def test_second_derivatives_at_zero_noise_are_those_of_the_states():
                           [1.0, -0.5], 7, k=[0.1, -0.2], theta_set=Box(-np.ones(4), np.ones(4)))
     th = np.array([-0.2, 0.1, 0.05, -0.3])
     S = moment_recursion(system, th, order=2)
-    d2G = central(lambda x: rollout_derivatives(system, x).dG[0], th).transpose(1, 0, 2, 3)
-    d2C = central(lambda x: rollout_derivatives(system, x).dC[0], th).transpose(1, 0, 2, 3)
+    d2G = central(lambda x: rollout_derivatives(system, x).dgram[0], th).transpose(1, 0, 2, 3)
+    d2C = central(lambda x: rollout_derivatives(system, x).dcross[0], th).transpose(1, 0, 2, 3)
     np.testing.assert_allclose(S.d2gram[0], d2G, rtol=1e-6, atol=1e-8)
     np.testing.assert_allclose(S.d2cross[0], d2C, rtol=1e-6, atol=1e-8)
 

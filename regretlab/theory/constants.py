@@ -299,7 +299,7 @@ def jacobian_sup_at(system, thetas, theta_set: ThetaSet | None = None, rng=None)
 
 # -- extremes over Θ ------------------------------------------------------------------------------
 class _OutOfEvaluations(Exception):
-    pass
+    """The evaluation budget of one local ascent is spent."""
 
 
 def _ascend(fun_grad, x0, theta_set: ThetaSet, maxiter: int = 40, max_evals: int = 60):
@@ -494,6 +494,12 @@ def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, se
     a_val, a_x = _polish(_eig_value_grad(system, "min"), samples, lmin, theta_set, n_local, maximize=False,
                          max_evals=evals)
     g_val, g_x = _polish(_eig_value_grad(system, "max"), samples, lmax, theta_set, n_local, max_evals=evals)
+    if a_val < system.alpha * (1 - 1e-9):
+        # impossible in exact arithmetic (Γ ⪰ 0): eigvalsh's error, up to ~m·ε·λ_max, when Γ is huge; the
+        # witness (an upper end of α) is raised by that error so that it stays valid (a few ulps below α
+        # are left to the report, which then takes α itself)
+        a_val = float(a_val + 8 * system.m * np.finfo(float).eps * abs(hessian_extremes(system, a_x)[1][0]))
+        notes.append("λ_min(∇²f) came out below α from rounding: the α witness includes the rounding error")
     rho = spectral_radii(system, samples)
     r_lo, r_lo_x = _polish(_rho_value_grad(system, -1.0), samples, rho, theta_set, 1, maximize=False,
                            max_evals=evals)

@@ -94,7 +94,7 @@ def conditioning(system, theta_gen) -> tuple[float, float, float]:
     if not R.finite[0]:
         return float("inf"), float("inf"), rho
     ev = R.hessian_eigenvalues()[0]
-    kappa = float(ev[-1] / ev[0]) if ev[0] > 0 else float("inf")
+    kappa = float(ev[-1] / max(ev[0], system.alpha))  # λ_min ≥ α exactly; a smaller value is rounding
     return float(R.peak[0]), kappa, rho
 
 

@@ -87,7 +87,7 @@ def gradient_jacobian(problem, theta_gen, theta, rel_step: float = 1e-6) -> np.n
             finite, dgram, dcross = S.finite[0], S.dgram[0], S.dcross[0]
         else:
             R = rollout_derivatives(problem, g)
-            finite, dgram, dcross = R.finite[0], R.dG[0], R.dC[0]
+            finite, dgram, dcross = R.finite[0], R.dgram[0], R.dcross[0]
         if not finite:
             raise RolloutOverflowError(f"rollout of θ' = {g.tolist()} overflows", theta=g)
         # column j = vec(2(∂_jΓ θ − ∂_jC))
