@@ -149,3 +149,24 @@ def test_noise_moves_the_fixed_point_and_its_modulus():
     assert np.linalg.norm(best_response(noisy, a.theta) - a.theta) > 0.1
     assert a.modulus > 1.0 > b.modulus  # ‖J_F(θ*)‖₂: 1.05 without noise, 0.55 with it
     assert a.attracting and b.attracting
+
+
+@settings(max_examples=6, deadline=None)
+@given(linear_systems(max_dim=4, max_steps=10, noise=0.1))
+def test_moment_sources_are_an_exact_decomposition(system):
+    """Σ over the weighted deterministic rollouts of moment_sources equals Γ, C of the moment recursion."""
+    from regretlab.theory.moments import moment_sources
+
+    th = system.theta1
+    M = system.closed_loop(th)
+    G = np.zeros((system.m, system.m))
+    C = np.zeros((system.m, system.p))
+    for src in moment_sources(system):
+        x = src.start.copy()
+        for w in src.time_weights:
+            G += src.coeff * system.weight * w * np.outer(x, x)
+            C += src.coeff * system.weight * w * (np.outer(x, system.K @ x) + (np.outer(x, system.k) if src.mean else 0))
+            x = M @ x
+    S = moment_recursion(system, th, order=0)
+    np.testing.assert_allclose(G, S.gram[0], rtol=1e-11, atol=1e-13)
+    np.testing.assert_allclose(C, S.cross[0], rtol=1e-11, atol=1e-13)

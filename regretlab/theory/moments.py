@@ -19,7 +19,9 @@ and the statistics' derivatives are the same sums of the moments' derivatives (�
 them). O(d·m³) per step at first order, O(d²·m³) at second. With W = Σ_1 = 0, P_t = s_t s_tᵀ and every
 quantity equals that of the deterministic rollout (:mod:`.rollout`) to rounding.
 
-:func:`gram_floor` is the θ'-free lower bound Γ(θ') ⪰ c(Σ_1 + (N − 1)W) (the covariance of s_{t+1} is
+:func:`moment_sources` writes the same statistics as a signed, weighted sum of *deterministic* rollouts
+with exactly representable start vectors and weights (for enclosures in interval arithmetic, which then
+need no factor of W or Σ_1). :func:`gram_floor` is the θ'-free lower bound Γ(θ') ⪰ c(Σ_1 + (N − 1)W) (the covariance of s_{t+1} is
 M Cov_t Mᵀ + W ⪰ W): noise alone can make every f_{θ'} strongly convex, even with ridge weight α = 0.
 """
 
@@ -116,6 +118,47 @@ def moment_recursion(system, P: np.ndarray, order: int = 1) -> MomentStatistics:
         if x is not None:
             x[~finite] = np.nan
     return MomentStatistics(gram, cross, dgram, dcross, finite, peak, d2gram, d2cross)
+
+
+class Source(NamedTuple):
+    """One deterministic rollout x_1 = ``start``, x_{τ+1} = M x_τ (τ = 1..len(time_weights)) of the
+    decomposition of :func:`moment_sources`: it adds ``coeff``·c·Σ_τ ``time_weights[τ]`` x_τ x_τᵀ to Γ, and
+    to C the same times Kᵀ plus, for the ``mean`` source only, c Σ_τ x_τ kᵀ."""
+
+    start: np.ndarray
+    coeff: float
+    time_weights: np.ndarray
+    mean: bool
+
+
+def covariance_terms(X: np.ndarray) -> list[tuple[np.ndarray, float]]:
+    """X = Σ ω v vᵀ exactly, as pairs (v, ω) with entries of v in {0, ±1} and ω an entry of X or half of one:
+    (e_a, X_aa) and, for a < b with X_ab ≠ 0, (e_a + e_b, X_ab/2) and (e_a − e_b, −X_ab/2)."""
+    m = len(X)
+    eye = np.eye(m)
+    out = [(eye[a], float(X[a, a])) for a in range(m) if X[a, a] != 0]
+    for a in range(m):
+        for b in range(a + 1, m):
+            if X[a, b] != 0:
+                out += [(eye[a] + eye[b], 0.5 * float(X[a, b])), (eye[a] - eye[b], -0.5 * float(X[a, b]))]
+    return out
+
+
+def moment_sources(system) -> list[Source]:
+    """The expected statistics as weighted deterministic rollouts (all θ' at once, since M(θ') is shared):
+
+        Σ_t P_t = Σ_t μ_t μ_tᵀ + Σ_{(v,ω) of Σ_1} ω Σ_{t=1}^{N} x^v_t x^vᵀ_t + Σ_{(v,ω) of W} ω Σ_{τ=1}^{N−1} (N − τ) x^v_τ x^vᵀ_τ,
+
+    because P_t = μ_t μ_tᵀ + M^{t−1} Σ_1 M^{t−1ᵀ} + Σ_{i=0}^{t−2} M^i W M^{iᵀ} (w_{j} enters at s_{j+1}) and
+    M^i W M^{iᵀ} appears for the N − 1 − i steps t = i + 2..N; (v, ω) are :func:`covariance_terms`.
+    The mean μ_t is the rollout of s̄_1 and alone carries the offset k of u* = Ks + k.
+    """
+    N = system.steps
+    out = [Source(np.asarray(system.s1, dtype=float), 1.0, np.ones(N), True)]
+    out += [Source(v, w, np.ones(N), False) for v, w in covariance_terms(system.noise.s1_cov)]
+    if N > 1:
+        out += [Source(v, w, N - np.arange(1.0, N), False) for v, w in covariance_terms(system.noise.W)]
+    return out
 
 
 def gram_floor(system) -> float:
