@@ -34,6 +34,7 @@ from scipy.linalg import cdf2rdf
 from ..sets import Ball, Box, ThetaSet
 from .constants import MAX_VERTICES, box_vertices
 from .intervals import ETA, MR, U, apply_matrix, einsum, gamma_n, norm2_upper, sym_eig_bounds, vector_norm_upper
+from .moments import alpha_floor
 
 #: memory (bytes) one batch of boxes may take; the batch shrinks to fit (at least one box)
 BATCH_BYTES = 256 * 2 ** 20
@@ -53,7 +54,39 @@ class BoxEnclosure:
 
 
 def enclose_statistics(system, box: MR, order: int = 2) -> BoxEnclosure:
-    """Interval enclosures of G, C and their θ'-derivatives over boxes ``box`` (MR of shape (n, d))."""
+    """Interval enclosures of G, C and their θ'-derivatives over boxes ``box`` (MR of shape (n, d)).
+
+    With noise, the statistics of the expected loss: the sum of the enclosures of the S weighted
+    deterministic rollouts of :func:`regretlab.theory.moments.moment_sources` (exact starts, weights
+    enclosed), all n·S rollouts in one batch.
+    """
+    if not getattr(system, "noisy", False):
+        return _enclose_rollout(system, box, order, system.s1[None], system.k[None], None)
+    from .moments import moment_sources
+
+    srcs = moment_sources(system)
+    n, S, N = box.shape[0], len(srcs), system.steps
+    starts = np.array([src.start for src in srcs])
+    offsets = np.array([system.k if src.mean else np.zeros(system.p) for src in srcs])
+    # coeff·w_t over t = 1..N (a W source's w_N = N − N = 0), one rounding: radius |value|·u
+    w = np.zeros((S, N))
+    for i, src in enumerate(srcs):
+        w[i, :len(src.time_weights)] = src.coeff * src.time_weights
+    rows = MR(np.repeat(box.mid, S, axis=0), np.repeat(box.rad, S, axis=0))  # row i·S + s: box i, source s
+    E = _enclose_rollout(system, rows, order, np.tile(starts, (n, 1)), np.tile(offsets, (n, 1)),
+                         MR(np.tile(w, (n, 1)), np.tile(np.abs(w) * U, (n, 1))))
+    ones = np.ones(S)
+
+    def total(x):
+        return None if x is None else einsum("s,ns...->n...", ones, x.reshape(n, S, *x.shape[1:]), S)
+
+    return BoxEnclosure(*(total(x) for x in (E.G, E.C, E.dG, E.dC, E.d2G, E.d2C)))
+
+
+def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray, time_weights: MR | None) -> BoxEnclosure:
+    """Enclosures of c Σ_t w_t (x_t x_tᵀ, x_t u_tᵀ) and their θ'-derivatives over each row of ``box``, for the
+    rollout x_1 = ``s1`` (row's), x_{t+1} = M(θ')x_t, u_t = Kx_t + ``k`` (row's), t = 1..N; the w_t
+    (``time_weights``, (n, N), enclosed) default to 1."""
     n = box.shape[0]
     m, p, d, N = system.m, system.p, system.dim, system.steps
     B, K = system.B, system.K
@@ -62,11 +95,11 @@ def enclose_statistics(system, box: MR, order: int = 2) -> BoxEnclosure:
     M = einsum("aq,nbq->nab", B, Theta, p) + system.A[None]
     nd = 1 + d + (d * d if order >= 2 else 0)
     z0 = np.zeros((n, nd, m))
-    z0[:, 0] = system.s1
+    z0[:, 0] = s1
     ball = _BallRollout(M, z0)
     Z = ball.componentwise()
-    k_vec = np.zeros((1, 1, nd, p))
-    k_vec[0, 0, 0] = system.k
+    k_vec = np.zeros((len(k), 1, nd, p))
+    k_vec[:, 0, 0] = k
     mids, rads = [], []
     for t in range(N):
         mids.append(Z.mid)
@@ -87,13 +120,17 @@ def enclose_statistics(system, box: MR, order: int = 2) -> BoxEnclosure:
     Zt = MR(np.stack(mids, axis=1), np.stack(rads, axis=1))  # (n, N, nd, m)
     Zu = apply_matrix(np.broadcast_to(K, (n, p, m)), Zt.reshape(n, N * nd, m), m).reshape(n, N, nd, p) + k_vec
     s = Zt[:, :, 0]
-    acc_G = einsum("ntKa,ntb->nKab", Zt, s, N)  # Σ_t Z_K sᵀ
-    acc_C = einsum("ntKa,ntq->nKaq", Zt, Zu[:, :, 0], N)  # Σ_t Z_K uᵀ
-    acc_C = _set_slice(acc_C, slice(1, None), acc_C[:, 1:] + einsum("nta,ntKq->nKaq", s, Zu[:, :, 1:], N))
+    # the time weights go on one factor of each product: Ztw = w_t Z_t, Zuw = w_t u_t
+    Ztw = Zt if time_weights is None else einsum("nt,ntKa->ntKa", time_weights, Zt, 1)
+    Zuw = Zu if time_weights is None else einsum("nt,ntKq->ntKq", time_weights, Zu, 1)
+    sw = Ztw[:, :, 0]
+    acc_G = einsum("ntKa,ntb->nKab", Zt, sw, N)  # Σ_t Z_K sᵀ
+    acc_C = einsum("ntKa,ntq->nKaq", Zt, Zuw[:, :, 0], N)  # Σ_t Z_K uᵀ
+    acc_C = _set_slice(acc_C, slice(1, None), acc_C[:, 1:] + einsum("nta,ntKq->nKaq", sw, Zu[:, :, 1:], N))
     if order >= 2:
         ds = Zt[:, :, 1:1 + d]
-        acc_dd_G = einsum("ntja,ntkb->njkab", ds, ds, N)
-        acc_dd_C = einsum("ntja,ntkq->njkaq", ds, Zu[:, :, 1:1 + d], N)
+        acc_dd_G = einsum("ntja,ntkb->njkab", ds, Ztw[:, :, 1:1 + d], N)
+        acc_dd_C = einsum("ntja,ntkq->njkaq", ds, Zuw[:, :, 1:1 + d], N)
     # G-derivatives: K-th term + its transpose (for K ≥ 1), cross terms ds_j ds_kᵀ symmetrized
     c = MR(np.array(system.weight), np.array(abs(system.weight) * 2 * U))
     G = acc_G[:, 0].scale(c)
@@ -501,7 +538,7 @@ def interval_bound(system, which: str, rel_tol: float = 0.05, max_boxes: int = 2
         return None
     batch = int(max(1, min(96, memory // per_box)))
     obj = _Objective(system, which)
-    cap = -system.alpha if which == "alpha" else None  # −λ_min ≤ −ridge weight
+    cap = -alpha_floor(system) if which == "alpha" else None  # −λ_min ≤ −(ridge weight + noise floor)
     seed = None
     if witness is not None and np.isfinite(witness):
         seed = -witness if which == "alpha" else witness

@@ -26,7 +26,23 @@ time and memory budget and keeps the tightest, recording which route certified i
   answer of last resort, so that ``check`` always answers.
 
 ``tight`` (``converged``) is true when the bound is within ``rel_tol`` of the best attained value.
-Θ = R^d cannot be certified (the sups are infinite) except α ≥ the ridge weight.
+Θ = R^d cannot be certified (the sups are infinite) except α ≥ the ridge weight (and the noise floor).
+
+**Noise** (docs/system-format.md, ``[noise]``): the bifunction is the expected loss, Γ = c Σ_t P_t with
+P_t = E[s_t s_tᵀ], and every route bounds that instead (docs/concepts.md, "Noise"):
+
+* ``"noise floor"`` (α only): Γ(θ') ⪰ c(Σ_1 + (N − 1)W) for every θ' (Cov(s_{t+1}) = M Cov(s_t) Mᵀ + W ⪰ W),
+  so α ≥ ridge weight + 2c λ_min(Σ_1 + (N − 1)W) (:func:`regretlab.theory.moments.gram_floor`) — on any Θ;
+* the Gramian LMIs take X₁ = P_1 + (N − 1)W (P_1 = Σ_1 + s̄_1s̄_1ᵀ) in place of s_1s_1ᵀ (for the derivative
+  Gramian blkdiag(X₁, 0): the noise does not depend on θ', so the pathwise derivative ∂s_t obeys the same
+  recursion): Σ_t M^i P_1 M^{iᵀ} + Σ_i (N − 1 − i) M^i W M^{iᵀ} ⪯ Σ_{i<N} M^i X₁ M^{iᵀ} ⪯ Y, and the formulas
+  above hold with E[·] (Cauchy–Schwarz in L², ‖Σ_t μ_t‖ ≤ √N (tr Σ_t P_t)^{1/2} since P_t ⪰ μ_tμ_tᵀ);
+  the ℓ2 gain holds pathwise, hence in expectation;
+* the norm recursion bounds q_t ≥ tr P_t (q_{t+1} = L²q_t + tr W) and r_t ≥ (E‖∂s_t‖²)^{1/2}
+  (r_{t+1} = L r_t + ‖B‖√q_t, Minkowski) in place of ‖s_t‖², ‖∂s_t‖;
+* the interval branch and bound encloses the statistics as a sum of weighted deterministic rollouts with
+  exact starts and weights (:func:`regretlab.theory.moments.moment_sources`), 1 + (number of nonzero
+  entries of Σ_1 and W, counted once per pair) rollouts per box.
 """
 
 from __future__ import annotations
@@ -40,11 +56,12 @@ import numpy as np
 from ..sets import Box, Free
 from . import lmi
 from .branch_bound import BATCH_BYTES, interval_bound
-from .intervals import U, einsum, norm2_upper
-from .rollout import refuse_noise
+from .intervals import MR, U, einsum, norm2_upper
+from .moments import alpha_floor
+from .rollout import refuse_custom_loss
 
 #: the routes, in the order they are tried (``routes=`` of :func:`certify_constant` selects among them)
-ROUTES = ("ridge weight", "robust Gramian LMI", "robust ℓ2-gain LMI", "robust derivative-Gramian LMI",
+ROUTES = ("ridge weight", "noise floor", "robust Gramian LMI", "robust ℓ2-gain LMI", "robust derivative-Gramian LMI",
           "interval branch and bound", "norm recursion")
 #: box budgets of the branch and bound per constant at d ≤ 4 (β needs the most refinement); they shrink
 #: like (4/d)² beyond (:func:`default_boxes`). Work, not seconds: the answer depends on the inputs only.
@@ -104,6 +121,31 @@ def _witness_known(witness) -> bool:
 
 
 # -- routes ---------------------------------------------------------------------------------------
+def _noisy(system) -> bool:
+    return bool(getattr(system, "noisy", False))
+
+
+def _noise_floor(system, routes) -> dict:
+    """{"noise floor": α ≥ ridge weight + 2·gram_floor} for a noisy system (rounded down), else {}."""
+    if not _noisy(system) or "noise floor" not in routes:
+        return {}
+    return {"noise floor": alpha_floor(system)}
+
+
+def _initial_moment(system, derivative: bool = False) -> MR:
+    """X₁ of the Gramian LMIs, enclosed: s_1s_1ᵀ, or P_1 + (N − 1)W = Σ_1 + s̄_1s̄_1ᵀ + (N − 1)W with noise;
+    ``derivative``: blkdiag(X₁, 0) for the state and its θ'-derivative (∂s_1 = 0)."""
+    X = einsum("a,b->ab", system.s1, system.s1, 1)
+    if _noisy(system):
+        X = X + MR.exact(system.noise.s1_cov) + MR.exact(system.noise.W).scale(float(system.steps - 1))
+    if not derivative:
+        return X
+    m = system.m
+    mid, rad = np.zeros((2 * m, 2 * m)), np.zeros((2 * m, 2 * m))
+    mid[:m, :m], rad[:m, :m] = X.mid, X.rad
+    return MR(mid, rad)
+
+
 def _lmi_seconds(unc: lmi.Uncertainty) -> float:
     """Rough solve time of the LMI (interior point: ~25 iterations of a dense (k(k+1)/2)³ factorization)."""
     n = unc.size * (unc.size + 1) / 2
@@ -124,7 +166,7 @@ def _gramian(system, lmi_seconds: float, cache: dict):
         if _lmi_seconds(unc) > lmi_seconds:
             why.append(f"{structure}: LMI of order {unc.size} (~{_lmi_seconds(unc):.0f} s) exceeds the time budget")
             continue
-        cert = lmi.gramian_certificate(unc, einsum("a,b->ab", system.s1, system.s1, 1))
+        cert = lmi.gramian_certificate(unc, _initial_moment(system))
         if cert.verified:
             out = cert
             break
@@ -151,8 +193,7 @@ def _derivative_gramian(system, lmi_seconds: float, cache: dict):
         if _lmi_seconds(unc) > lmi_seconds:
             why.append(f"{structure}: LMI of order {unc.size} (~{_lmi_seconds(unc):.0f} s) exceeds the time budget")
             continue
-        x1 = np.concatenate([system.s1, np.zeros(m)])
-        cert = lmi.gramian_certificate(unc, einsum("a,b->ab", x1, x1, 1),
+        cert = lmi.gramian_certificate(unc, _initial_moment(system, derivative=True),
                                        groups=[np.arange(m), np.arange(m, 2 * m)], weights=[1.0, weight])
         if cert.verified:
             out = cert
@@ -275,12 +316,15 @@ def _norm_recursion_bound(system, which: str):
     L = _up((Lc + Bn * unc.r[0]) * (1 + 4 * U))
     c, N, alpha = system.weight, system.steps, system.alpha
     s1 = _up(float(np.linalg.norm(system.s1)) * (1 + 4 * (system.m + 2) * U))
-    with np.errstate(over="ignore"):
-        t = np.arange(N, dtype=float)
-        states = s1 * L ** t                                   # ‖s_t‖ ≤ L^{t−1}‖s_1‖ (index t − 1)
-        second = states ** 2
-        # ‖∂s_t‖ ≤ (t − 1)L^{t−2}‖B‖‖s_1‖ for a unit direction (∂s_{t+1} = BΔ'ᵀs_t + M∂s_t, ∂s_1 = 0)
-        derivs = t * np.concatenate([[0.0], L ** t[:-1]]) * Bn * s1
+    with np.errstate(over="ignore", invalid="ignore"):
+        if _noisy(system):
+            states, second, derivs = _noisy_norm_recursion(system, L, Bn, s1)
+        else:
+            t = np.arange(N, dtype=float)
+            states = s1 * L ** t                                   # ‖s_t‖ ≤ L^{t−1}‖s_1‖ (index t − 1)
+            second = states ** 2
+            # ‖∂s_t‖ ≤ (t − 1)L^{t−2}‖B‖‖s_1‖ for a unit direction (∂s_{t+1} = BΔ'ᵀs_t + M∂s_t, ∂s_1 = 0)
+            derivs = t * np.concatenate([[0.0], L ** t[:-1]]) * Bn * s1
         supD = _sup_frobenius(system, system.K.T.ravel())
         kn = float(np.linalg.norm(system.k)) * (1 + 4 * (system.p + 2) * U)
         lam = c * float(np.sum(second)) * (1 + 4 * (N + 2) * U)
@@ -297,6 +341,21 @@ def _norm_recursion_bound(system, which: str):
     if not np.isfinite(bound):
         return None, f"overflow: sup‖A + Bθ'ᵀ‖₂ ≤ {L:.3g} over {N} steps"
     return bound, f"L = sup‖A + Bθ'ᵀ‖₂ ≤ {L:.4g}"
+
+
+def _noisy_norm_recursion(system, L: float, Bn: float, s1: float):
+    """(√q_t, q_t, r_t), t = 1..N, rounded up: q_t ≥ E‖s_t‖² = tr P_t and r_t ≥ (E‖∂s_t‖²)^{1/2} along a unit
+    direction, from q_1 = tr Σ_1 + ‖s̄_1‖², q_{t+1} = L²q_t + tr W (tr MPMᵀ ≤ ‖M‖₂² tr P for P ⪰ 0) and
+    r_1 = 0, r_{t+1} = L r_t + ‖B‖₂√q_t (Minkowski on ∂s_{t+1} = M∂s_t + BΔ'ᵀs_t, the noise free of θ')."""
+    N, up = system.steps, 1 + 8 * U
+    trW = _up(float(np.sum(np.diag(system.noise.W))) * (1 + 2 * (system.m + 2) * U))
+    q, r = np.empty(N), np.empty(N)
+    q[0] = _up((float(np.sum(np.diag(system.noise.s1_cov))) + s1 * s1) * (1 + 2 * (system.m + 4) * U))
+    r[0] = 0.0
+    for t in range(N - 1):
+        q[t + 1] = (L * L * q[t] + trW) * up
+        r[t + 1] = (L * r[t] + Bn * math.sqrt(q[t]) * up) * up
+    return np.sqrt(q) * up, q, r
 
 
 # -- the entry points ------------------------------------------------------------------------------
@@ -326,7 +385,7 @@ def certify_constant(system, which: str, rel_tol: float = 0.05, time_limit: floa
         raise ValueError(f"unknown routes {sorted(unknown)}; choose from {ROUTES}")
     if which not in DEFAULT_BUDGET:
         raise ValueError(f"unknown constant {which!r}; choose from {sorted(DEFAULT_BUDGET)}")
-    refuse_noise(system)
+    refuse_custom_loss(system)
     cache = {} if cache is None else cache
     side = "lower" if which == "alpha" else "upper"
     ts = system.theta_set
@@ -338,14 +397,18 @@ def certify_constant(system, which: str, rel_tol: float = 0.05, time_limit: floa
     best_witness = witness if _witness_known(witness) else np.nan
     if isinstance(ts, Free):
         if which == "alpha":
-            return CertifiedBound(which, side, system.alpha, float("nan"), True, 0, 0.0, False,
-                                  "α ≥ ridge weight since Γ(θ') ⪰ 0", "ridge weight", {"ridge weight": system.alpha})
+            cand = {"ridge weight": system.alpha, **_noise_floor(system, routes)}
+            method = max(cand, key=cand.get)
+            note = "α ≥ ridge weight since Γ(θ') ⪰ 0" if method == "ridge weight" else \
+                "α ≥ ridge weight + 2c λ_min(Σ₁ + (N − 1)W): the noise floor of Γ(θ'), for every θ'"
+            return CertifiedBound(which, side, cand[method], float("nan"), True, 0, 0.0, False, note, method, cand)
         return CertifiedBound(which, side, None, float("nan"), False, 0, 0.0, False,
                               "Θ = R^d is unbounded: no finite certified bound", "", {})
     boxes = 0
     if which == "alpha":
         if "ridge weight" in routes:
             cand["ridge weight"] = system.alpha
+        cand.update(_noise_floor(system, routes))
     else:
         cand.update({k: v for k, v in _lmi_bounds(system, which, cache, lmi_seconds, routes).items() if k in routes})
     interval_ok = system.dim <= (INTERVAL_BETA_MAX_DIM if which == "beta" else INTERVAL_MAX_DIM)

@@ -34,7 +34,6 @@ from ..errors import InputError, RolloutOverflowError
 from ..problems.linear import LinearSystem
 from ..sets import Ball, Box, Free
 from .constants import extremize, sample_theta_set
-from .moments import moment_recursion
 from .rollout import rollout_derivatives
 
 #: errors that make one F or J_F evaluation fail without making the search fail
@@ -82,17 +81,10 @@ def gradient_jacobian(problem, theta_gen, theta, rel_step: float = 1e-6) -> np.n
     g = np.asarray(theta_gen, dtype=float)
     x = np.asarray(theta, dtype=float)
     if isinstance(problem, LinearSystem) and problem.loss is None:
-        if problem.noisy:
-            S = moment_recursion(problem, g, order=1)
-            finite, dgram, dcross = S.finite[0], S.dgram[0], S.dcross[0]
-        else:
-            R = rollout_derivatives(problem, g)
-            finite, dgram, dcross = R.finite[0], R.dgram[0], R.dcross[0]
-        if not finite:
+        R = rollout_derivatives(problem, g)
+        if not R.finite[0]:
             raise RolloutOverflowError(f"rollout of θ' = {g.tolist()} overflows", theta=g)
-        # column j = vec(2(∂_jΓ θ − ∂_jC))
-        cols = 2.0 * (dgram @ x.reshape(problem.m, problem.p) - dcross)
-        return cols.reshape(problem.dim, -1).T
+        return R.jacobian(x)[0]
     d = problem.dim
     out = np.empty((d, d))
     for j in range(d):

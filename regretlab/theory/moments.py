@@ -174,3 +174,11 @@ def gram_floor(system) -> float:
     # backward error of the sum and of eigvalsh, ≤ O(m eps)‖X‖₂ with ‖X‖₂ ≤ m max|X_ab|
     err = 4.0 * (m + 1) ** 2 * np.finfo(float).eps * float(np.max(np.abs(X)))
     return max(0.0, system.weight * (lam - err) * (1.0 - 4 * np.finfo(float).eps))
+
+
+def alpha_floor(system) -> float:
+    """A rigorous lower bound of α = inf_θ' λ_min(∇²f_θ') valid on any Θ: ridge weight + 2·:func:`gram_floor`
+    (rounded down), the ridge weight itself for a system without noise."""
+    if not getattr(system, "noisy", False):
+        return float(system.alpha)
+    return float(np.nextafter(system.alpha + 2.0 * gram_floor(system), -np.inf))

@@ -165,8 +165,12 @@ def _order_within_rounding(iv: Interval, bound_end: str) -> None:
 
 
 def _unbounded(system: LinearSystem) -> bool:
-    """On Θ = R^d the statistics are non-constant polynomials in θ' (N ≥ 2, B ≠ 0, s₁ ≠ 0): sups are ∞."""
-    return system.steps >= 2 and bool(np.any(system.B)) and bool(np.any(system.s1))
+    """On Θ = R^d the statistics are non-constant polynomials in θ' (N ≥ 2, B ≠ 0 and P_1 = E s₁s₁ᵀ ≠ 0, or
+    N ≥ 3 and W ≠ 0 with noise): sups are ∞."""
+    moving = bool(np.any(system.s1))
+    if getattr(system, "noisy", False):
+        moving = moving or bool(np.any(system.noise.s1_cov)) or (system.steps >= 3 and bool(np.any(system.noise.W)))
+    return system.steps >= 2 and bool(np.any(system.B)) and moving
 
 
 def analyze(system: LinearSystem, symbolic: bool = False, budget: dict | None = None, rel_tol: float = 0.05,

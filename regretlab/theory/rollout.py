@@ -14,9 +14,10 @@ them for a batch of θ' by forward-mode differentiation of the state recursion (
 
     s_{t+1} = M s_t,   ∂_j s_{t+1} = E_j s_t + M ∂_j s_t,   ∂_jk s_{t+1} = E_j ∂_k s_t + E_k ∂_j s_t + M ∂_jk s_t,
 
-with ∂_j M = E_j = B[:, q] e_iᵀ (j = i·p + q), O(d·m²) per step. A system with noise (``[noise]``,
-docs/system-format.md) needs the recursion of the second moments P_t = E[s_t s_tᵀ] instead; until it is
-supplied here, :func:`refuse_noise` refuses such systems.
+with ∂_j M = E_j = B[:, q] e_iᵀ (j = i·p + q), O(d·m²) per step. For a system with noise (``[noise]``,
+docs/system-format.md) the bifunction is the expected loss, and the same derivatives come from the
+recursion of the moments μ_t = E s_t, P_t = E[s_t s_tᵀ] instead (:mod:`.moments`, O(d·m³) per step).
+A custom ``loss=`` is refused (:func:`refuse_custom_loss`): the statistics are the ridge loss's.
 
 Memory: the derivatives of the states take steps·m·d (first order) and steps·m·d² (second order)
 numbers per θ'; :func:`rollout_bytes` estimates them so that callers split batches
@@ -37,11 +38,8 @@ from ..problems.linear import STATE_LIMIT
 CHUNK_BYTES = 64 * 2 ** 20
 
 
-def refuse_noise(system) -> None:
-    """The derivative recursions here are those of the deterministic rollout: refuse a noisy system."""
-    if getattr(system, "noisy", False):
-        raise InputError("the constants α, γ, β, G of a system with [noise] are not implemented yet "
-                         "(the derivative recursions cover the deterministic rollout only)")
+def refuse_custom_loss(system) -> None:
+    """The statistics here are those of the ridge loss: refuse a LinearSystem with a custom ``loss=``."""
     if getattr(system, "loss", None) is not None:
         raise InputError("the certified constants α, γ, β, G are those of the ridge loss; this LinearSystem has a "
                          "custom loss= (use the empirical check of any problem instead)")
@@ -89,7 +87,8 @@ def spectral_radius_gradient(system, theta) -> tuple[float, np.ndarray]:
 def rollout_bytes(system, n: int = 1, order: int = 1) -> int:
     """Bytes the derivatives of order ≤ ``order`` take for a batch of ``n`` parameters θ'."""
     m, p, d, N = system.m, system.p, system.dim, system.steps
-    per_dir = N * m  # the states over time
+    # the states over time; with noise the moments (μ_t, P_t), their running sums and the step's temporaries
+    per_dir = 6 * (m * m + m) if getattr(system, "noisy", False) else N * m
     dirs = 1 + (d if order >= 1 else 0) + (d * d if order >= 2 else 0)
     stats = dirs * (m * m + m * p)
     return int(8 * n * (dirs * per_dir + 2 * stats))
@@ -174,12 +173,17 @@ class RolloutDerivatives:
 def rollout_derivatives(system, thetas, order: int = 1) -> RolloutDerivatives:
     """Γ, C and their θ'-derivatives up to ``order`` (0, 1 or 2) for each θ' (rows of ``thetas``).
 
-    Exact forward-mode derivatives of the state recursion; a noisy system is refused (:func:`refuse_noise`).
+    Exact forward-mode derivatives of the state recursion, or of the moment recursion of the expected loss
+    for a system with noise (:func:`regretlab.theory.moments.moment_recursion`).
     """
     if order not in (0, 1, 2):
         raise ValueError(f"order must be 0, 1 or 2, got {order}")
-    refuse_noise(system)
+    refuse_custom_loss(system)
     P = check_batch(system, thetas)
+    if getattr(system, "noisy", False):
+        from .moments import moment_recursion
+
+        return RolloutDerivatives(system, P, *moment_recursion(system, P, order))
     with np.errstate(over="ignore", invalid="ignore"):
         return _state_recursion(system, P, order)
 
