@@ -5,7 +5,9 @@ bounds, so every applicable claim must hold with them), a fixed point and the ru
 
 Families (:func:`family`): ``quick`` and ``full`` draw random systems with
 :func:`regretlab.testing.strategies.random_system` (shapes up to d = 6, stable / regularized /
-unstable); ``full`` adds the *large* systems of the scaling benchmark (:func:`scaling_system`: d = 8,
+unstable), then random *noisy* systems (:data:`NOISY`: Gaussian W and s1_cov, the claims then concern the
+exact expected bifunction, docs/system-format.md ``[noise]``); ``full`` adds the *large* systems of the
+scaling benchmark (:func:`scaling_system`: d = 8,
 12, 32). Certified bounds of a large system are not computed (the interval branch and bound costs
 minutes and GiB there), so only the claims registered with ``large=True`` — those that use the
 constants of the losses of a run, or none — run on them.
@@ -29,6 +31,8 @@ MODES = {
     "quick": (9, [(1, 1), (2, 1), (1, 2), (1, 1), (2, 1), (1, 1)], 12, 0.4),
     "full": (60, [(1, 1), (2, 1), (1, 2), (3, 1), (2, 2), (4, 1), (3, 2), (6, 1), (2, 3)], 30, 1.0),
 }
+#: the noisy systems of each mode: (number, (m, p) shapes, noise level of random_system)
+NOISY = {"quick": (2, [(1, 1), (2, 1)], 0.05), "full": (12, [(1, 1), (2, 1), (1, 2), (3, 1), (2, 2)], 0.05)}
 #: the large systems of ``full``: (m, p) of the scaling generator, d = m·p
 LARGE = {"quick": [], "full": [(4, 2), (6, 2), (8, 4)]}
 KINDS = ("stable", "regularized", "unstable")
@@ -60,7 +64,7 @@ class SystemSpec:
 
 def family(mode: str = "quick", seed: int = 0) -> list[SystemSpec]:
     """The systems of a mode: random shapes and kinds (stable / regularized / unstable) cycled, seeded,
-    then the large systems of the scaling generator (``full`` only)."""
+    then the noisy systems (:data:`NOISY`), then the large systems of the scaling generator (``full`` only)."""
     if mode not in MODES:
         raise ValueError(f"mode must be one of {sorted(MODES)}, got {mode!r}")
     count, shapes, max_steps, _ = MODES[mode]
@@ -73,8 +77,15 @@ def family(mode: str = "quick", seed: int = 0) -> list[SystemSpec]:
         set_kind = "ball" if (mode == "full" and i % 5 == 4) else "box"
         out.append(SystemSpec(i, random_system(np.random.default_rng(rng.integers(2 ** 32)), m, p, kind=kind,
                                                steps=steps, set_kind=set_kind)))
+    n_noisy, noisy_shapes, level = NOISY[mode]
+    for j in range(n_noisy):
+        m, p = noisy_shapes[j % len(noisy_shapes)]
+        kind = KINDS[j % len(KINDS)]
+        steps = int(rng.integers(3, max_steps + 1))
+        out.append(SystemSpec(len(out), random_system(np.random.default_rng(rng.integers(2 ** 32)), m, p, kind=kind,
+                                                      steps=steps, noise=level)))
     for j, (m, p) in enumerate(LARGE[mode]):
-        out.append(SystemSpec(count + j, scaling_system(m, p, seed=seed + j), large=True))
+        out.append(SystemSpec(len(out), scaling_system(m, p, seed=seed + j), large=True))
     return out
 
 

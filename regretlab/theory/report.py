@@ -334,6 +334,9 @@ def format_report(report: TheoryReport) -> str:
     s = report.system
     lines = [f"System: m = {s.m}, p = {s.p}, d = {s.dim}, N = {s.steps}, ridge α = {s.alpha}, "
              f"reduction = {s.reduction}, Θ = {s.theta_set.to_dict()}"]
+    if getattr(s, "noisy", False):
+        lines.append(f"Noise: tr W = {np.trace(s.noise.W):.4g}, tr s1_cov = {np.trace(s.noise.s1_cov):.4g} — the "
+                     "constants and fixed points are those of the exact expected loss f_θ' = E J_τ (moment recursion)")
     sp = report.spectral
     lo, hi = report.numeric.spectral_radius if sp is None else (sp.lower, sp.upper)
     cert = "" if sp is None or sp.certified_upper is None else f", certified ≤ {sp.certified_upper:.4g}"
