@@ -137,3 +137,12 @@ def test_check_json_on_a_noisy_system(tmp_path, capsys):
     assert p["residual"] < 1e-12
     assert system.loss_at(np.array(p["theta"])).argmin(system.theta_set).theta == pytest.approx(p["theta"], abs=1e-12)
     assert abs(p["theta"][0] - newton(LinearSystem(**spec)).theta[0]) > 0.01
+
+
+def test_theory_check_families_include_noisy_systems():
+    from theory_checks._common import NOISY, family
+
+    for mode in ("quick", "full"):
+        noisy = [spec.system for spec in family(mode) if spec.system.noisy]
+        assert len(noisy) == NOISY[mode][0] >= 2
+        assert all(np.linalg.eigvalsh(s.W)[0] > 0 for s in noisy)
