@@ -16,8 +16,8 @@ vᵀ(MYMᵀ + X₁ − ρ²Y)v ≤ −Σ τ_b(‖L_bᵀv‖² − ‖w_b‖²) �
 * ρ = 1, X₁ = P_1 (= s_1s_1ᵀ): iterating Y ⪰ X₁ + MYMᵀ gives Y ⪰ Σ_{t<N} Φ_t X₁ Φ_tᵀ for *every*
   product Φ_t of closed loops in the set, hence Γ(θ')/c = Σ_t s_t s_tᵀ ⪯ Y for every θ' ∈ Θ: a
   certified bound λ_max(Γ) ≤ c λ_max(Y) for γ (Assumption 2), and with the augmented state (s_t, ∂s_t)
-  of the forward-mode recursion, a bound of ∂_{θ'}Γ for β (Assumption 4). (A noisy system would
-  use X₁ = P_1 + (N − 1)W: Σ_t P_t ⪯ Y, the Gramian being linear in X₁.)
+  of the forward-mode recursion, a bound of ∂_{θ'}Γ for β (Assumption 4). A noisy system uses
+  X₁ = P_1 + (N − 1)W with P_1 = E s_1s_1ᵀ: then Σ_t E[s_t s_tᵀ] ⪯ Y (:mod:`.certified`, "Noise").
 * X₁ = I and the smallest feasible ρ (bisection): ‖Y^{-1/2} M Y^{1/2}‖₂ ≤ ρ for all θ' ∈ Θ, a
   common quadratic Lyapunov function; ρ̄ is a certified upper bound of ρ(A + Bθ'ᵀ) over Θ and
   ‖M(θ')^t‖₂ ≤ κ(Y)^{1/2} ρ̄^t.
