@@ -114,7 +114,7 @@ def test_the_papers_dagger_sum_from_n_1_is_false_for_an_arbitrary_first_policy()
     The sound bound (first term r̄₁ = max_{t≤D}(Gt − αt²/2)) holds."""
     s = uncontrolled()
     c = exact_constants(s)
-    result = T._run(s, DAgger(), 6)
+    result = run_fn(s, DAgger(), 6)
     assert result.regrets[0] > 0.01 and np.all(np.abs(result.regrets[1:]) < 1e-12)  # θ₂ = θ* already
     assert T.paper_dagger_regret_bound(c, 6) == 0.0 < result.dynamic_regret
     chk = T.dagger_corollary(result, c)
@@ -140,7 +140,7 @@ def test_convergence_claims_of_theorems_3_and_4(reg):
         for chk in checks:
             assert chk.status == "holds", (chk.name, chk.measured, chk.bound, chk.detail)
     # the runs really converge: the last iterate is at θ* to solver accuracy
-    run = T._run(s, ImitationGradient(T.imitation_gradient_eta(c)), 80)
+    run = run_fn(s, ImitationGradient(T.imitation_gradient_eta(c)), 80)
     assert np.linalg.norm(run.thetas[-1] - star) < 1e-6 * np.linalg.norm(run.thetas[0] - star)
     # a (wrong) G far too small is caught by the regret check
     small_G = T.TheoryConstants(c.alpha, c.gamma, c.beta, c.G * 1e-4, c.D)
@@ -152,10 +152,10 @@ def test_mig_halves_the_distance_to_the_current_optimum(reg):
     s, c, _ = reg
     eta = 0.9 / c.gamma
     K = T.multiple_imitation_gradient_K(c, eta)
-    chk = T.mig_halving(s, T._run(s, MultipleImitationGradient(eta, K), 20), c)
+    chk = T.mig_halving(s, run_fn(s, MultipleImitationGradient(eta, K), 20), c)
     assert chk.status == "holds" and chk.ratio <= 1
     # with one inner step (K below the lemma's) the hypothesis fails, and the distance is not halved
-    one = T.mig_halving(s, T._run(s, MultipleImitationGradient(0.05 / c.gamma, 1), 20), c)
+    one = T.mig_halving(s, run_fn(s, MultipleImitationGradient(0.05 / c.gamma, 1), 20), c)
     assert one.status == "not applicable" and not one.hypotheses["K ≥ ⌈(1/η + α) log 4/(2α)⌉"]
     assert one.measured > one.bound
 
@@ -163,16 +163,16 @@ def test_mig_halves_the_distance_to_the_current_optimum(reg):
 def test_rates_in_N_fit_the_growth_of_R_D(reg):
     s, c, _ = reg
     for alg in (DAgger(), ImitationGradient(T.imitation_gradient_eta(c))):
-        chk = T.dynamic_regret_rate(s, T._run(s, alg, 60), c)
+        chk = T.dynamic_regret_rate(s, run_fn(s, alg, 60), c)
         assert chk.status == "holds" and chk.measured < 0.01
     assert T.growth_exponent(np.ones(100)) == pytest.approx(1.0, abs=0.02)  # linear growth: exponent 1
     assert T.growth_exponent(1.0 / np.arange(1, 101) ** 2) == pytest.approx(0.0, abs=0.01)  # summable: 0
     # a chattering run (demo system, IG with η = 0.2) has R_D growing like N; claimed O(1), it fails
     demo = LinearSystem([[0.8]], [[1.0]], [[-0.05]], [1.15], 30, k=[0.3], alpha=0.15, theta_set=Box([-0.5], [0.4]))
     wrong = T.TheoryConstants(alpha=10.0, gamma=10.5, beta=0.1, G=1.0, D=0.9)
-    run = T._run(demo, DAgger(), 200)
+    run = run_fn(demo, DAgger(), 200)
     assert T.dynamic_regret_rate(demo, run, wrong).status == "holds"  # DAgger converges there
-    chatter = T._run(demo, ImitationGradient(0.2), 200)
+    chatter = run_fn(demo, ImitationGradient(0.2), 200)
     assert T.growth_exponent(chatter.regrets) > 0.8  # far above the slack of an O(1) claim
 
 
@@ -189,7 +189,7 @@ def test_aor_estimates_never_exceed_the_certified_constants(reg):
 def test_best_iterate_converges_to_the_fixed_point(reg):
     s, c, star = reg
     for alg in (DAgger(), ImitationGradient(1.5 / c.gamma)):
-        chk = T.best_iterate(s, T._run(s, alg, 30), star, c)
+        chk = T.best_iterate(s, run_fn(s, alg, 30), star, c)
         assert chk.status == "holds", (chk.measured, chk.bound)
 
 
@@ -215,7 +215,7 @@ def test_proposition_2_start_at_fixed_point_stay_there(reg):
 
 def test_theorem_1_dagger_corollary_and_lemmas_on_a_run(reg):
     s, c, star = reg
-    run = T._run(s, DAgger(), 30)
+    run = run_fn(s, DAgger(), 30)
     for chk in (T.theorem_1(s, run, star, c), T.theorem_1_converse(s, run, star, c),
                 T.cheng_boots_theorem_2(run, c), T.dagger_corollary(run, c)):
         assert chk.status == "holds", (chk.name, chk.measured, chk.bound)
@@ -223,12 +223,12 @@ def test_theorem_1_dagger_corollary_and_lemmas_on_a_run(reg):
     small_G = T.TheoryConstants(c.alpha, c.gamma, c.beta, c.G * 1e-3, c.D)
     assert T.theorem_1_converse(s, run, star, small_G).status == "fails"
     eta = 0.5 / c.gamma
-    ig = T._run(s, ImitationGradient(eta), 40)
+    ig = run_fn(s, ImitationGradient(eta), 40)
     for chk in (T.path_variation_lemma(s, ig, c), T.series_bound_lemma(s, ig, c)):
         assert chk.status == "holds", (chk.name, chk.measured, chk.bound)
     assert T.path_variation_lemma(s, run, c).status == "not applicable"  # a DAgger run is not IG
     K = T.multiple_imitation_gradient_K(c, eta)
-    z = T.zhang_theorem_3(s, T._run(s, MultipleImitationGradient(eta, K), 20), c)
+    z = T.zhang_theorem_3(s, run_fn(s, MultipleImitationGradient(eta, K), 20), c)
     assert z.status == "holds"
     rng = np.random.default_rng(0)
     lo, hi = s.theta_set.lower, s.theta_set.upper
@@ -265,7 +265,7 @@ def test_lemmas_test_assumption_3_themselves():
     assert chk.status == "not applicable" and not chk.hypotheses["interior optima (Assumption 3)"]
     assert chk.measured > chk.bound  # the bound indeed fails without Assumption 3
     eta = 0.5 / c.gamma
-    ig = T._run(s, ImitationGradient(eta), 5)
-    mig = T._run(s, MultipleImitationGradient(eta, T.multiple_imitation_gradient_K(c, eta)), 5)
+    ig = run_fn(s, ImitationGradient(eta), 5)
+    mig = run_fn(s, MultipleImitationGradient(eta, T.multiple_imitation_gradient_K(c, eta)), 5)
     for lemma in (T.path_variation_lemma(s, ig, c), T.series_bound_lemma(s, ig, c), T.zhang_theorem_3(s, mig, c)):
         assert lemma.status == "not applicable" and not lemma.hypotheses["interior optima (Assumption 3)"]

@@ -1,0 +1,93 @@
+"""Section 6.1: the best response θ* = F(θ) and its fixed points — Proposition 1 (F is λ-Lipschitz),
+Corollary 1 (one fixed point when λ < 1), Proposition 2 (the algorithms stay at a fixed point), Theorem 1
+and its converse (sublinear R_D ⇔ convergence to θ*) and the best-iterate remark after it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...regret import merit
+from ..fixedpoint import best_response, find_fixed_points
+from .check import TheoremCheck, _check, _is_fixed_point, _run, _worst
+from .conditions import TheoryConstants, contraction_condition
+
+
+def proposition_1(problem, theta, theta_hat, c: TheoryConstants) -> TheoremCheck:
+    """Proposition 1: ‖θ* − θ̂*‖ ≤ λ‖θ − θ̂‖ for the best responses θ* = F(θ), θ̂* = F(θ̂)."""
+    a, b = np.asarray(theta, dtype=float), np.asarray(theta_hat, dtype=float)
+    measured = float(np.linalg.norm(best_response(problem, a) - best_response(problem, b)))
+    return _check("Proposition 1", measured, c.lam * float(np.linalg.norm(a - b)), {}, f"λ = {c.lam:.6g}")
+
+
+def corollary_1(problem, c: TheoryConstants, n_starts: int | None = None, seed: int = 0) -> TheoremCheck:
+    """Corollary 1: λ < 1 ⇒ exactly one fixed point θ* = F(θ*). measured = number of fixed points the
+    search found; holds iff it is 1 (none found fails: the corollary also claims existence)."""
+    points = find_fixed_points(problem, n_starts=n_starts, seed=seed)
+    return _check("Corollary 1", len(points), 1.0, {"λ < 1": contraction_condition(c)},
+                  f"{len(points)} fixed point(s) found; λ = {c.lam:.6g}", kind="equal")
+
+
+def proposition_2(problem, algorithm, theta_star, iterations: int = 5, tol: float = 1e-8) -> TheoremCheck:
+    """Proposition 2: started at a fixed point θ*, DAgger/IG/MIG stay there. measured = max_n ‖θ_n − θ*‖.
+
+    The bound is the numerical tolerance ``tol``·(1 + ‖θ*‖) (exactly 0 in exact arithmetic).
+    Hypothesis: θ* is a fixed point (‖F(θ*) − θ*‖ ≤ ``tol``·(1 + ‖θ*‖)).
+    """
+    x = np.asarray(theta_star, dtype=float)
+    result = _run(problem, algorithm, iterations, theta1=x)
+    drift = float(np.max(np.linalg.norm(result.thetas - x, axis=1)))
+    return _check("Proposition 2", drift, tol * (1 + float(np.linalg.norm(x))),
+                  {"θ* is a fixed point": _is_fixed_point(problem, x, tol)},
+                  f"{algorithm.name}, {iterations} iterations from θ*")
+
+
+def theorem_1(problem, result, theta_star, c: TheoryConstants) -> TheoremCheck:
+    """Theorem 1 (sublinear R_D ⇒ a subsequence converges to θ*), quantitatively through the merit v.
+
+    v(θ) ≥ (α/2)‖θ − F(θ)‖² and ‖θ − θ*‖ ≤ ‖θ − F(θ)‖/(1 − λ), so ‖θ − θ*‖ ≤ √(2v(θ)/α)/(1 − λ): the
+    level sets Ω_δ of v shrink to θ*. Checked at every θ_n of the run (worst ratio reported).
+    """
+    x = np.asarray(theta_star, dtype=float)
+    hyp = {"λ < 1": contraction_condition(c), "θ* is a fixed point": _is_fixed_point(problem, x)}
+    checks = []
+    for th in result.thetas:
+        v = merit(problem, th)
+        bound = math.sqrt(2 * v / c.alpha) / (1 - c.lam) if hyp["λ < 1"] else math.inf
+        checks.append(_check("Theorem 1", float(np.linalg.norm(th - x)), bound, hyp))
+    return _worst(checks, "Theorem 1", "‖θ_n − θ*‖ ≤ √(2v(θ_n)/α)/(1 − λ), worst n")
+
+
+def theorem_1_converse(problem, result, theta_star, c: TheoryConstants) -> TheoremCheck:
+    """Theorem 1, converse (θ_n → θ* ⇒ sublinear R_D): v(θ) ≤ G(1 + λ)‖θ − θ*‖ (v is Lipschitz at θ*).
+
+    v(θ) = f_θ(θ) − f_θ(F(θ)) ≤ G‖θ − F(θ)‖ and ‖θ − F(θ)‖ ≤ ‖θ − θ*‖ + ‖F(θ*) − F(θ)‖ ≤ (1 + λ)‖θ − θ*‖
+    (Proposition 1), so r_n = v(θ_n) → 0 when θ_n → θ* and R_D/N → 0. measured v(θ_n) (an exact
+    argmin), bound from the distance to θ*; checked at every θ_n (worst ratio). Any λ.
+    """
+    x = np.asarray(theta_star, dtype=float)
+    hyp = {"θ* is a fixed point": _is_fixed_point(problem, x)}
+    checks = [_check("Theorem 1 (converse)", merit(problem, th), c.G * (1 + c.lam) * float(np.linalg.norm(th - x)),
+                     hyp) for th in result.thetas]
+    return _worst(checks, "Theorem 1 (converse)", "v(θ_n) ≤ G(1 + λ)‖θ_n − θ*‖, worst n")
+
+
+def best_iterate(problem, result, theta_star, c: TheoryConstants) -> TheoremCheck:
+    """The remark after Theorem 1: θ̂_N = argmin_{θ∈{θ_1..θ_N}} v(θ) converges to θ* when R_D is sublinear.
+
+    Quantitatively: v(θ̂_N) ≤ R_D(N)/N (a minimum is at most the mean, r_n = v(θ_n)), and Theorem 1's
+    ‖θ − θ*‖ ≤ √(2v(θ)/α)/(1 − λ) give ‖θ̂_N − θ*‖ ≤ √(2R_D(N)/(Nα))/(1 − λ). measured ‖θ̂_N − θ*‖ for
+    every prefix N of the run (worst ratio); hypothesis λ < 1.
+    """
+    x = np.asarray(theta_star, dtype=float)
+    hyp = {"λ < 1": contraction_condition(c), "θ* is a fixed point": _is_fixed_point(problem, x)}
+    v = np.array([merit(problem, th) for th in result.thetas])
+    rd = np.cumsum(result.regrets)
+    checks = []
+    for N in range(1, len(v) + 1):
+        best = int(np.argmin(v[:N]))
+        bound = math.sqrt(2 * max(rd[N - 1], 0.0) / (N * c.alpha)) / (1 - c.lam) if hyp["λ < 1"] else math.inf
+        checks.append(_check("Best iterate (remark)", float(np.linalg.norm(result.thetas[best] - x)), bound, hyp,
+                             f"N = {N}, θ̂_N = θ_{best + 1}"))
+    return _worst(checks, "Best iterate (remark)", "‖θ̂_N − θ*‖ ≤ √(2R_D(N)/(Nα))/(1 − λ), worst N")

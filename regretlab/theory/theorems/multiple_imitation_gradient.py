@@ -1,0 +1,101 @@
+"""Section 6.4, Multiple Imitation Gradient: Theorem 4's regret bound, its convergence claim and
+Lemma 7's halving of ‖θ_n − θ*_n‖ per iteration."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...errors import InputError
+from .check import TheoremCheck, _check, _convergence_checks, _is_run_of, _run, _worst, interior_optima
+from .conditions import (LOG4, TheoryConstants, multiple_imitation_gradient_bound, multiple_imitation_gradient_condition,
+                         multiple_imitation_gradient_denominator, multiple_imitation_gradient_eta_max,
+                         multiple_imitation_gradient_factor, multiple_imitation_gradient_K)
+
+#: MIG uses this fraction of the theorem's strict upper limit on η by default
+MIG_ETA_FRACTION = 0.5
+
+
+def _mig_eta(c: TheoryConstants, eta: float | None) -> float:
+    eta_max = multiple_imitation_gradient_eta_max(c)
+    eta = MIG_ETA_FRACTION * eta_max if eta is None else eta
+    if not 0 < eta < eta_max:
+        raise InputError(f"Theorem 4 needs 0 < η < {eta_max:.6g}, got {eta}")
+    return eta
+
+
+def _mig_hypotheses(problem, result, c: TheoryConstants, eta: float, inner_steps: int) -> dict:
+    return {"λ < 1 and λ log 4 < ψ^{3/2}": multiple_imitation_gradient_condition(c),
+            "η < η_max": eta < multiple_imitation_gradient_eta_max(c),
+            "a MIG run with η and K = ⌈(1/η + α) log 4/(2α)⌉": _is_run_of(result, "mig", eta, inner_steps)
+            and inner_steps == multiple_imitation_gradient_K(c, eta),
+            "interior optima (Assumption 3)": interior_optima(problem, result.theta_stars)}
+
+
+def multiple_imitation_gradient_theorem(problem, c: TheoryConstants, iterations: int = 100,
+                                        eta: float | None = None, theta1=None) -> TheoremCheck:
+    """Theorem 4: λ < 1, λ log 4 < ψ^{3/2}, η < η_max and K = ⌈(1/η + α) log 4/(2α)⌉ ⇒
+    R_D ≤ γD²/(1 − 4β²η²γ³K²/α³). Runs MIG (K steps of size η each); measured = R_D.
+
+    Applicable only when every θ*_n of the run is interior (Assumption 3): the proof's last step
+    f_n(θ_n) − f_n(θ*_n) ≤ (γ/2)‖θ_n − θ*_n‖² needs ∇f_n(θ*_n) = 0, and with θ*_n at a corner of Θ
+    the bound does fail (theory_checks --full finds such a system). Status "undefined" when the
+    denominator is ≤ 0 although the conditions hold (the ceiling in K;
+    :func:`multiple_imitation_gradient_denominator`).
+    """
+    from ...algorithms import MultipleImitationGradient
+
+    if not multiple_imitation_gradient_condition(c):
+        return _check("Multiple Imitation Gradient theorem", math.nan, math.inf,
+                      {"λ < 1 and λ log 4 < ψ^{3/2}": False},
+                      f"conditions fail: λ log 4 = {c.lam * LOG4:.4g}, ψ^1.5 = {c.psi ** 1.5:.4g}")
+    eta = _mig_eta(c, eta)
+    K = multiple_imitation_gradient_K(c, eta)
+    result = _run(problem, MultipleImitationGradient(eta, K), iterations, theta1=theta1)
+    denom = multiple_imitation_gradient_denominator(c, eta, K)
+    return _check("Multiple Imitation Gradient theorem", result.dynamic_regret,
+                  multiple_imitation_gradient_bound(c, eta, K), _mig_hypotheses(problem, result, c, eta, K),
+                  f"η = {eta:.6g} (< {multiple_imitation_gradient_eta_max(c):.6g}), K = {K}, N = {iterations}, "
+                  f"1 − 4β²η²γ³K²/α³ = {denom:.4g}" + (" ≤ 0: bound undefined" if denom <= 0 else ""))
+
+
+def multiple_imitation_gradient_convergence(problem, c: TheoryConstants, theta_star, iterations: int = 100,
+                                            eta: float | None = None, theta1=None) -> list[TheoremCheck]:
+    """Theorem 4's second claim: f_n(θ_n) − f_n(θ*_n) → 0 and θ_n converges (to the fixed point θ*).
+
+    From the proof: ‖θ_{n+1} − θ*_n‖ ≤ ½‖θ_n − θ*_n‖ (Lemma 7), ‖θ*_{n+1} − θ*_n‖ ≤ (βηγK/α)‖θ_n − θ*_n‖
+    and ‖θ_{n+1} − θ_n‖ ≤ ηγK‖θ_n − θ*_n‖, so q = ½ + βηγK/α; the proof needs 1 > 2βηγK/α (q < 1),
+    which it says the condition on η ensures — where it does not, the bounds are undefined. Two checks
+    (regret, iterates), worst n each.
+    """
+    from ...algorithms import MultipleImitationGradient
+
+    if not multiple_imitation_gradient_condition(c):
+        return [_check("Multiple Imitation Gradient convergence", math.nan, math.inf,
+                       {"λ < 1 and λ log 4 < ψ^{3/2}": False})]
+    eta = _mig_eta(c, eta)
+    K = multiple_imitation_gradient_K(c, eta)
+    result = _run(problem, MultipleImitationGradient(eta, K), iterations, theta1=theta1)
+    return _convergence_checks("Multiple Imitation Gradient convergence", problem, result, theta_star, c,
+                               multiple_imitation_gradient_factor(c, eta, K), eta * c.gamma * K,
+                               _mig_hypotheses(problem, result, c, eta, K))
+
+
+def mig_halving(problem, result, c: TheoryConstants) -> TheoremCheck:
+    """Lemma 7's intermediate result: ‖θ_{n+1} − θ*_n‖ ≤ ½‖θ_n − θ*_n‖ for MIG with η < 1/γ and
+    K ≥ ⌈(1/η + α) log 4/(2α)⌉ (K applications of Lemma 6; no interior optimum needed). Worst n of the
+    run; iterations with ‖θ_n − θ*_n‖ at the solver's accuracy are skipped."""
+    a = result.algorithm or {}
+    eta, K = a.get("eta"), a.get("K")
+    hyp = {"a MIG run without AOR": _is_run_of(result, "mig") and not a.get("divide_eta_by_K"),
+           "η < 1/γ": eta is not None and eta < 1 / c.gamma,
+           "K ≥ ⌈(1/η + α) log 4/(2α)⌉": eta is not None and K is not None and eta > 0
+           and K >= multiple_imitation_gradient_K(c, eta)}
+    T, S = result.thetas, result.theta_stars
+    scale = 1e-9 * (1 + float(np.max(np.abs(S))))
+    checks = [_check("MIG halving", float(np.linalg.norm(T[n + 1] - S[n])), 0.5 * float(np.linalg.norm(T[n] - S[n])),
+                     hyp, f"n = {n + 1}") for n in range(len(T) - 1) if np.linalg.norm(T[n] - S[n]) > scale]
+    if not checks:
+        return _check("MIG halving", 0.0, 0.0, hyp, "every θ_n is already at θ*_n")
+    return _worst(checks, "MIG halving", f"‖θ_(n+1) − θ*_n‖ ≤ ½‖θ_n − θ*_n‖, η = {eta:.4g}, K = {K}, worst n")
