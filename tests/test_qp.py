@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from regretlab.errors import NotStronglyConvexError
 from regretlab.qp import minimize_quadratic, projected_gradient_residual, solve_box, _solve_box_bvls
 from regretlab.sets import Ball, Box, Free
+from regretlab.testing.strategies import quadratics, theta_sets
 
 
 def random_qp(seed, d, condition=1e3):
@@ -56,16 +57,10 @@ def objective(H, b, x):
 
 
 @settings(max_examples=40, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), d=st.integers(1, 12), kind=st.sampled_from(["box", "ball", "free"]))
-def test_exact_argmin_matches_independent_solvers(seed, d, kind):
-    H, b, rng = random_qp(seed, d)
-    if kind == "box":
-        lower = rng.uniform(-2, 0.5, d)
-        theta_set = Box(lower, lower + rng.uniform(0.1, 2, d))
-    elif kind == "ball":
-        theta_set = Ball(rng.standard_normal(d), rng.uniform(0.1, 3))
-    else:
-        theta_set = Free(d)
+@given(st.data())
+def test_exact_argmin_matches_independent_solvers(data):
+    H, b = data.draw(quadratics(max_dim=12, max_condition=1e3))
+    theta_set = data.draw(theta_sets(len(b)))
     x, method, _ = minimize_quadratic(H, b, theta_set)
     assert theta_set.contains(x, tol=1e-12)
     lipschitz = float(np.abs(H).sum(axis=1).max())
@@ -76,7 +71,7 @@ def test_exact_argmin_matches_independent_solvers(seed, d, kind):
     # (λ_min/2)‖ref − x‖² ≤ q(ref) − q(x), so the two agree as far as the reference's accuracy allows
     lam_min = np.linalg.eigvalsh(H)[0]
     scale = 1.0 + abs(objective(H, b, ref))
-    refs = [ref] if kind == "free" else [ref, theta_set.project(scipy_reference(H, b, theta_set))]
+    refs = [ref] if isinstance(theta_set, Free) else [ref, theta_set.project(scipy_reference(H, b, theta_set))]
     for r in refs:
         gap = objective(H, b, r) - objective(H, b, x)
         assert gap >= -1e-10 * scale
@@ -84,11 +79,11 @@ def test_exact_argmin_matches_independent_solvers(seed, d, kind):
 
 
 @settings(max_examples=25, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), d=st.integers(2, 10))
-def test_active_set_and_bvls_fallback_agree(seed, d):
-    H, b, rng = random_qp(seed, d, condition=1e4)
-    lower = rng.uniform(-1, 0, d)
-    upper = lower + rng.uniform(0.05, 1, d)
+@given(st.data())
+def test_active_set_and_bvls_fallback_agree(data):
+    H, b = data.draw(quadratics(max_dim=10, max_condition=1e4, min_dim=2))
+    box = data.draw(theta_sets(len(b), kinds=("box",)))
+    lower, upper = box.lower, box.upper
     x_pdas, _ = solve_box(H, b, lower, upper)
     x_bvls = _solve_box_bvls(H, b, lower, upper)
     assert np.allclose(x_pdas, x_bvls, atol=1e-10 * (1 + np.abs(x_bvls).max()))

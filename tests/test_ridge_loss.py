@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from regretlab.errors import InputError
 from regretlab.losses import RidgeLoss, RidgeStats
+from regretlab.testing.strategies import regression_data
 
 
 def data(seed, n, m, p):
@@ -23,12 +24,12 @@ def direct_value(S, U, theta_matrix, alpha, c):
 
 
 @settings(max_examples=30, deadline=None)
-@given(seed=st.integers(0, 2**31), n=st.integers(1, 30), m=st.integers(1, 4), p=st.integers(1, 3),
-       alpha=st.floats(0.01, 5.0), c=st.sampled_from([1.0, 0.1]))
-def test_value_grad_hessian(seed, n, m, p, alpha, c):
-    S, U, rng = data(seed, n, m, p)
+@given(sux=regression_data(), alpha=st.floats(0.01, 5.0), c=st.sampled_from([1.0, 0.1]))
+def test_value_grad_hessian(sux, alpha, c):
+    S, U, X = sux
+    m, p = S.shape[1], U.shape[1]
     loss = RidgeLoss.from_data(S, U, alpha, weight=c)
-    x = rng.standard_normal(m * p)
+    x = X[0]
     theta = x.reshape(m, p)  # row-major: x[i*p + j] = θ[i, j]
     assert loss.value(x) == pytest.approx(direct_value(S, U, theta, alpha, c), rel=1e-10, abs=1e-10)
     eps = 1e-6
@@ -42,13 +43,12 @@ def test_value_grad_hessian(seed, n, m, p, alpha, c):
 
 
 @settings(max_examples=30, deadline=None)
-@given(seed=st.integers(0, 2**31), n=st.integers(2, 30), m=st.integers(1, 4), p=st.integers(1, 3))
-def test_declared_constants_bound_secants(seed, n, m, p):
+@given(regression_data(min_samples=2, points=10))
+def test_declared_constants_bound_secants(sux):
     """Assumptions 1–2 for the declared α_f, γ_f: α_f‖Δ‖² ≤ ⟨∇f(x)−∇f(y), Δ⟩ ≤ γ_f‖Δ‖²."""
-    S, U, rng = data(seed, n, m, p)
-    loss = RidgeLoss.from_data(S, U, 0.3, weight=1.0 / n)
-    for _ in range(5):
-        x, y = rng.standard_normal((2, m * p)) * 3
+    S, U, X = sux
+    loss = RidgeLoss.from_data(S, U, 0.3, weight=1.0 / len(S))
+    for x, y in zip(X[::2], X[1::2]):
         delta = x - y
         inner = (loss.grad(x) - loss.grad(y)) @ delta
         assert loss.strong_convexity * (delta @ delta) <= inner * (1 + 1e-10) + 1e-12

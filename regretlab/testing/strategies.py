@@ -1,10 +1,12 @@
-"""Random linear systems, sets Θ and convex losses for property tests — hypothesis strategies.
+"""Random linear systems, quadratics, sets Θ and convex losses for property tests — hypothesis strategies.
 
-:func:`random_system` draws (A, B, K) and a :class:`LinearSystem` deterministically from a numpy
-``Generator``: A with a prescribed spectral radius (stable < 1 or unstable > 1), B generic, and an LQR
-supervisor K = −(R + BᵀPB)⁻¹BᵀPA (stabilizing; :func:`~regretlab.problems.linear.lqr_supervisor`), Θ a box (or a
-ball) around the supervisor's gain θ_sup = Kᵀ. The hypothesis strategies wrap it (hypothesis draws
-the sizes, the kind and a seed), so users can test their own claims the same way:
+The hypothesis strategies draw every number as an array with ``hypothesis.extra.numpy`` (no seed handed to
+numpy), so a failing example shrinks to a small, readable one: :func:`linear_systems` (A with a drawn
+spectral radius — stable < 1 or unstable > 1 —, B, s₁, k, α, Θ a box or a ball around the supervisor's
+gain θ_sup = Kᵀ, θ₁ in Θ; K = −(R + BᵀPB)⁻¹BᵀPA by :func:`~regretlab.problems.linear.lqr_supervisor`),
+:func:`scalar_systems`, :func:`abk_triples`, :func:`float_arrays`, :func:`spd_matrices` and :func:`quadratics` (H ≻ 0 of a
+drawn condition number and b), :func:`regression_data`, :func:`theta_sets` and :func:`points_in`. Users can test their own claims
+the same way:
 
     from hypothesis import given
     from regretlab.testing.strategies import linear_systems
@@ -15,12 +17,15 @@ the sizes, the kind and a seed), so users can test their own claims the same way
 ``kinds``: "stable" (ρ(A) < 1), "unstable" (ρ(A) > 1, Θ may contain unstable closed loops) and
 "regularized" (a large ridge weight, where the theorems' conditions tend to hold).
 
-:func:`theta_sets` and :func:`convex_losses` draw sets Θ and the logistic, Huber and hinge losses from
+:func:`convex_losses` draws the logistic, Huber and hinge losses from
 arrays (``hypothesis.extra.numpy``), e.g. with the conformance suite:
 
     @given(convex_losses(), st.integers(0, 100))
     def test_my_loss_claim(loss, seed):
         check_loss(loss, seed=seed)
+
+:func:`random_system` draws the same kind of system from a numpy ``Generator`` instead (a family of
+systems indexed by a seed, as ``python -m theory_checks`` and the benchmarks use).
 """
 
 from __future__ import annotations
@@ -34,11 +39,15 @@ from ..sets import Ball, Box
 KINDS = ("stable", "unstable", "regularized")
 
 
+def with_radius(M: np.ndarray, radius: float) -> np.ndarray:
+    """M scaled to spectral radius ``radius`` (``radius``·I when ρ(M) = 0, e.g. a shrunk all-zero M)."""
+    rho = float(np.max(np.abs(np.linalg.eigvals(M))))
+    return M * (radius / rho) if rho > 0 else np.eye(len(M)) * radius
+
+
 def matrix_with_radius(rng, m: int, radius: float) -> np.ndarray:
     """A random m × m matrix scaled to spectral radius ``radius``."""
-    A = rng.normal(size=(m, m))
-    rho = float(np.max(np.abs(np.linalg.eigvals(A))))
-    return A * (radius / rho) if rho > 0 else np.eye(m) * radius
+    return with_radius(rng.normal(size=(m, m)), radius)
 
 
 def random_abk(rng, m: int, p: int, kind: str = "stable") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -99,54 +108,154 @@ def dims(max_dim: int = 6):
 
 
 # -- hypothesis strategies (hypothesis is imported lazily: it is a test dependency) -------------
-def abk_triples(max_m: int = 4, max_p: int = 2, kinds=KINDS):
-    """Strategy of (A, B, K) triples (see :func:`random_abk`)."""
+def _finite(low: float, high: float):
+    """Strategy of floats in [low, high]: no NaN, no infinity, no subnormal."""
     from hypothesis import strategies as st
 
-    return st.tuples(st.integers(1, max_m), st.integers(1, max_p), st.sampled_from(list(kinds)),
-                     st.integers(0, 2 ** 32 - 1)).map(
-        lambda t: random_abk(np.random.default_rng(t[3]), t[0], t[1], t[2]))
+    return st.floats(low, high, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 
 
-def linear_systems(max_dim: int = 6, kinds=KINDS, set_kinds=("box",), max_steps: int = 30, **kwargs):
-    """Strategy of :class:`LinearSystem` from scalar (d = 1) to d = ``max_dim`` (see :func:`random_system`)."""
+def float_arrays(shape, low: float, high: float):
+    """Strategy of float64 arrays of ``shape`` with finite entries in [low, high] (``hypothesis.extra.numpy``)."""
+    from hypothesis.extra import numpy as hnp
+
+    return hnp.arrays(np.float64, shape, elements=_finite(low, high))
+
+
+def _radius(kind: str):
+    """Strategy of ρ(A): [0.3, 0.95] ("stable", "regularized") or [1.02, 1.25] ("unstable")."""
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    return _finite(1.02, 1.25) if kind == "unstable" else _finite(0.3, 0.95)
+
+
+def _abk(draw, m: int, p: int, kind: str):
+    """(A, B, K) drawn as arrays: A of the kind's spectral radius, B ∈ [−1, 1]^{m×p}/2, the LQR gain K
+    (a drawn small gain when the Riccati equation has no stabilizing solution)."""
+    A = with_radius(draw(float_arrays((m, m), -1.0, 1.0)), draw(_radius(kind)))
+    B = 0.5 * draw(float_arrays((m, p), -1.0, 1.0))
+    try:
+        K = lqr_supervisor(A, B)
+    except InputError:
+        K = 0.1 * draw(float_arrays((p, m), -1.0, 1.0))
+    return A, B, K
+
+
+def abk_triples(max_m: int = 4, max_p: int = 2, kinds=KINDS):
+    """Strategy of (A, B, K) triples: A with a drawn spectral radius of the kind, B, and the LQR gain K."""
+    from hypothesis import strategies as st
+
+    @st.composite
+    def triple(draw):
+        m, p, kind = draw(st.integers(1, max_m)), draw(st.integers(1, max_p)), draw(st.sampled_from(list(kinds)))
+        return _abk(draw, m, p, kind)
+
+    return triple()
+
+
+def linear_systems(max_dim: int = 6, kinds=KINDS, set_kinds=("box",), max_steps: int = 30, alpha: float | None = None,
+                   width: float | None = None, reduction: str = "mean", offset: bool = True):
+    """Strategy of :class:`LinearSystem` from scalar (d = 1) to d = ``max_dim``, every number drawn as an array.
+
+    Parameters
+    ----------
+    max_dim : int, default 6
+        The largest dimension d = m·p of θ.
+    kinds : sequence of str, default ("stable", "unstable", "regularized")
+        Which kinds of system to draw (see the module docstring).
+    set_kinds : sequence of str, default ("box",)
+        "box" and/or "ball": the shape of Θ.
+    max_steps : int, default 30
+        The largest number of rollout steps N (at least 2 are drawn).
+    alpha : float, optional
+        The ridge weight; drawn log-uniformly in [0.02, 2] ([20, 200] for "regularized") when omitted.
+    width : float, optional
+        Θ's half-width relative to 1 + |θ_sup| (per coordinate); drawn in [0.05, 0.4] when omitted.
+    reduction : {"mean", "sum"}, default "mean"
+        The loss weight c = 1/N or 1.
+    offset : bool, default True
+        Whether the supervisor has an offset k ∈ [−0.2, 0.2]^p (u* = Ks + k).
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+        Of :class:`~regretlab.problems.linear.LinearSystem`, shrinking towards small, plain systems.
+    """
     from hypothesis import strategies as st
 
     pairs = dims(max_dim)
 
-    def build(t):
-        (m, p), kind, set_kind, steps, seed = t
-        return random_system(np.random.default_rng(seed), m, p, kind=kind, steps=steps, set_kind=set_kind, **kwargs)
+    @st.composite
+    def system(draw):
+        m, p = draw(st.sampled_from(pairs))
+        kind, set_kind = draw(st.sampled_from(list(kinds))), draw(st.sampled_from(list(set_kinds)))
+        steps = draw(st.integers(2, max_steps))
+        A, B, K = _abk(draw, m, p, kind)
+        low, high = (np.log(20.0), np.log(200.0)) if kind == "regularized" else (np.log(0.02), np.log(2.0))
+        a = float(np.exp(draw(_finite(low, high)))) if alpha is None else alpha
+        theta_sup, d = K.T.ravel(), m * p
+        half = (draw(_finite(0.05, 0.4)) if width is None else width) * (1 + np.abs(theta_sup))
+        s1 = draw(float_arrays(m, -2.0, 2.0))
+        k = 0.1 * draw(float_arrays(p, -2.0, 2.0)) if offset else np.zeros(p)
+        unit = draw(float_arrays(d, 0.0, 1.0))  # θ₁'s place in Θ
+        if set_kind == "box":
+            ts = Box(theta_sup - half, theta_sup + half)
+            theta1 = ts.lower + unit * (ts.upper - ts.lower)
+        elif set_kind == "ball":
+            ts = Ball(theta_sup, float(np.min(half)))
+            theta1 = theta_sup + ts.radius * (2 * unit - 1) / np.sqrt(d)
+        else:
+            raise ValueError(f"set_kind must be 'box' or 'ball', got {set_kind!r}")
+        return LinearSystem(A, B, K, s1, steps, k=k, alpha=a, reduction=reduction, theta_set=ts, theta1=theta1)
 
-    return st.tuples(st.sampled_from(pairs), st.sampled_from(list(kinds)), st.sampled_from(list(set_kinds)),
-                     st.integers(2, max_steps), st.integers(0, 2 ** 32 - 1)).map(build)
+    return system()
 
 
 def scalar_systems(kinds=KINDS, **kwargs):
-    """Strategy of scalar systems (m = p = 1)."""
+    """Strategy of scalar systems (m = p = 1); keywords as :func:`linear_systems`."""
     return linear_systems(max_dim=1, kinds=kinds, **kwargs)
 
 
-def points_in(theta_set, n: int):
-    """Strategy of ``n`` points of a box or ball Θ as an (n, d) array, drawn with
-    ``hypothesis.extra.numpy`` (coordinates in the unit cube mapped onto Θ), so that shrinking works."""
-    from hypothesis import strategies as st
-    from hypothesis.extra import numpy as hnp
-
-    d = theta_set.dim
-    unit = hnp.arrays(np.float64, (n, d), elements=st.floats(0.0, 1.0, allow_nan=False, allow_infinity=False))
-    if isinstance(theta_set, Box):
-        return unit.map(lambda u: theta_set.lower + u * (theta_set.upper - theta_set.lower))
-    if isinstance(theta_set, Ball):
-        # the cube [−1, 1]^d scaled into the ball of the same centre: θ = c + r u/√d, u ∈ [−1, 1]^d
-        return unit.map(lambda u: theta_set.center + theta_set.radius * (2 * u - 1) / np.sqrt(d))
-    raise TypeError(f"points_in needs a box or a ball, got {type(theta_set).__name__}")
-
-
-def _finite(low: float, high: float):
+def spd_matrices(dim: int, max_condition: float = 1e3):
+    """Strategy of symmetric positive definite d × d matrices H = Q diag(λ) Qᵀ: Q orthogonal (the QR factor
+    of a drawn matrix), λ_min ∈ [0.1, 10] and condition number λ_max/λ_min ∈ [1, ``max_condition``]."""
     from hypothesis import strategies as st
 
-    return st.floats(low, high, allow_nan=False, allow_infinity=False, allow_subnormal=False)
+    @st.composite
+    def spd(draw):
+        Q, _ = np.linalg.qr(draw(float_arrays((dim, dim), -1.0, 1.0)))
+        logs = np.sort(draw(float_arrays(dim, 0.0, 1.0))) * np.log(max_condition)
+        eig = draw(_finite(0.1, 10.0)) * np.exp(logs - logs[0])
+        H = (Q * eig) @ Q.T
+        return 0.5 * (H + H.T)
+
+    return spd()
+
+
+def quadratics(max_dim: int = 12, max_condition: float = 1e3, min_dim: int = 1):
+    """Strategy of (H, b) for q(x) = ½xᵀHx − bᵀx: H from :func:`spd_matrices`, b ∈ [−30, 30]^d."""
+    from hypothesis import strategies as st
+
+    @st.composite
+    def quadratic(draw):
+        d = draw(st.integers(min_dim, max_dim))
+        return draw(spd_matrices(d, max_condition)), draw(float_arrays(d, -30.0, 30.0))
+
+    return quadratic()
+
+
+def regression_data(min_samples: int = 1, max_samples: int = 30, max_m: int = 4, max_p: int = 3, points: int = 1):
+    """Strategy of (S, U, X): states S (n × m), labels U (n × p) and ``points`` points X (rows in R^{mp}),
+    entries in [−3, 3], drawn as arrays — the data of a ridge loss and where to evaluate it."""
+    from hypothesis import strategies as st
+
+    @st.composite
+    def data(draw):
+        n, m, p = draw(st.integers(min_samples, max_samples)), draw(st.integers(1, max_m)), draw(st.integers(1, max_p))
+        return (draw(float_arrays((n, m), -3.0, 3.0)), draw(float_arrays((n, p), -3.0, 3.0)),
+                draw(float_arrays((points, m * p), -3.0, 3.0)))
+
+    return data()
 
 
 def theta_sets(dim: int, kinds=("free", "box", "ball")):
@@ -165,19 +274,31 @@ def theta_sets(dim: int, kinds=("free", "box", "ball")):
         Of :class:`~regretlab.sets.Free`, :class:`~regretlab.sets.Box` and :class:`~regretlab.sets.Ball`.
     """
     from hypothesis import strategies as st
-    from hypothesis.extra import numpy as hnp
 
     from ..sets import Free
 
-    def vector(low, high):
-        return hnp.arrays(np.float64, dim, elements=_finite(low, high))
-
     options = {
         "free": st.just(Free(dim)),
-        "box": st.tuples(vector(-1.5, 0.2), vector(0.1, 1.5)).map(lambda t: Box(t[0], t[0] + t[1])),
-        "ball": st.tuples(vector(-0.5, 0.5), _finite(0.1, 1.5)).map(lambda t: Ball(t[0], t[1])),
+        "box": st.tuples(float_arrays(dim, -1.5, 0.2), float_arrays(dim, 0.1, 1.5)).map(lambda t: Box(t[0], t[0] + t[1])),
+        "ball": st.tuples(float_arrays(dim, -0.5, 0.5), _finite(0.1, 1.5)).map(lambda t: Ball(t[0], t[1])),
     }
     return st.one_of(*(options[kind] for kind in kinds))
+
+
+def points_in(theta_set, n: int):
+    """Strategy of ``n`` points of a box or ball Θ as an (n, d) array, drawn with
+    ``hypothesis.extra.numpy`` (coordinates in the unit cube mapped onto Θ), so that shrinking works."""
+    from hypothesis import strategies as st
+    from hypothesis.extra import numpy as hnp
+
+    d = theta_set.dim
+    unit = hnp.arrays(np.float64, (n, d), elements=st.floats(0.0, 1.0, allow_nan=False, allow_infinity=False))
+    if isinstance(theta_set, Box):
+        return unit.map(lambda u: theta_set.lower + u * (theta_set.upper - theta_set.lower))
+    if isinstance(theta_set, Ball):
+        # the cube [−1, 1]^d scaled into the ball of the same centre: θ = c + r u/√d, u ∈ [−1, 1]^d
+        return unit.map(lambda u: theta_set.center + theta_set.radius * (2 * u - 1) / np.sqrt(d))
+    raise TypeError(f"points_in needs a box or a ball, got {type(theta_set).__name__}")
 
 
 def convex_losses(kinds=("logistic", "huber", "hinge"), max_samples: int = 14, max_dim: int = 4):
