@@ -154,7 +154,7 @@ def abk_triples(max_m: int = 4, max_p: int = 2, kinds=KINDS):
 
 
 def linear_systems(max_dim: int = 6, kinds=KINDS, set_kinds=("box",), max_steps: int = 30, alpha: float | None = None,
-                   width: float | None = None, reduction: str = "mean", offset: bool = True):
+                   width: float | None = None, reduction: str = "mean", offset: bool = True, noise: float = 0.0):
     """Strategy of :class:`LinearSystem` from scalar (d = 1) to d = ``max_dim``, every number drawn as an array.
 
     Parameters
@@ -175,6 +175,10 @@ def linear_systems(max_dim: int = 6, kinds=KINDS, set_kinds=("box",), max_steps:
         The loss weight c = 1/N or 1.
     offset : bool, default True
         Whether the supervisor has an offset k ∈ [−0.2, 0.2]^p (u* = Ks + k).
+    noise : float, default 0.0
+        > 0 adds Gaussian noise (docs/system-format.md, ``[noise]``): W = noise·(LLᵀ/m + I/10) and
+        s1_cov = noise·(L₁L₁ᵀ/m + I/10) with L, L₁ ∈ [−2, 2]^{m×m} drawn as arrays (positive definite
+        even where L shrinks to 0).
 
     Returns
     -------
@@ -206,7 +210,12 @@ def linear_systems(max_dim: int = 6, kinds=KINDS, set_kinds=("box",), max_steps:
             theta1 = theta_sup + ts.radius * (2 * unit - 1) / np.sqrt(d)
         else:
             raise ValueError(f"set_kind must be 'box' or 'ball', got {set_kind!r}")
-        return LinearSystem(A, B, K, s1, steps, k=k, alpha=a, reduction=reduction, theta_set=ts, theta1=theta1)
+        W = s1_cov = None
+        if noise > 0:
+            L, L1 = draw(float_arrays((m, m), -2.0, 2.0)), draw(float_arrays((m, m), -2.0, 2.0))
+            W, s1_cov = (noise * (M @ M.T / m + 0.1 * np.eye(m)) for M in (L, L1))
+        return LinearSystem(A, B, K, s1, steps, k=k, alpha=a, reduction=reduction, theta_set=ts, theta1=theta1,
+                            W=W, s1_cov=s1_cov)
 
     return system()
 
