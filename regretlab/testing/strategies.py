@@ -115,11 +115,17 @@ def _finite(low: float, high: float):
     return st.floats(low, high, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 
 
+#: entries of magnitude below this are drawn as 0: systems stay in the range where double precision
+#: (and the rigorous bounds' outward rounding) is meaningful, and 0 itself, the shrink target, stays
+TINY = 1e-6
+
+
 def float_arrays(shape, low: float, high: float):
-    """Strategy of float64 arrays of ``shape`` with finite entries in [low, high] (``hypothesis.extra.numpy``)."""
+    """Strategy of float64 arrays of ``shape`` with finite entries in [low, high] (``hypothesis.extra.numpy``);
+    entries of magnitude below :data:`TINY` are 0."""
     from hypothesis.extra import numpy as hnp
 
-    return hnp.arrays(np.float64, shape, elements=_finite(low, high))
+    return hnp.arrays(np.float64, shape, elements=_finite(low, high)).map(lambda a: np.where(np.abs(a) < TINY, 0.0, a))
 
 
 def _radius(kind: str):
