@@ -146,3 +146,18 @@ def test_theory_check_families_include_noisy_systems():
         noisy = [spec.system for spec in family(mode) if spec.system.noisy]
         assert len(noisy) == NOISY[mode][0] >= 2
         assert all(np.linalg.eigvalsh(s.W)[0] > 0 for s in noisy)
+
+
+def test_check_at_ridge_weight_zero_refutes_without_noise_and_the_noisy_map_has_a_fixed_point():
+    """α = 0 on the line system: without noise `check` reports α = 0 (attained) and refutes every condition
+    (no crash); with W = 0.01 I (α certified > 0 above) F is single-valued and θ* = Kᵀ is its attracting fixed
+    point (u* is then imitated exactly)."""
+    from regretlab.theory.fixedpoint import describe_fixed_point, newton
+    from regretlab.theory.report import check_system
+
+    quiet = check_system(LinearSystem(**LINE), rel_tol=0.5)
+    assert quiet["constants"]["alpha"]["lower"] == quiet["constants"]["alpha"]["upper"] == 0.0
+    assert set(quiet["conditions"].values()) == {False} and quiet["fixed_points"] == []
+    noisy = LinearSystem(**LINE, W=0.01 * np.eye(2))
+    p = describe_fixed_point(noisy, newton(noisy).theta)
+    assert p.theta == pytest.approx([-0.3, 0.0], abs=1e-12) and p.residual < 1e-12 and p.attracting

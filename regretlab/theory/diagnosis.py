@@ -124,7 +124,7 @@ def diagnose(system, numeric, spectral: SpectralRange, failures=()) -> Diagnosis
         if not np.isfinite(peak):
             out.add(f"rollouts overflow: the states pass 1e150 under θ' = {_fmt_theta(theta)} (ρ = {rho:.4g}); "
                     "shrink Θ to stabilizing gains or reduce steps (N)")
-        elif kappa > ILL_CONDITIONED:
+        elif kappa > ILL_CONDITIONED and system.alpha > 0:
             out.add(f"states reach {peak:.2g} under θ' = {_fmt_theta(theta)} (ρ = {rho:.4g}): the Hessian "
                     f"∇²f_θ' has condition number {kappa:.2g} > {ILL_CONDITIONED:.0e}, so it is numerically "
                     f"singular although α = {system.alpha:g} > 0; shrink Θ or N")

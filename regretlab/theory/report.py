@@ -85,9 +85,10 @@ class TheoryReport:
 
     @property
     def safe_constants(self) -> T.TheoryConstants | None:
-        """The conservative constants (α lower, γ, β, G upper) when all are certified, else None."""
+        """The conservative constants (α lower, γ, β, G upper) when all are certified and α > 0, else None
+        (α = 0, e.g. ridge weight 0 and states on a subspace: Assumption 1 fails, no theorem applies)."""
         c = self.constants
-        if not all(c[k].certified for k in ("alpha", "gamma", "beta", "G")):
+        if not all(c[k].certified for k in ("alpha", "gamma", "beta", "G")) or not c["alpha"].lower > 0:
             return None
         return T.TheoryConstants(c["alpha"].lower, c["gamma"].upper, c["beta"].upper, c["G"].upper,
                                  _finite(self.system.theta_set.diameter) or math.inf)
@@ -257,6 +258,10 @@ def _conditions(system, c, lam) -> tuple[dict, dict]:
         for k in ("contraction", "imitation_gradient", "multiple_imitation_gradient"):
             out[k] = False
             why[k] = "Θ = R^d: β and γ are infinite (polynomial statistics) and D = ∞"
+        return out, why
+    if au is not None and au <= 0:  # attained λ_min(∇²f_θ') = 0: not strongly convex, λ = β/α = ∞
+        for k in ("contraction", "imitation_gradient", "multiple_imitation_gradient"):
+            out[k], why[k] = False, "refuted: α = 0 is attained (f_θ' is not strongly convex, Assumption 1 fails)"
         return out, why
     m = 1 + REFUTE_MARGIN
     # λ < 1
