@@ -177,7 +177,22 @@ def read_system_text(path) -> str:
 
 
 def load_system(path) -> LinearSystem:
-    """Parse a system TOML file (docs/system-format.md). Raises :class:`ConfigError` with the file name on any problem."""
+    """Parse a system TOML file (docs/system-format.md).
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file.
+
+    Returns
+    -------
+    LinearSystem
+
+    Raises
+    ------
+    ConfigError
+        With the file name, on any problem (unreadable, not TOML, a missing or invalid entry).
+    """
     text = read_system_text(path)
     try:
         doc = tomllib.loads(text)

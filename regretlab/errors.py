@@ -65,7 +65,17 @@ class SolverFailure(RegretlabError, RuntimeError):
 
 
 class RunAborted(RegretlabError):
-    """A run stopped early; ``result`` holds every iteration completed before the failure (nothing lost)."""
+    """A run stopped early; ``result`` holds every iteration completed before the failure (nothing lost).
+
+    Parameters
+    ----------
+    message : str
+        What stopped the run, at which iteration.
+    result : RunResult
+        The iterations completed before the failure (``completed`` is false).
+    cause : BaseException
+        The exception that stopped it (also ``__cause__``).
+    """
 
     def __init__(self, message: str, result, cause: BaseException):
         super().__init__(message)

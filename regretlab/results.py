@@ -211,7 +211,17 @@ class RunResult:
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def recorded(self, name: str) -> bool:
-        """Whether this run recorded the field ``name`` (optional fields exist only in some runs)."""
+        """Whether this run recorded the field ``name`` (optional fields exist only in some runs).
+
+        Parameters
+        ----------
+        name : str
+            A field of :data:`FIELDS` (e.g. ``"expected_loss"``).
+
+        Returns
+        -------
+        bool
+        """
         return any(f.name == name for f in self.fields)
 
     def __dir__(self):
@@ -254,7 +264,17 @@ class RunResult:
         return self.thetas[-1]
 
     def totals(self, contract_only: bool = False) -> dict:
-        """``{name: value}`` of :data:`TOTALS` (those defined for this run; only the contract's if asked)."""
+        """``{name: value}`` of :data:`TOTALS` (those defined for this run; only the contract's if asked).
+
+        Parameters
+        ----------
+        contract_only : bool, default False
+            Only the totals of the ``--json`` contract (docs/cli-json.md).
+
+        Returns
+        -------
+        dict
+        """
         out = {}
         for total in TOTALS:
             if contract_only and not total.contract:
@@ -321,7 +341,17 @@ class RunResult:
 
     @classmethod
     def from_dict(cls, doc: dict) -> "RunResult":
-        """Rebuild a result from :meth:`to_dict`'s output (refuses anything but ``regretlab.run/1``)."""
+        """Rebuild a result from :meth:`to_dict`'s output (refuses anything but ``regretlab.run/1``).
+
+        Parameters
+        ----------
+        doc : dict
+            The parsed ``result.json``.
+
+        Returns
+        -------
+        RunResult
+        """
         if doc.get("format") != RESULT_FORMAT:
             raise ValueError(f"not a regretlab run file (format = {doc.get('format')!r})")
         by_array = {f.array: f for f in FIELDS}
@@ -333,7 +363,20 @@ class RunResult:
                    sampling=doc.get("sampling"))
 
     def save(self, directory, table: str = "parquet") -> Path:
-        """Write ``result.json`` and ``records.parquet`` (or ``records.csv``) into ``directory``, atomically."""
+        """Write ``result.json`` and ``records.parquet`` (or ``records.csv``) into ``directory``, atomically.
+
+        Parameters
+        ----------
+        directory : str or Path
+            Where to write (created if missing); files already there are replaced whole or not at all.
+        table : {"parquet", "csv"}, default "parquet"
+            The format of the per-iteration table.
+
+        Returns
+        -------
+        Path
+            ``directory``.
+        """
         if table not in ("parquet", "csv"):
             raise ValueError(f"table must be 'parquet' or 'csv', got {table!r}")
         directory = Path(directory)
@@ -347,7 +390,17 @@ class RunResult:
 
     @classmethod
     def load(cls, directory) -> "RunResult":
-        """Read a result saved by :meth:`save` (from its JSON; no pickle)."""
+        """Read a result saved by :meth:`save` (from its JSON; no pickle).
+
+        Parameters
+        ----------
+        directory : str or Path
+            The directory :meth:`save` wrote, or its ``result.json``.
+
+        Returns
+        -------
+        RunResult
+        """
         path = Path(directory)
         path = path / "result.json" if path.is_dir() else path
         return cls.from_dict(json.loads(path.read_text(encoding="utf-8")))

@@ -39,7 +39,18 @@ class ThetaSet(ABC):
 
     @abstractmethod
     def project(self, theta: np.ndarray) -> np.ndarray:
-        """P_Θ(θ), the Euclidean projection onto Θ."""
+        """P_Θ(θ), the Euclidean projection onto Θ.
+
+        Parameters
+        ----------
+        theta : array_like
+            A flat vector of length ``dim``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The point of Θ nearest to θ (a new array).
+        """
 
     @property
     @abstractmethod
@@ -48,11 +59,34 @@ class ThetaSet(ABC):
 
     @abstractmethod
     def contains(self, theta: np.ndarray, tol: float = MEMBERSHIP_TOL) -> bool:
-        """Whether θ ∈ Θ up to ``tol`` (relative to the set's scale)."""
+        """Whether θ ∈ Θ up to ``tol`` (relative to the set's scale).
+
+        Parameters
+        ----------
+        theta : array_like
+            A flat vector of length ``dim``.
+        tol : float, default MEMBERSHIP_TOL
+            The slack allowed, relative to the set's scale (its bounds, its radius).
+
+        Returns
+        -------
+        bool
+        """
 
     @abstractmethod
     def cvxpy_constraints(self, var) -> list:
-        """The constraints ``var ∈ Θ`` as a list of cvxpy constraints."""
+        """The constraints ``var ∈ Θ`` as a list of cvxpy constraints.
+
+        Parameters
+        ----------
+        var : cvxpy.Variable
+            A vector variable of length ``dim``.
+
+        Returns
+        -------
+        list of cvxpy.Constraint
+            Empty for Θ = R^d.
+        """
 
     @abstractmethod
     def to_dict(self) -> dict:
@@ -79,7 +113,13 @@ class ThetaSet(ABC):
 
 @dataclass(frozen=True, eq=False)
 class Box(ThetaSet):
-    """Θ = {θ : lower ≤ θ ≤ upper} (coordinate-wise), a convex compact box."""
+    """Θ = {θ : lower ≤ θ ≤ upper} (coordinate-wise), a convex compact box.
+
+    Parameters
+    ----------
+    lower, upper : array_like
+        The bounds, flat vectors of the same length d with lower ≤ upper (else :class:`EmptySetError`).
+    """
 
     lower: np.ndarray
     upper: np.ndarray
@@ -115,7 +155,18 @@ class Box(ThetaSet):
         return bool(np.all(x >= self.lower - scale) and np.all(x <= self.upper + scale))
 
     def contains_exactly(self, values: list) -> bool:
-        """Exact membership of a Python list of floats (the fast path of the exact QP solvers)."""
+        """Exact membership of a Python list of floats (the fast path of the exact QP solvers).
+
+        Parameters
+        ----------
+        values : list of float
+            The d coordinates of θ.
+
+        Returns
+        -------
+        bool
+            Whether lower ≤ θ ≤ upper holds exactly, with no tolerance.
+        """
         return all(lo <= v <= hi for v, (lo, hi) in zip(values, self._bounds))
 
     def cvxpy_constraints(self, var):
@@ -132,7 +183,15 @@ class Box(ThetaSet):
 
 @dataclass(frozen=True, eq=False)
 class Ball(ThetaSet):
-    """Θ = {θ : ‖θ − center‖ ≤ radius}, a Euclidean ball."""
+    """Θ = {θ : ‖θ − center‖ ≤ radius}, a Euclidean ball.
+
+    Parameters
+    ----------
+    center : array_like
+        The centre c, a flat vector of length d.
+    radius : float
+        r > 0 (else :class:`EmptySetError`).
+    """
 
     center: np.ndarray
     radius: float
@@ -177,7 +236,13 @@ class Ball(ThetaSet):
 
 @dataclass(frozen=True, eq=False)
 class Free(ThetaSet):
-    """Θ = R^d. Not compact: D = ∞, so the theorems that need D (or a compact Θ) do not apply."""
+    """Θ = R^d. Not compact: D = ∞, so the theorems that need D (or a compact Θ) do not apply.
+
+    Parameters
+    ----------
+    dim : int
+        d ≥ 1.
+    """
 
     dim: int
 

@@ -79,23 +79,77 @@ class Loss(ABC):
 
     @abstractmethod
     def value(self, theta: np.ndarray) -> float:
-        """f(θ)."""
+        """f(θ).
+
+        Parameters
+        ----------
+        theta : numpy.ndarray
+            A flat vector of length ``dim`` (row-major θ for a multi-output policy).
+
+        Returns
+        -------
+        float
+        """
 
     @abstractmethod
     def grad(self, theta: np.ndarray) -> np.ndarray:
-        """∇f(θ) (a subgradient for a non-smooth loss)."""
+        """∇f(θ) (a subgradient for a non-smooth loss).
+
+        Parameters
+        ----------
+        theta : numpy.ndarray
+            A flat vector of length ``dim`` (row-major θ for a multi-output policy).
+
+        Returns
+        -------
+        numpy.ndarray
+            A flat vector of length ``dim``.
+        """
 
     @abstractmethod
     def hessian(self, theta: np.ndarray) -> np.ndarray:
-        """∇²f(θ) as a dense d × d matrix."""
+        """∇²f(θ) as a dense d × d matrix.
+
+        Parameters
+        ----------
+        theta : numpy.ndarray
+            Where to evaluate it: a flat vector of length ``dim`` (row-major θ for a multi-output policy).
+
+        Returns
+        -------
+        numpy.ndarray
+            d × d, symmetric.
+        """
 
     @abstractmethod
     def argmin(self, theta_set: ThetaSet) -> Solution:
-        """θ* = argmin_{θ∈Θ} f(θ), exact, with a certificate."""
+        """θ* = argmin_{θ∈Θ} f(θ), exact, with a certificate.
+
+        Parameters
+        ----------
+        theta_set : ThetaSet
+            Θ (:mod:`regretlab.sets`).
+
+        Returns
+        -------
+        Solution
+            θ*, f(θ*) and a :class:`Certificate` of optimality.
+        """
 
     @abstractmethod
     def with_alpha(self, alpha: float) -> "Loss":
-        """The same data term with regularization weight ``alpha`` (AOR's Tune changes α)."""
+        """The same data term with regularization weight ``alpha`` (AOR's Tune changes α).
+
+        Parameters
+        ----------
+        alpha : float
+            The new weight α ≥ 0 of (α/2)‖θ‖².
+
+        Returns
+        -------
+        Loss
+            A new loss; this one is unchanged.
+        """
 
     @abstractmethod
     def __add__(self, other: "Loss") -> "Loss":
@@ -117,7 +171,20 @@ class Loss(ABC):
         return self.smoothness is not None
 
     def excess(self, theta: np.ndarray, solution: Solution) -> float:
-        """Instantaneous regret f(θ) − f(θ*) for a solution θ* of this loss."""
+        """Instantaneous regret f(θ) − f(θ*) for a solution θ* of this loss.
+
+        Parameters
+        ----------
+        theta : numpy.ndarray
+            The policy θ played, a flat vector of length ``dim``.
+        solution : Solution
+            This loss's :meth:`argmin` over Θ.
+
+        Returns
+        -------
+        float
+            f(θ) − f(θ*) ≥ 0 for θ ∈ Θ.
+        """
         return float(self.value(theta) - solution.value)
 
     def __radd__(self, other):

@@ -96,6 +96,13 @@ class RidgeLoss(Loss):
 
     Strongly convex with α_f = 2λ_min(G) + α (Assumption 1) and γ_f-smooth with γ_f = 2λ_max(G) + α
     (Assumption 2). Its exact minimizer over Θ comes from :mod:`regretlab.qp`.
+
+    Parameters
+    ----------
+    stats : RidgeStats
+        The sufficient statistics G (m × m), C (m × p) and κ of the data term.
+    alpha : float
+        The regularization weight α ≥ 0.
     """
 
     def __init__(self, stats: RidgeStats, alpha: float):
@@ -113,7 +120,23 @@ class RidgeLoss(Loss):
 
     @classmethod
     def from_data(cls, states, labels, alpha: float, weight: float = 1.0) -> "RidgeLoss":
-        """The loss c Σ_t ‖θᵀs_t − u_t‖² + (α/2)‖θ‖² of one data set (c = ``weight``)."""
+        """The loss c Σ_t ‖θᵀs_t − u_t‖² + (α/2)‖θ‖² of one data set (c = ``weight``).
+
+        Parameters
+        ----------
+        states : array_like
+            The states s_t as rows, n × m.
+        labels : array_like
+            The labels u_t as rows, n × p (or a vector of n labels when p = 1).
+        alpha : float
+            The regularization weight α ≥ 0.
+        weight : float, default 1.0
+            c, the weight of each squared error (1/n for a mean).
+
+        Returns
+        -------
+        RidgeLoss
+        """
         return cls(RidgeStats.from_data(states, labels, weight), alpha)
 
     # -- the quadratic form -------------------------------------------------------------------

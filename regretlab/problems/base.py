@@ -52,5 +52,18 @@ class Problem(Protocol):
     theta1: np.ndarray
 
     def loss_at(self, theta_gen: np.ndarray, alpha: float | None = None) -> Loss:
-        """Roll out θ' = ``theta_gen`` and return f_{θ'} (Eq. imitation-obj) with weight ``alpha``."""
+        """Roll out θ' = ``theta_gen`` and return f_{θ'} (Eq. imitation-obj) with weight ``alpha``.
+
+        Parameters
+        ----------
+        theta_gen : numpy.ndarray
+            The policy θ' rolled out, a flat vector of length ``dim``.
+        alpha : float, optional
+            The regularization weight α of f_{θ'} (default the problem's ``alpha``).
+
+        Returns
+        -------
+        Loss
+            f_{θ'}, a function of the next policy θ.
+        """
         ...

@@ -89,21 +89,34 @@ class GymProblem:
 
     Parameters
     ----------
-    env_factory : zero-argument callable returning a gymnasium env with a Box observation space.
-    supervisor : callable mapping an n × m array of states to the n × p array of labels u*_t.
-    horizon : T, the number of steps per rollout.
-    alpha : the default regularization weight α of the ridge loss.
-    theta_set : Θ (default: all of R^{m·p}).
-    theta1 : the first policy θ_1 (default zeros).
-    policy : ``"linear"``, ``"sign"`` or a callable z -> action (see the module docstring).
-    seed : the root of the reset seeds (a non-negative integer; see the module docstring).
-    metrics : optional callable ``(env, rollout) -> dict`` of extra per-rollout metrics, e.g. distance
-        (gymnasium's step loop; an ``engine`` reports its own).
-    stop_on_termination : end a rollout when the env reports ``terminated`` (default ``True``; the
-        paper's envs never terminate). Truncation by a ``TimeLimit`` always ends it.
-    rollouts : M, the number of rollouts of θ' per loss (default 1).
-    resample : draw new initial states every :meth:`loss_at` call (default ``False``: the same ones).
-    engine : optional fast rollout engine for the linear learner (see the module docstring).
+    env_factory : callable
+        A zero-argument callable returning a gymnasium env with a Box observation space.
+    supervisor : callable
+        Maps an n × m array of states to the n × p array of labels u*_t.
+    horizon : int
+        T, the number of steps per rollout.
+    alpha : float, default 0.1
+        The default regularization weight α of the ridge loss.
+    theta_set : ThetaSet, optional
+        Θ (default: all of R^{m·p}).
+    theta1 : array_like, optional
+        The first policy θ_1 (default zeros).
+    policy : {"linear", "sign"} or callable, default "linear"
+        How z = θᵀs becomes an action, or a callable z -> action (see the module docstring).
+    seed : int, default 0
+        The root of the reset seeds (a non-negative integer; see the module docstring).
+    metrics : callable, optional
+        ``(env, rollout) -> dict`` of extra per-rollout metrics, e.g. distance (gymnasium's step loop; an
+        ``engine`` reports its own).
+    stop_on_termination : bool, default True
+        End a rollout when the env reports ``terminated`` (the paper's envs never terminate). Truncation
+        by a ``TimeLimit`` always ends it.
+    rollouts : int, default 1
+        M, the number of rollouts of θ' per loss.
+    resample : bool, default False
+        Draw new initial states every :meth:`loss_at` call (default: the same ones).
+    engine : object, optional
+        A fast rollout engine for the linear learner (see the module docstring).
     """
 
     def __init__(self, env_factory: Callable[[], Any], supervisor: Callable[[np.ndarray], np.ndarray],
@@ -171,17 +184,51 @@ class GymProblem:
 
     # -- the rollout --------------------------------------------------------------------------------
     def theta_matrix(self, theta) -> np.ndarray:
-        """θ as the m × p matrix (row-major unflattening, :func:`~regretlab.problems.base.theta_matrix`)."""
+        """θ as the m × p matrix (row-major unflattening, :func:`~regretlab.problems.base.theta_matrix`).
+
+        Parameters
+        ----------
+        theta : array_like
+            A flat vector of length d = m·p.
+
+        Returns
+        -------
+        numpy.ndarray
+            m × p.
+        """
         return theta_matrix(theta, self.m, self.p)
 
     def reset_seeds(self, draw: int) -> list[int]:
-        """The M env reset seeds of draw k: child k of ``SeedSequence(seed)`` (see the module docstring)."""
+        """The M env reset seeds of draw k: child k of ``SeedSequence(seed)`` (see the module docstring).
+
+        Parameters
+        ----------
+        draw : int
+            k ≥ 0.
+
+        Returns
+        -------
+        list of int
+            M seeds.
+        """
         child = np.random.SeedSequence(self.seed, spawn_key=(int(draw),))
         return [int(v) for v in child.generate_state(self.rollouts, np.uint32)]
 
     def rollout(self, output: Callable[[np.ndarray], np.ndarray], reset_seed: int | None = None) -> Rollout:
         """Roll out the policy s -> action(output(s)) for T steps from the reset with ``reset_seed``
-        (default: the first of draw 0), through gymnasium's ``reset``/``step`` loop."""
+        (default: the first of draw 0), through gymnasium's ``reset``/``step`` loop.
+
+        Parameters
+        ----------
+        output : callable
+            Maps a state s to the policy's output z (an array of p entries).
+        reset_seed : int, optional
+            The seed of the env's reset.
+
+        Returns
+        -------
+        Rollout
+        """
         start = time.perf_counter()
         env = self.env
         s, first_info = env.reset(seed=self.reset_seeds(0)[0] if reset_seed is None else reset_seed)
@@ -206,7 +253,20 @@ class GymProblem:
         return ro
 
     def policy_rollouts(self, theta, draw: int = 0) -> list[Rollout]:
-        """Roll out the learner θ (z = θᵀs) from the M resets of draw k, without labelling."""
+        """Roll out the learner θ (z = θᵀs) from the M resets of draw k, without labelling.
+
+        Parameters
+        ----------
+        theta : array_like
+            The learner's policy, a flat vector of length d = m·p.
+        draw : int, default 0
+            k, which resets (:meth:`reset_seeds`).
+
+        Returns
+        -------
+        list of Rollout
+            M rollouts.
+        """
         W = self.theta_matrix(theta)
         seeds = self.reset_seeds(draw)
         if self.engine is None:
@@ -225,25 +285,68 @@ class GymProblem:
         return out
 
     def policy_rollout(self, theta) -> Rollout:
-        """Roll out the learner θ (z = θᵀs) from the first reset of draw 0, without labelling."""
+        """Roll out the learner θ (z = θᵀs) from the first reset of draw 0, without labelling.
+
+        Parameters
+        ----------
+        theta : array_like
+            The learner's policy, a flat vector of length d = m·p.
+
+        Returns
+        -------
+        Rollout
+        """
         W = self.theta_matrix(theta)
         return self.rollout(lambda s: s @ W)
 
     def supervisor_rollout(self, reset_seed: int | None = None) -> Rollout:
         """Roll out the supervisor itself (its labels through the same ``policy`` map) from the reset with
-        ``reset_seed`` (default: the first of draw 0, the learner's first initial state)."""
+        ``reset_seed`` (default: the first of draw 0, the learner's first initial state).
+
+        Parameters
+        ----------
+        reset_seed : int, optional
+            The seed of the env's reset.
+
+        Returns
+        -------
+        Rollout
+        """
         sup = self.supervisor
         return self.rollout(lambda s: np.asarray(sup(s[None]), dtype=np.float64).reshape(-1), reset_seed)
 
     def labels(self, states: np.ndarray) -> np.ndarray:
-        """Supervisor labels u*_t for each row s_t (an n × p array)."""
+        """Supervisor labels u*_t for each row s_t (an n × p array).
+
+        Parameters
+        ----------
+        states : numpy.ndarray
+            States s_t as rows, n × m.
+
+        Returns
+        -------
+        numpy.ndarray
+            n × p.
+        """
         U = np.asarray(self.supervisor(states), dtype=np.float64)
         return U[:, None] if U.ndim == 1 else U
 
     # -- the Problem protocol ------------------------------------------------------------------------
     def loss_at(self, theta_gen, alpha: float | None = None) -> RidgeLoss:
         """f_{θ'} for θ' = ``theta_gen``: roll out M times, label the visited states, return the exact
-        ridge loss of all M·T samples (weight 1/(total steps)); advances the draw if ``resample``."""
+        ridge loss of all M·T samples (weight 1/(total steps)); advances the draw if ``resample``.
+
+        Parameters
+        ----------
+        theta_gen : array_like
+            The policy θ' rolled out, a flat vector of length d = m·p.
+        alpha : float, optional
+            The ridge weight α (default the problem's).
+
+        Returns
+        -------
+        RidgeLoss
+        """
         draw = self.draws if self.resample else 0
         rollouts = self.policy_rollouts(theta_gen, draw)
         self.draws += 1

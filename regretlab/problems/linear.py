@@ -41,6 +41,37 @@ class LinearSystem:
     or ``LogisticLoss.on_signs`` to classify the sign of u*. Only for deterministic systems (the exact
     expected loss of a noisy system is known for the ridge loss), and the certified constants of
     ``regretlab check`` are the ridge loss's: they refuse a custom loss.
+
+    Parameters
+    ----------
+    A : array_like
+        The m × m dynamics of s_{t+1} = A s_t + B u_t.
+    B : array_like
+        The m × p input matrix (a vector of m entries when p = 1).
+    K : array_like
+        The supervisor's p × m gain: u*_t = K s_t + k.
+    s1 : array_like
+        The initial state s_1 (its mean with ``s1_cov``), m entries.
+    steps : int
+        N, the number of states s_1..s_N of a rollout.
+    k : array_like, optional
+        The supervisor's offset, p entries (default 0).
+    alpha : float, default 0.1
+        The ridge weight α ≥ 0 of (α/2)‖θ‖².
+    reduction : {"mean", "sum"}, default "mean"
+        The weight c of each squared error: 1/N or 1.
+    theta_set : ThetaSet or dict, optional
+        Θ (:mod:`regretlab.sets`) or its TOML table (default R^d).
+    theta1 : array_like, optional
+        θ_1, the first policy, in Θ (default 0).
+    W : array_like, optional
+        The m × m process-noise covariance (default 0: deterministic).
+    s1_cov : array_like, optional
+        The m × m covariance of s_1 around ``s1`` (default 0).
+    sampling : Sampling or dict, optional
+        Make the learner see losses of sampled rollouts (:mod:`regretlab.sampled`).
+    loss : callable, optional
+        ``loss(states, labels, alpha, weight) -> Loss`` in place of the ridge loss (see above).
     """
 
     def __init__(self, A, B, K, s1, steps: int, k=None, alpha: float = 0.1, reduction: str = "mean",
@@ -116,6 +147,23 @@ class LinearSystem:
 
         For an LQR supervisor use ``K = -control.dlqr(sys, Q, R)[0]`` (``dlqr`` returns the gain of
         u = −K_lqr s), or :func:`lqr_supervisor`.
+
+        Parameters
+        ----------
+        sys : control.StateSpace
+            A discrete-time system (``dt`` > 0 or True); its C and D are not used.
+        K : array_like
+            The supervisor's p × m gain.
+        s1 : array_like
+            The initial state.
+        steps : int
+            N, the states of a rollout.
+        **kwargs
+            The other arguments of :class:`LinearSystem` (``k``, ``alpha``, ``theta_set`` …).
+
+        Returns
+        -------
+        LinearSystem
         """
         dt = getattr(sys, "dt", None)
         if dt is None or dt is False or dt == 0:
@@ -129,6 +177,27 @@ class LinearSystem:
         ``noise_input`` is G (m × q, default I) and ``noise_cov`` Q_N (q × q), the convention of
         ``control.dlqe(sys, G, C, QN, RN)``; the state noise covariance is W = G Q_N Gᵀ. Other keywords
         (``s1_cov``, ``alpha``, ``theta_set`` …) go to the constructor.
+
+        Parameters
+        ----------
+        sys : control.StateSpace
+            A discrete-time system.
+        K : array_like
+            The supervisor's p × m gain.
+        s1 : array_like
+            The mean initial state.
+        steps : int
+            N, the states of a rollout.
+        noise_input : array_like, optional
+            G, m × q (default I).
+        noise_cov : array_like
+            Q_N, q × q, positive semidefinite (required).
+        **kwargs
+            The other arguments of :class:`LinearSystem`.
+
+        Returns
+        -------
+        LinearSystem
         """
         m = np.asarray(sys.A).shape[0]
         Gn = np.eye(m) if noise_input is None else as_finite_array(noise_input, "noise_input", ndim=2)
@@ -146,11 +215,33 @@ class LinearSystem:
 
     # -- the rollout --------------------------------------------------------------------------------
     def theta_matrix(self, theta) -> np.ndarray:
-        """θ as the m × p matrix (row-major unflattening, :func:`~regretlab.problems.base.theta_matrix`)."""
+        """θ as the m × p matrix (row-major unflattening, :func:`~regretlab.problems.base.theta_matrix`).
+
+        Parameters
+        ----------
+        theta : array_like
+            A flat vector of length d = m·p.
+
+        Returns
+        -------
+        numpy.ndarray
+            m × p.
+        """
         return theta_matrix(theta, self.m, self.p)
 
     def closed_loop(self, theta) -> np.ndarray:
-        """A + Bθᵀ, the closed-loop matrix of policy θ."""
+        """A + Bθᵀ, the closed-loop matrix of policy θ.
+
+        Parameters
+        ----------
+        theta : array_like
+            A flat vector of length d = m·p.
+
+        Returns
+        -------
+        numpy.ndarray
+            m × m.
+        """
         return self.A + self.B @ self.theta_matrix(theta).T
 
     def states(self, theta_gen) -> np.ndarray:
@@ -160,6 +251,16 @@ class LinearSystem:
 
         Computed by doubling: rows [k, 2k) are rows [0, k) times (M^k)ᵀ, so log₂N products instead of a
         Python loop of N steps. Raises :class:`RolloutOverflowError` if the states pass 1e150.
+
+        Parameters
+        ----------
+        theta_gen : array_like
+            The policy θ' rolled out, a flat vector of length d = m·p.
+
+        Returns
+        -------
+        numpy.ndarray
+            N × m.
         """
         M = self.closed_loop(theta_gen)
         S = np.empty((self.steps, self.m))
@@ -184,7 +285,18 @@ class LinearSystem:
         return S
 
     def labels(self, states: np.ndarray) -> np.ndarray:
-        """Supervisor labels u*_t = K s_t + k for each row s_t."""
+        """Supervisor labels u*_t = K s_t + k for each row s_t.
+
+        Parameters
+        ----------
+        states : numpy.ndarray
+            States s_t as rows, n × m.
+
+        Returns
+        -------
+        numpy.ndarray
+            n × p.
+        """
         return states @ self.K.T + self.k
 
     @property
@@ -212,6 +324,18 @@ class LinearSystem:
 
         With noise, the exact expectation E_{p(τ;θ')} J_τ (:meth:`expected_stats`); without, the one rollout;
         with a custom ``loss``, ``loss(states, labels, alpha, weight)`` of the one rollout.
+
+        Parameters
+        ----------
+        theta_gen : array_like
+            The policy θ' rolled out, a flat vector of length d = m·p.
+        alpha : float, optional
+            The ridge weight α (default the system's).
+
+        Returns
+        -------
+        Loss
+            A :class:`~regretlab.losses.RidgeLoss` (or the custom loss).
         """
         alpha = self.alpha if alpha is None else alpha
         if self.loss is not None:
@@ -243,13 +367,34 @@ class LinearSystem:
 
     # -- noise: exact moments and sampled rollouts -------------------------------------------------
     def moments(self, theta_gen) -> tuple[np.ndarray, np.ndarray]:
-        """(μ (N, m), P (N, m, m)): E s_t and E[s_t s_tᵀ] along the rollout of θ', by the moment recursion."""
+        """(μ (N, m), P (N, m, m)): E s_t and E[s_t s_tᵀ] along the rollout of θ', by the moment recursion.
+
+        Parameters
+        ----------
+        theta_gen : array_like
+            The policy θ' rolled out, a flat vector of length d = m·p.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            (μ, P).
+        """
         mu, P = moment_sequence(self.closed_loop(theta_gen), self.s1, self.noise, self.steps)
         self._check_moments(P.reshape(self.steps, -1), theta_gen)
         return mu, P
 
     def expected_stats(self, theta_gen) -> RidgeStats:
-        """The ridge statistics (G, C, κ) of f_{θ'} = E c Σ_t ‖θᵀs_t − u*_t‖², exactly (:mod:`.noise`)."""
+        """The ridge statistics (G, C, κ) of f_{θ'} = E c Σ_t ‖θᵀs_t − u*_t‖², exactly (:mod:`.noise`).
+
+        Parameters
+        ----------
+        theta_gen : array_like
+            The policy θ' rolled out, a flat vector of length d = m·p.
+
+        Returns
+        -------
+        RidgeStats
+        """
         sum_mu, sum_P = moment_sums(self.closed_loop(theta_gen), self.s1, self.noise, self.steps)
         self._check_moments(sum_P, theta_gen)
         G, C, const = expected_statistics(sum_mu, sum_P, self.K, self.k, self.steps, self.weight)
@@ -272,6 +417,18 @@ class LinearSystem:
         """The standard normal draws of M = ``trajectories`` rollouts, shape (N, M, m), from the generator ``rng``.
 
         Refused (:class:`InputError`) before allocating when M × N × m states would not fit in memory.
+
+        Parameters
+        ----------
+        trajectories : int
+            M ≥ 1.
+        rng : numpy.random.Generator or int
+            The generator (or a seed for one).
+
+        Returns
+        -------
+        numpy.ndarray
+            (N, M, m).
         """
         if isinstance(trajectories, bool) or int(trajectories) != trajectories or trajectories < 1:
             raise InputError(f"trajectories (M) must be a positive integer, got {trajectories!r}")
@@ -282,6 +439,22 @@ class LinearSystem:
 
         The noise comes from ``draws`` (:meth:`draw_noise`) or is drawn from the generator ``rng``; it does
         not depend on θ': the same draws (or generator state) give the same noise for any θ'.
+
+        Parameters
+        ----------
+        theta_gen : array_like
+            The policy θ' rolled out, a flat vector of length d = m·p.
+        trajectories : int, default 1
+            M, the rollouts to sample (ignored with ``draws``).
+        rng : numpy.random.Generator or int, optional
+            Where the noise comes from when no ``draws`` are given.
+        draws : numpy.ndarray, optional
+            Standard normal draws of shape (N, M, m) (:meth:`draw_noise`).
+
+        Returns
+        -------
+        numpy.ndarray
+            (N, M, m).
         """
         draws = self.draw_noise(trajectories, rng) if draws is None else self._check_draws(draws)
         S = sample_states(self.closed_loop(theta_gen), self.s1, self.noise, draws)
@@ -304,6 +477,25 @@ class LinearSystem:
         (:meth:`draw_noise`; then M is their second dimension): the same draws give the same noise for
         any θ' (common random numbers). ``exact_values=False`` skips the square root of the data that keeps
         values free of cancellation (they then come from G, C, κ): enough for the argmin and gradients.
+
+        Parameters
+        ----------
+        theta_gen : array_like
+            The policy θ' rolled out, a flat vector of length d = m·p.
+        alpha : float, optional
+            The ridge weight α (default the system's).
+        trajectories : int, default 1
+            M (ignored with ``draws``).
+        rng : numpy.random.Generator or int, optional
+            Where the noise comes from when no ``draws`` are given.
+        draws : numpy.ndarray, optional
+            Standard normal draws of shape (N, M, m).
+        exact_values : bool, default True
+            Keep a square root of the data for values without cancellation.
+
+        Returns
+        -------
+        RidgeLoss
         """
         S = self.sample_states(theta_gen, trajectories, rng, draws)
         return self._average_loss(S, self.alpha if alpha is None else alpha, exact_values)
@@ -311,7 +503,26 @@ class LinearSystem:
     def sample_loss_groups(self, theta_gen, alpha: float | None = None, trajectories: int = 2, rng=None,
                            groups: int = 2) -> tuple[RidgeLoss, list[RidgeLoss]]:
         """(f̂_{θ'}, [f̂ of each group]): :meth:`sample_loss` (bit-identical for the same ``rng`` state) and the
-        averages over ``groups`` consecutive groups of (nearly) equal size of the same M trajectories."""
+        averages over ``groups`` consecutive groups of (nearly) equal size of the same M trajectories.
+
+        Parameters
+        ----------
+        theta_gen : array_like
+            The policy θ' rolled out, a flat vector of length d = m·p.
+        alpha : float, optional
+            The ridge weight α (default the system's).
+        trajectories : int, default 2
+            M.
+        rng : numpy.random.Generator or int, optional
+            Where the noise comes from.
+        groups : int, default 2
+            How many groups, 1 ≤ groups ≤ M.
+
+        Returns
+        -------
+        tuple
+            (RidgeLoss, list of RidgeLoss).
+        """
         S = self.sample_states(theta_gen, trajectories, rng)
         trajectories = S.shape[1]
         if isinstance(groups, bool) or int(groups) != groups or not 1 <= groups <= trajectories:

@@ -40,18 +40,59 @@ KINDS = ("stable", "unstable", "regularized")
 
 
 def with_radius(M: np.ndarray, radius: float) -> np.ndarray:
-    """M scaled to spectral radius ``radius`` (``radius``·I when ρ(M) = 0, e.g. a shrunk all-zero M)."""
+    """M scaled to spectral radius ``radius`` (``radius``·I when ρ(M) = 0, e.g. a shrunk all-zero M).
+
+    Parameters
+    ----------
+    M : numpy.ndarray
+        A square matrix.
+    radius : float
+        The spectral radius wanted.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     rho = float(np.max(np.abs(np.linalg.eigvals(M))))
     return M * (radius / rho) if rho > 0 else np.eye(len(M)) * radius
 
 
 def matrix_with_radius(rng, m: int, radius: float) -> np.ndarray:
-    """A random m × m matrix scaled to spectral radius ``radius``."""
+    """A random m × m matrix scaled to spectral radius ``radius``.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Where the standard normal entries come from.
+    m : int
+        The size.
+    radius : float
+        The spectral radius wanted.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     return with_radius(rng.normal(size=(m, m)), radius)
 
 
 def random_abk(rng, m: int, p: int, kind: str = "stable") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, B, K): ρ(A) ∈ [0.3, 0.95] ("stable", "regularized") or [1.02, 1.25] ("unstable"), LQR K."""
+    """(A, B, K): ρ(A) ∈ [0.3, 0.95] ("stable", "regularized") or [1.02, 1.25] ("unstable"), LQR K.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Where every number comes from.
+    m, p : int
+        The numbers of states and inputs.
+    kind : {"stable", "unstable", "regularized"}, default "stable"
+        The range of ρ(A).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        A (m × m), B (m × p), K (p × m).
+    """
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
     radius = rng.uniform(1.02, 1.25) if kind == "unstable" else rng.uniform(0.3, 0.95)
@@ -73,6 +114,33 @@ def random_system(rng, m: int = 1, p: int = 1, kind: str = "stable", steps: int 
     width ∈ [0.05, 0.4]·(1 + |θ_sup|); θ₁ uniform in Θ; k ~ 0.1·N(0, I) when ``offset``. ``noise`` > 0
     adds Gaussian noise (docs/system-format.md, ``[noise]``): W = noise·LLᵀ/m and s1_cov = noise·L₁L₁ᵀ/m with
     L, L₁ standard normal m × m (drawn after everything else, so the noiseless part is unchanged).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Where every number comes from (a seeded generator gives the same system).
+    m, p : int, default 1
+        The numbers of states and inputs.
+    kind : {"stable", "unstable", "regularized"}, default "stable"
+        See the module docstring.
+    steps : int, optional
+        N (default drawn).
+    alpha : float, optional
+        The ridge weight (default drawn).
+    width : float, optional
+        Θ's half-width relative to 1 + |θ_sup| (default drawn).
+    set_kind : {"box", "ball"}, default "box"
+        The shape of Θ.
+    reduction : {"mean", "sum"}, default "mean"
+        The loss weight c = 1/N or 1.
+    offset : bool, default True
+        Whether the supervisor has an offset k.
+    noise : float, default 0.0
+        The scale of the noise covariances (0: deterministic).
+
+    Returns
+    -------
+    LinearSystem
     """
     A, B, K = random_abk(rng, m, p, kind)
     steps = int(rng.integers(5, 31)) if steps is None else steps
@@ -103,7 +171,17 @@ def random_system(rng, m: int = 1, p: int = 1, kind: str = "stable", steps: int 
 
 
 def dims(max_dim: int = 6):
-    """Pairs (m, p) with m·p ≤ max_dim."""
+    """Pairs (m, p) with m·p ≤ max_dim.
+
+    Parameters
+    ----------
+    max_dim : int, default 6
+        The largest d = m·p.
+
+    Returns
+    -------
+    list of tuple of int
+    """
     return [(m, p) for m in range(1, max_dim + 1) for p in range(1, max_dim + 1) if m * p <= max_dim]
 
 
@@ -122,7 +200,19 @@ TINY = 1e-6
 
 def float_arrays(shape, low: float, high: float):
     """Strategy of float64 arrays of ``shape`` with finite entries in [low, high] (``hypothesis.extra.numpy``);
-    entries of magnitude below :data:`TINY` are 0."""
+    entries of magnitude below :data:`TINY` are 0.
+
+    Parameters
+    ----------
+    shape : int or tuple of int
+        The arrays' shape.
+    low, high : float
+        The range of the entries.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+    """
     from hypothesis.extra import numpy as hnp
 
     return hnp.arrays(np.float64, shape, elements=_finite(low, high)).map(lambda a: np.where(np.abs(a) < TINY, 0.0, a))
@@ -148,7 +238,19 @@ def _abk(draw, m: int, p: int, kind: str):
 
 
 def abk_triples(max_m: int = 4, max_p: int = 2, kinds=KINDS):
-    """Strategy of (A, B, K) triples: A with a drawn spectral radius of the kind, B, and the LQR gain K."""
+    """Strategy of (A, B, K) triples: A with a drawn spectral radius of the kind, B, and the LQR gain K.
+
+    Parameters
+    ----------
+    max_m, max_p : int, default 4, 2
+        The largest numbers of states and inputs.
+    kinds : sequence of str, default ("stable", "unstable", "regularized")
+        Which kinds to draw.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+    """
     from hypothesis import strategies as st
 
     @st.composite
@@ -227,13 +329,37 @@ def linear_systems(max_dim: int = 6, kinds=KINDS, set_kinds=("box",), max_steps:
 
 
 def scalar_systems(kinds=KINDS, **kwargs):
-    """Strategy of scalar systems (m = p = 1); keywords as :func:`linear_systems`."""
+    """Strategy of scalar systems (m = p = 1); keywords as :func:`linear_systems`.
+
+    Parameters
+    ----------
+    kinds : sequence of str, default ("stable", "unstable", "regularized")
+        Which kinds to draw.
+    **kwargs
+        The other keywords of :func:`linear_systems`.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+    """
     return linear_systems(max_dim=1, kinds=kinds, **kwargs)
 
 
 def spd_matrices(dim: int, max_condition: float = 1e3):
     """Strategy of symmetric positive definite d × d matrices H = Q diag(λ) Qᵀ: Q orthogonal (the QR factor
-    of a drawn matrix), λ_min ∈ [0.1, 10] and condition number λ_max/λ_min ∈ [1, ``max_condition``]."""
+    of a drawn matrix), λ_min ∈ [0.1, 10] and condition number λ_max/λ_min ∈ [1, ``max_condition``].
+
+    Parameters
+    ----------
+    dim : int
+        d.
+    max_condition : float, default 1e3
+        The largest condition number.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+    """
     from hypothesis import strategies as st
 
     @st.composite
@@ -248,7 +374,21 @@ def spd_matrices(dim: int, max_condition: float = 1e3):
 
 
 def quadratics(max_dim: int = 12, max_condition: float = 1e3, min_dim: int = 1):
-    """Strategy of (H, b) for q(x) = ½xᵀHx − bᵀx: H from :func:`spd_matrices`, b ∈ [−30, 30]^d."""
+    """Strategy of (H, b) for q(x) = ½xᵀHx − bᵀx: H from :func:`spd_matrices`, b ∈ [−30, 30]^d.
+
+    Parameters
+    ----------
+    max_dim : int, default 12
+        The largest d.
+    max_condition : float, default 1e3
+        The largest condition number of H.
+    min_dim : int, default 1
+        The smallest d.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+    """
     from hypothesis import strategies as st
 
     @st.composite
@@ -261,7 +401,21 @@ def quadratics(max_dim: int = 12, max_condition: float = 1e3, min_dim: int = 1):
 
 def regression_data(min_samples: int = 1, max_samples: int = 30, max_m: int = 4, max_p: int = 3, points: int = 1):
     """Strategy of (S, U, X): states S (n × m), labels U (n × p) and ``points`` points X (rows in R^{mp}),
-    entries in [−3, 3], drawn as arrays — the data of a ridge loss and where to evaluate it."""
+    entries in [−3, 3], drawn as arrays — the data of a ridge loss and where to evaluate it.
+
+    Parameters
+    ----------
+    min_samples, max_samples : int, default 1, 30
+        The range of n.
+    max_m, max_p : int, default 4, 3
+        The largest m and p.
+    points : int, default 1
+        How many points X to draw.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+    """
     from hypothesis import strategies as st
 
     @st.composite
@@ -302,7 +456,19 @@ def theta_sets(dim: int, kinds=("free", "box", "ball")):
 
 def points_in(theta_set, n: int):
     """Strategy of ``n`` points of a box or ball Θ as an (n, d) array, drawn with
-    ``hypothesis.extra.numpy`` (coordinates in the unit cube mapped onto Θ), so that shrinking works."""
+    ``hypothesis.extra.numpy`` (coordinates in the unit cube mapped onto Θ), so that shrinking works.
+
+    Parameters
+    ----------
+    theta_set : Box or Ball
+        Θ.
+    n : int
+        How many points.
+
+    Returns
+    -------
+    hypothesis.strategies.SearchStrategy
+    """
     from hypothesis import strategies as st
     from hypothesis.extra import numpy as hnp
 
