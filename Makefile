@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 CONSTRAINTS ?= constraints.txt
 PIN := $(if $(CONSTRAINTS),-c $(CONSTRAINTS))
 
-.PHONY: venv demo test test-fast bench checks lock clean
+.PHONY: venv demo test test-fast bench checks mutants lock clean
 
 venv: $(STAMP)
 
@@ -41,5 +41,12 @@ bench: venv
 checks: venv
 	MPLBACKEND=Agg $(BIN)/python -m theory_checks
 
+# mutation testing of the core ([tool.mutmut] in pyproject.toml; resumable; ≈ 30 min on 2 busy cores), then
+# the score per module (tools/mutation_score.py; `--survivors` lists what survived, `mutmut show NAME` shows it)
+mutants: venv
+	$(BIN)/python -m pip install --quiet -e '.[test,experiments,mutation]' $(PIN)
+	MPLBACKEND=Agg $(BIN)/mutmut run --max-children $(TEST_WORKERS); \
+	$(BIN)/python tools/mutation_score.py
+
 clean:
-	rm -rf $(VENV) demo-output .pytest_cache .hypothesis
+	rm -rf $(VENV) demo-output .pytest_cache .hypothesis mutants
