@@ -31,9 +31,9 @@ TEST_WORKERS ?= 2
 test: venv
 	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadgroup
 
-# the edit loop: the unit tests only (no examples, docs, CLI subprocesses or experiments)
+# the edit loop: the unit tests under about 1 s each (no examples, docs, CLI subprocesses, experiments)
 test-fast: venv
-	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(TEST_WORKERS) -m "not slow and not integration"
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(TEST_WORKERS) -m "not slow and not integration and not heavy"
 
 bench: venv
 	MPLBACKEND=Agg $(BIN)/python -m benchmarks

@@ -5,7 +5,8 @@
   ``HYPOTHESIS_PROFILE=explore`` to draw fresh examples on each run while developing.
 * ``integration``: the end-to-end modules listed in :data:`INTEGRATION_MODULES` (examples, docs pages,
   README, CLI subprocesses, experiments, theory checks) are marked here, in one place. ``make test`` runs
-  everything but ``slow``; ``make test-fast`` (the edit loop) also leaves out ``integration``.
+  everything but ``slow``; ``make test-fast`` (the edit loop) also leaves out ``integration`` and the
+  ``heavy`` unit tests of :data:`HEAVY_TESTS` (about 1 s of CPU or more each).
 * Every test using the session fixture ``demo_runs_500`` (the six 500-iteration demo runs) is put in one
   xdist group, so the runs are computed once, on one worker.
 """
@@ -32,12 +33,42 @@ INTEGRATION_MODULES = frozenset({
     "test_gym_problem",
 })
 
+#: unit tests that take about 1 s of CPU or more (measured serially): marked ``heavy``, so that the edit
+#: loop ``make test-fast`` leaves them out (``make test`` runs them); "module::test", all parametrizations
+HEAVY_TESTS = frozenset({
+    "test_algorithms::test_dagger_equals_batch_ridge_fit_on_pooled_data",
+    "test_bad_input::test_statespace_must_be_discrete",
+    "test_convex_losses::test_bigger_logistic_instances_reach_full_precision",
+    "test_convex_losses::test_huber_with_all_residuals_quadratic_equals_the_exact_ridge_solution",
+    "test_empirical::test_cli_check_experiment_cartpole_json",
+    "test_experiments_original::test_original_equals_the_authors_loop",
+    "test_experiments_original::test_the_paper_preset_resolves_lambda_hat_and_so_differs",
+    "test_fuzz_cli::test_hostile_system_files",
+    "test_qp::test_exact_argmin_matches_independent_solvers",
+    "test_theory_certified::test_ball_theta_set_is_certified",
+    "test_theory_certified::test_design_example_certified_tightly",
+    "test_theory_constants::test_ball_witnesses_and_spectral_radius",
+    "test_theory_fixedpoint::test_F_is_a_contraction_wherever_certified_lambda_below_one",
+    "test_theory_fixedpoint::test_all_three_fixed_points_are_found_with_and_without_the_scan",
+    "test_theory_fixedpoint::test_generic_problems_take_the_finite_difference_route_to_the_same_jacobian",
+    "test_theory_fixedpoint::test_nine_fixed_points_of_two_decoupled_copies_are_all_found",
+    "test_theory_symbolic::test_exact_map_F_and_its_derivative_at_the_fixed_point",
+    "test_theory_symbolic::test_limits_are_enforced_and_reported",
+    "test_theory_symbolic::test_symbolic_and_numeric_derivatives_agree",
+    "test_theory_symbolic::test_symbolic_constants_bound_the_numeric_witnesses_on_random_scalar_systems",
+    "test_theory_symbolic::test_three_routes_agree_on_the_constants_of_a_scalar_system",
+    "test_theory_theorems::test_proposition_1_on_random_systems",
+})
+
 
 @pytest.hookimpl(tryfirst=True)  # before xdist reads the groups
 def pytest_collection_modifyitems(config, items):
     for item in items:
-        if item.module.__name__.rpartition(".")[2] in INTEGRATION_MODULES:
+        module = item.module.__name__.rpartition(".")[2]
+        if module in INTEGRATION_MODULES:
             item.add_marker(pytest.mark.integration)
+        if f"{module}::{item.originalname}" in HEAVY_TESTS:
+            item.add_marker(pytest.mark.heavy)
         if "demo_runs_500" in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.xdist_group("demo"))
 
