@@ -31,11 +31,13 @@ MODULES = ("regretlab.testing.checks", "regretlab.testing.strategies")
 #: documented by the helper that is rewriting the file this session (issue 12's closing note lists them);
 #: checked as soon as they leave this set
 PENDING = {
-    "regretlab.losses.convex": "the convex losses are being split into declarations (issue 12 §1)",
-    "regretlab.theory.report": "check_system is being rewritten with the certified search",
-    "regretlab.algorithms.aor": "AOR gains checkpointing",
-    "regretlab.runner": "run gains checkpointing",
+    "regretlab.losses.convex": "the convex losses' declarations (ℓ, ℓ′, ℓ″, cvxpy models), just split (§1)",
+    "regretlab.theory.report": "check_system, being rewritten with the certified search",
 }
+
+
+def _pending(module: str) -> bool:
+    return any(module == name or module.startswith(name + ".") for name in PENDING)
 
 
 def _resolve(qualname: str):
@@ -72,7 +74,7 @@ def public_api() -> list[str]:
         if not (inspect.isclass(obj) or inspect.isfunction(obj)):
             continue  # ALGORITHMS, a registry (dict)
         qualname = f"{obj.__module__}.{obj.__qualname__}"
-        if obj.__module__ in PENDING or qualname in names or f"{qualname}.__init__" in names:
+        if _pending(obj.__module__) or qualname in names or f"{qualname}.__init__" in names:
             continue
         if not getattr(obj, "_is_protocol", False):  # a Protocol has no constructor to document
             names.append(qualname)
@@ -91,7 +93,7 @@ def test_the_front_door_and_the_interfaces_are_covered():
             "regretlab.sets.Box", "regretlab.losses.base.Loss.argmin", "regretlab.testing.checks.check_loss",
             "regretlab.testing.strategies.linear_systems"} <= set(API)
     homes = {_resolve_export(name) for name in regretlab.__all__}
-    assert all(home in PENDING or any(q.startswith(home + ".") for q in API) for home in homes)
+    assert all(_pending(home) or any(q.startswith(home + ".") for q in API) for home in homes)
 
 
 def _resolve_export(name: str) -> str:

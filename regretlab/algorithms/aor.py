@@ -36,7 +36,29 @@ MAX_PRIOR_ONES = 10_000
 
 @dataclass(frozen=True)
 class AOR:
-    """Parameters of Algorithm 4. ``alpha1`` is α̂_1 (default: the problem's α)."""
+    """Parameters of Algorithm 4 (Adaptive On-Policy Regularization: Estimate λ̂, Tune α̂).
+
+    Parameters
+    ----------
+    t : float, default 0.1
+        Tune's step in (0, 1): α̂_{n+1} = t·(λ̄_n·α̂_n) + (1 − t)·α̂_n.
+    window : int, default 10
+        How many of the latest valid λ̂ Estimate averages into λ̄_n.
+    every : int, default 1
+        Tune every this many iterations.
+    prior_ones : int, default 0
+        Pseudo-samples equal to 1 averaged with the window (the authors' code: 10).
+    gate : tuple of (int, float), optional
+        (window, threshold): tune only while the mean of the latest f_n(θ*_n)/f_n(θ_n) is below the threshold.
+    eta_follows_alpha : tuple of (float, float), optional
+        (η_max, scale): after the first tune the step size follows α̂, η = min(η_max, scale/α̂).
+    max_growth : float, optional
+        A factor > 1 capping how much one tune may change α̂ (reported; the paper never clips).
+    alpha1 : float, optional
+        α̂_1 (default: the problem's α).
+    fresh_only : bool, default True
+        Tune only if a new valid λ̂ arrived since the last tune (see the module docstring).
+    """
 
     t: float = 0.1
     window: int = 10
@@ -75,6 +97,15 @@ class AOR:
         """A fresh tuner starting from α̂_1 (``alpha1`` if set, else ``alpha``).
 
         Tune multiplies α̂ (α̂_{n+1} = (tλ̄_n + 1 − t)α̂_n), so α̂_1 must be > 0: :class:`InputError` otherwise.
+
+        Parameters
+        ----------
+        alpha : float
+            The problem's α, α̂_1 unless ``alpha1`` is set.
+
+        Returns
+        -------
+        AORState
         """
         alpha1 = self.alpha1 if self.alpha1 is not None else float(alpha)
         if not (np.isfinite(alpha1) and alpha1 > 0):

@@ -57,6 +57,16 @@ class OnPolicyAlgorithm(ABC):
         The default saves a state of plain values as it is: ``None``, booleans, integers, floats, strings,
         float64 arrays and lists of them (``{"n": 0}``); an algorithm keeping anything else (a loss, a
         solver) overrides both methods, else :class:`InputError` names what cannot be saved.
+
+        Parameters
+        ----------
+        state : dict
+            The per-run state (:meth:`init_state`, as :meth:`update` left it).
+
+        Returns
+        -------
+        dict
+            A copy a checkpoint can save.
         """
         unsaved = [key for key, value in state.items() if not _plain(value)]
         if unsaved:
@@ -66,7 +76,18 @@ class OnPolicyAlgorithm(ABC):
         return copy.deepcopy(state)  # a copy: the checkpoint may be written after later updates changed it
 
     def state_from_dict(self, doc: dict) -> dict:
-        """The state :meth:`state_to_dict` saved (the default: as it was saved)."""
+        """The state :meth:`state_to_dict` saved (the default: as it was saved).
+
+        Parameters
+        ----------
+        doc : dict
+            What :meth:`state_to_dict` returned, read back from the checkpoint.
+
+        Returns
+        -------
+        dict
+            The per-run state to continue with.
+        """
         return {**self.init_state(), **doc}
 
     @abstractmethod

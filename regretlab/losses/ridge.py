@@ -243,7 +243,17 @@ class RidgeLoss(Loss):
 
     @classmethod
     def from_state(cls, doc: dict) -> "RidgeLoss":
-        """The loss :meth:`to_state` saved, bit for bit."""
+        """The loss :meth:`to_state` saved, bit for bit.
+
+        Parameters
+        ----------
+        doc : dict
+            What :meth:`to_state` returned, read back from a checkpoint.
+
+        Returns
+        -------
+        RidgeLoss
+        """
         root = None if doc["root"] is None else np.asarray(doc["root"], dtype=float)
         stats = RidgeStats(np.asarray(doc["gram"], dtype=float), np.asarray(doc["cross"], dtype=float),
                            float(doc["const"]), int(doc["n_samples"]), root)

@@ -366,7 +366,13 @@ class GymProblem:
         return {"draws": self.draws}
 
     def state_from_dict(self, doc: dict) -> None:
-        """Continue from :meth:`state_to_dict`'s state (a resumed run draws what the interrupted one would have)."""
+        """Continue from :meth:`state_to_dict`'s state (a resumed run draws what the interrupted one would have).
+
+        Parameters
+        ----------
+        doc : dict
+            What :meth:`state_to_dict` returned.
+        """
         self.draws = int(doc["draws"])
 
     @property
