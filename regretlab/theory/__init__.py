@@ -1,10 +1,12 @@
 """Theory of Sections 5–8 for linear systems: constants α, γ, β, G (numeric, certified, symbolic),
 the best-response map F and its fixed points, and one check per theorem.
 
-Modules: :mod:`.rollout` (forward-mode derivatives of the rollout), :mod:`.constants` (witnesses),
-:mod:`.intervals` + :mod:`.certified` (rigorous bounds), :mod:`.fixedpoint` (F, J_F, θ*),
-:mod:`.theorems` (one function per result), :mod:`.symbolic` (sympy), :mod:`.report`
-(``regretlab check``), :mod:`.empirical` (the empirical check of any problem), :mod:`.cli`. Names below are imported lazily (``from regretlab.theory import analyze``).
+Modules: :mod:`.rollout` (forward-mode derivatives of the rollout), :mod:`.moments` (the same for the
+expected loss of a system with noise, through the moment recursion), :mod:`.constants` (witnesses),
+:mod:`.intervals` + :mod:`.lmi` + :mod:`.branch_bound` + :mod:`.certified` (rigorous bounds),
+:mod:`.fixedpoint` (F, J_F, θ*), :mod:`.theorems` (one function per result), :mod:`.symbolic` (sympy),
+:mod:`.report` (``regretlab check``), :mod:`.empirical` (the empirical check of any problem), :mod:`.cli`.
+Names below are imported lazily (``from regretlab.theory import analyze``).
 """
 
 from __future__ import annotations
