@@ -122,3 +122,27 @@ def test_ridge_hessian_of_a_stack_is_the_entrywise_second_derivative_of_each_los
         np.testing.assert_array_equal(Hk, expected)
     loss = RidgeLoss.from_data(S[1], rng.standard_normal((10, p)), alpha=0.5)
     np.testing.assert_array_equal(loss.H, ridge_hessian(loss.stats.gram, p, 0.5))
+
+
+def test_the_statistics_route_without_a_root_gives_the_same_values():
+    """Without the data's square root R (``root=None``: statistics summed by hand) values come from
+    ½xᵀHx − bᵀx + κ: the same f and f(θ*) as the raw data, also for a sum of losses (the κ's add)."""
+    from regretlab.sets import Box
+
+    def rootless(S, U):
+        s = RidgeStats.from_data(S, U, 0.1)
+        return RidgeStats(s.gram, s.cross, s.const, s.n_samples)
+
+    S1, U1, rng = data(3, 12, 3, 1)
+    S2, U2, _ = data(4, 9, 3, 1)
+    one = RidgeLoss(rootless(S1, U1), 0.2)
+    both = one + RidgeLoss(rootless(S2, U2), 0.0)
+    box = Box(-0.2 * np.ones(3), 0.2 * np.ones(3))
+    for loss, (S, U) in ((one, (S1, U1)), (both, (np.vstack([S1, S2]), np.vstack([U1, U2])))):
+        assert loss.stats.root is None
+        for x in rng.standard_normal((4, 3)):
+            assert loss.value(x) == pytest.approx(direct_value(S, U, x.reshape(3, 1), 0.2, 0.1), rel=1e-10)
+        sol = loss.argmin(box)
+        np.testing.assert_allclose(sol.theta, RidgeLoss.from_data(S, U, 0.2, weight=0.1).argmin(box).theta,
+                                   rtol=0, atol=1e-12)
+        assert sol.value == pytest.approx(direct_value(S, U, sol.theta.reshape(3, 1), 0.2, 0.1), rel=1e-10)

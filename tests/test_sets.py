@@ -53,3 +53,12 @@ def test_ball_projection_and_membership_on_and_off_the_sphere():
     np.testing.assert_allclose(ball.project(far), [1.3, -1.6], rtol=0, atol=1e-15)
     assert ball.diameter == 1.0
     assert Box([0.0, 0.0], [3.0, 4.0]).diameter == 5.0 and Free(2).diameter == float("inf")
+
+
+def test_a_set_cannot_be_changed_after_it_is_made():
+    """Sets are values (==, hash): their arrays are read-only, so a set in a dict key or a result stays put."""
+    box, ball = Box([0.0, 0.0], [1.0, 1.0]), Ball([0.0, 0.0], 1.0)
+    for array in (box.lower, box.upper, ball.center):
+        with pytest.raises(ValueError):
+            array[0] = 5.0
+    assert len({box, Box([0.0, 0.0], [1.0, 1.0]), Box([0.0, 0.0], [1.0, 2.0])}) == 2
