@@ -159,3 +159,50 @@ def test_ill_conditioned_theta_is_diagnosed_not_blamed_on_alpha():
     assert "not asymptotically stable" in text  # ρ(A + Bθ'ᵀ) ≥ 1.5 over Θ
     assert "this happens when alpha = 0" not in text
     assert doc["closed_loop_spectral_radius"]["upper"] >= 1.5
+
+
+def test_half_width_0_2_is_diagnosed_with_the_states_and_rho_never_alpha_0():
+    """Issue 8's ill-conditioned case: d = 12 from the scaling generator with Θ of half-width 0.2 (unstable
+    loops, statistics ~1e37): the report says which states and ρ made the Hessian singular, never "alpha = 0",
+    and α's interval stays ordered although eigvalsh returns λ_min(∇²f) < 0 there."""
+    from theory_checks._common import scaling_system
+
+    doc = check_system(scaling_system(6, 2, half_width=0.2))
+    text = " ".join(doc["diagnosis"])
+    assert "states reach" in text and "(ρ = " in text and "although α = 0.1 > 0" in text and "shrink Θ or N" in text
+    assert "alpha = 0" not in text.replace("although α = 0.1", "")
+    a = doc["constants"]["alpha"]
+    assert a["lower"] == 0.1 <= a["upper"]
+    assert doc["closed_loop_spectral_radius"]["upper"] > 1
+
+
+def test_searches_of_a_heavy_system_are_sized_by_work_and_the_diagnosis_says_what_helps():
+    """Issue 8's d = 200 (200 × 1, N = 60): one exact derivative of the rollout is ~140 MiB, so the modulus and
+    the fixed-point search get a few evaluations (work, not seconds) and a sentence naming the size and what
+    helps; a d = 12 system keeps the default searches. (The d = 200 check itself runs in make bench.)"""
+    from regretlab.theory.report import SEARCH_WORK, _search_limits
+    from regretlab.theory.rollout import rollout_bytes
+    from theory_checks._common import scaling_system
+
+    big = scaling_system(200, 1)
+    limits, note = _search_limits(big)
+    n = limits["search"]["max_evaluations"]
+    assert n == max(2, SEARCH_WORK // rollout_bytes(big, 1, order=1)) and limits["modulus"]["n_samples"] == n
+    assert "d = 200 (m = 200, p = 1, N = 60)" in note and "MiB" in note and "fewer steps N" in note
+    assert _search_limits(scaling_system(6, 2)) == ({"modulus": {}, "search": {}}, "")
+
+
+@pytest.mark.slow
+def test_a_system_too_large_for_the_default_searches_gets_an_answer_and_says_so():
+    """60 states, N = 600 (one exact derivative ~21 MiB): an answer with every constant certified and the
+    sentence about the reduced searches (minutes on a loaded machine, hence slow)."""
+    rng = np.random.default_rng(0)
+    m = 60
+    A = 0.5 * np.eye(m) + rng.normal(size=(m, m)) * 0.2 / np.sqrt(m)
+    B = rng.normal(size=(m, 1)) / np.sqrt(m)
+    s = LinearSystem(A, B, np.zeros((1, m)), rng.normal(size=m), 600, alpha=0.1,
+                     theta_set=Box(np.full(m, -0.01), np.full(m, 0.01)), theta1=np.zeros(m))
+    doc = check_system(s)
+    assert all(doc["constants"][k]["certified"] for k in ("alpha", "gamma", "beta", "G"))
+    text = " ".join(doc["diagnosis"])
+    assert "d = 60" in text and "MiB" in text and "fewer steps N" in text

@@ -193,7 +193,7 @@ def _vertex_ascent(value_grad, theta_set: ThetaSet, starts, max_steps: int = 50)
     return best
 
 
-def _grad_sup_one(system, R, i, theta_set, rng):
+def _grad_sup_one(system, R, i, theta_set, rng, starts: int = 4, steps: int = 50):
     """sup_{θ∈Θ} ‖∇f_{θ'}(θ)‖ for row i of R: exact on an enumerable box and on a ball, ascent otherwise."""
     d = system.dim
     if isinstance(theta_set, Ball):
@@ -215,11 +215,12 @@ def _grad_sup_one(system, R, i, theta_set, rng):
         return n, (H @ r) / n if n > 0 else np.zeros(d)
 
     c = _centre(theta_set)
-    starts = [_linear_max(theta_set, vg(c)[1], c)] + [_linear_max(theta_set, rng.normal(size=d), c) for _ in range(3)]
-    return _vertex_ascent(vg, theta_set, starts)
+    x0s = [_linear_max(theta_set, vg(c)[1], c)] + [_linear_max(theta_set, rng.normal(size=d), c)
+                                                    for _ in range(starts - 1)]
+    return _vertex_ascent(vg, theta_set, x0s, max_steps=steps)
 
 
-def _jac_sup_one(system, R, i, theta_set, rng, x0=None):
+def _jac_sup_one(system, R, i, theta_set, rng, x0=None, starts: int = 4, steps: int = 50):
     """sup_{θ∈Θ} ‖∂_{θ'}∇f_{θ'}(θ)‖₂ for row i of R (all vertices of an enumerable box; else ascent)."""
     d, m, p = system.dim, system.m, system.p
     dG = R.dgram[i]
@@ -242,8 +243,8 @@ def _jac_sup_one(system, R, i, theta_set, rng, x0=None):
         return sigma, 2.0 * np.einsum("j,jab,bq->aq", v, dG, u.reshape(m, p)).ravel()
 
     c = _centre(theta_set)
-    starts = [c if x0 is None else x0] + [_linear_max(theta_set, rng.normal(size=d), c) for _ in range(3)]
-    return _vertex_ascent(vg, theta_set, starts)
+    x0s = [c if x0 is None else x0] + [_linear_max(theta_set, rng.normal(size=d), c) for _ in range(starts - 1)]
+    return _vertex_ascent(vg, theta_set, x0s, max_steps=steps)
 
 
 def top_singular(J: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
@@ -264,6 +265,16 @@ def _centre(theta_set: ThetaSet) -> np.ndarray:
     return np.zeros(theta_set.dim)
 
 
+#: one exact first derivative of the rollout beyond this many bytes makes a system "heavy": its searches shrink
+HEAVY_EVALUATION = 16 * 2 ** 20
+
+
+def _ascent_effort(system) -> dict:
+    """Starts and steps of the vertex ascent over θ: 4 × 50, one start of 4 steps on a heavy system."""
+    return {"starts": 4, "steps": 50} if rollout_bytes(system, 1, order=1) <= HEAVY_EVALUATION else \
+        {"starts": 1, "steps": 4}
+
+
 def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None):
     theta_set = system.theta_set if theta_set is None else theta_set
     rng = np.random.default_rng(0) if rng is None else rng
@@ -277,7 +288,7 @@ def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None):
         R = rollout_derivatives(system, P[sl], order=1)
         for i in range(len(R.P)):
             if R.finite[i]:
-                vals[sl.start + i], args[sl.start + i] = one(system, R, i, theta_set, rng)
+                vals[sl.start + i], args[sl.start + i] = one(system, R, i, theta_set, rng, **_ascent_effort(system))
     return vals, args
 
 
@@ -470,8 +481,8 @@ def _with_evaluation_point(value, theta_gen, state, samples, maximizers):
 
 def default_evaluations(system, order: int = 1) -> int:
     """Evaluations per polishing start: 60, fewer when one evaluation (rollout derivatives of ``order``)
-    is large — at least 8. Counted in work, so the witnesses do not depend on the machine's load."""
-    return int(np.clip(60 * 2e6 / max(rollout_bytes(system, 1, order=order), 1), 8, 60))
+    is large — at least 2. Counted in work, so the witnesses do not depend on the machine's load."""
+    return int(np.clip(60 * 2e6 / max(rollout_bytes(system, 1, order=order), 1), 2, 60))
 
 
 def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, seed: int = 0) -> NumericConstants:
@@ -489,7 +500,8 @@ def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, se
     if isinstance(theta_set, Free):
         notes.append("Θ = R^d: the sups over Θ are infinite when N ≥ 2 and B ≠ 0 (polynomials in θ'); "
                      "witnesses are from points near θ₁ only")
-    evals, evals2 = default_evaluations(system, 0), default_evaluations(system, 2)
+    # the eigenvalue and spectral-radius ascents evaluate first derivatives, β's second derivatives
+    evals, evals2 = default_evaluations(system, 1), default_evaluations(system, 2)
     lmin, lmax = hessian_extremes(system, samples)
     a_val, a_x = _polish(_eig_value_grad(system, "min"), samples, lmin, theta_set, n_local, maximize=False,
                          max_evals=evals)
@@ -506,6 +518,9 @@ def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, se
     r_hi, r_hi_x = _polish(_rho_value_grad(system, 1.0), samples, rho, theta_set, n_local, max_evals=evals)
     # β and G need a sup over θ per sample: fewer samples (the centre, vertices first, then random)
     few = samples[: max(8, min(len(samples), int(np.ceil(len(samples) / 4))))]
+    if rollout_bytes(system, 1, order=1) > HEAVY_EVALUATION:
+        few = samples[:4]  # the centre and three vertices
+        notes.append("a heavy system: the sups over θ come from 4 samples of θ' and short vertex ascents")
     bvals, bth = _sup_over_theta(system, few, "beta", rng=rng)
     state = {}
     b_val, b_x = (float(np.nanmax(bvals)), few[int(np.nanargmax(bvals))]) if np.any(np.isfinite(bvals)) \
@@ -517,7 +532,7 @@ def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, se
                      f"{rollout_bytes(system, 1, 2) / 2**30:.1f} GiB")
     Gvals, Gth = _sup_over_theta(system, few, "G")
     G_state = {}
-    G_val, G_x = _polish(_grad_value_grad(system, G_state), few, Gvals, theta_set, n_local, max_evals=default_evaluations(system, 1))
+    G_val, G_x = _polish(_grad_value_grad(system, G_state), few, Gvals, theta_set, n_local, max_evals=evals)
     b_val, b_x, b_theta = _with_evaluation_point(b_val, b_x, state, few, bth)
     G_val, G_x, G_theta = _with_evaluation_point(G_val, G_x, G_state, few, Gth)
     lo_r = float(min(r_lo, np.nanmin(rho))) if np.any(np.isfinite(rho)) else float("nan")

@@ -26,12 +26,17 @@ from ..problems.linear import LinearSystem
 from ..sets import Free
 from . import theorems as T
 from .certified import CertifiedBound, certified_constants
-from .constants import NumericConstants, Witness, numeric_constants
+from .constants import HEAVY_EVALUATION, NumericConstants, Witness, numeric_constants
 from .diagnosis import Diagnosis, SpectralRange, diagnose, spectral_radius_range
 from .fixedpoint import FixedPoint, FixedPointSearch, Modulus, contraction_modulus, search_fixed_points
+from .rollout import rollout_bytes
 
 #: a witness must exceed a threshold by this relative margin to refute a condition
 REFUTE_MARGIN = 1e-9
+#: work (bytes of exact first derivatives of the rollout) the contraction modulus and the fixed-point search
+#: may each use; a system whose single evaluation is large gets fewer samples and evaluations
+SEARCH_WORK = 2 ** 29
+
 
 
 @dataclass
@@ -207,27 +212,46 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples) -> TheoryReport
 
     t = time.perf_counter()
     failures = []
+    limits, heavy_note = _search_limits(system)
     try:
-        modulus = contraction_modulus(system, seed=seed) if not free else Modulus(float("nan"), system.theta1, 0)
+        modulus = contraction_modulus(system, seed=seed, **limits["modulus"]) if not free else \
+            Modulus(float("nan"), system.theta1, 0)
     except (RegretlabError, np.linalg.LinAlgError, FloatingPointError) as exc:
         failures.append(("the contraction modulus", exc))
         modulus = Modulus(float("nan"), system.theta1, 0)
     try:
-        search = search_fixed_points(system, seed=seed)
+        search = search_fixed_points(system, seed=seed, **limits["search"])
     except (RegretlabError, np.linalg.LinAlgError, FloatingPointError) as exc:
         failures.append(("the fixed-point search", exc))
         search = FixedPointSearch([], f"failed ({type(exc).__name__})", 0, 0, 0, False)
     secs["fixed_points"] = time.perf_counter() - t
 
     conditions, reasons = _conditions(system, constants, lam)
+    diagnosis = diagnose(system, num, spectral, failures)
+    if heavy_note:
+        diagnosis.add(heavy_note)
     report = TheoryReport(system, num, cert, constants, lam, psi, modulus, search, conditions, reasons, {}, secs,
-                          spectral=spectral, diagnosis=diagnose(system, num, spectral, failures))
+                          spectral=spectral, diagnosis=diagnosis)
     report.step_sizes = _step_sizes(report)
     if symbolic:
         from .symbolic import describe_symbolic
 
         report.symbolic = describe_symbolic(system)
     return report
+
+
+def _search_limits(system) -> tuple[dict, str]:
+    """Sample and evaluation counts of the modulus and fixed-point searches, sized so that each does at
+    most :data:`SEARCH_WORK` bytes of exact derivatives (work, not seconds), and a sentence if they shrank."""
+    unit = rollout_bytes(system, 1, order=1)
+    if unit <= HEAVY_EVALUATION:
+        return {"modulus": {}, "search": {}}, ""
+    n = max(2, int(SEARCH_WORK // unit))
+    note = (f"d = {system.dim} (m = {system.m}, p = {system.p}, N = {system.steps}): one exact derivative of the "
+            f"rollout takes {unit / 2**20:.0f} MiB, so the contraction modulus samples {n} points of Θ and the "
+            f"fixed-point search has a budget of {n} evaluations (points found, not a thorough search); "
+            "fewer steps N or a smaller state make both cheaper")
+    return {"modulus": {"n_samples": n, "n_local": 0}, "search": {"n_starts": 1, "max_evaluations": n}}, note
 
 
 def _interval(system, k: str, wit: Witness, cb: CertifiedBound, free: bool) -> Interval:
