@@ -1,4 +1,4 @@
-"""Benchmarks of the theory toolkit (issue 3).
+"""Benchmarks of the theory toolkit (issues 3 and 8).
 
 * ``regretlab check SYSTEM.toml --json`` as a whole process (imports included) on d = 4 systems
   (m = 2, p = 2 and m = 4, p = 1) with every constant certified: goal ≤ 60 s, and the certified β
@@ -6,6 +6,10 @@
 * F evaluations to reach ‖F(θ) − θ‖ ≤ 1e-10 at a fixed point of modulus 0.9 (a scalar system tuned by
   bisection on the ridge weight): Banach iteration vs Newton (F + Jacobian evaluations counted) and
   Anderson acceleration: goal ≥ 5× fewer.
+* issue 8's table: ``check --json`` on the seeded generator of :func:`issue8_system` at d = 8, 12, 32, 48
+  (wall and CPU seconds, peak RSS, bound/attained and the certifying route per constant) against the
+  "before" recorded on 21af18e; goals ≤ 30/30/60/120 s, ≤ 1 GiB, β ≤ 10×, γ ≤ 2× the attained value.
+  The d = 4 rows above are compared with their "before" CPU time (not slower).
 """
 
 from __future__ import annotations
@@ -14,7 +18,6 @@ import json
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -55,20 +58,100 @@ def d4_systems():
 def bench_check() -> list[dict]:
     rows = []
     for system in d4_systems():
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "system.toml"
-            path.write_text(_toml(system))
-            t0 = time.perf_counter()
-            out = subprocess.run([sys.executable, "-m", "regretlab.cli", "check", str(path), "--json"],
-                                 capture_output=True, text=True, check=True)
-            wall = time.perf_counter() - t0
-        doc = json.loads(out.stdout)
+        rec = measure_check(system)
+        doc = rec["doc"]
         beta = doc["constants"]["beta"]
         ratio = beta["upper"] / beta["lower"] if beta["certified"] else float("inf")
-        rows.append({"system": f"m={system.m}, p={system.p}, N={system.steps}", "wall_s": wall,
-                     "beta_certified": beta["certified"], "beta_ratio": ratio,
+        rows.append({"system": f"m={system.m}, p={system.p}, N={system.steps}", "wall_s": rec["wall"],
+                     "cpu_s": rec["cpu"], "rss_gib": rec["rss_gib"], "beta_certified": beta["certified"],
+                     "beta_ratio": ratio,
                      "all_certified": all(doc["constants"][k]["certified"] for k in ("alpha", "gamma", "beta", "G"))})
     return rows
+
+
+# -- issue 8: check at scale ------------------------------------------------------------------------
+#: the "before" of the scaling table: main at 21af18e (interval branch and bound only), recorded with the
+#: same generator and `regretlab check --json` under /usr/bin/time on the shared 2-core machine
+BEFORE = {"d4 (4×1)": (47.4, 45.9, 0.11), "d4 (2×2)": (10.8, 9.1, 0.09), "d8 (4×2)": (52.7, 34.5, 1.45),
+          "d12 (6×2)": (99.7, 42.8, 0.62), "d32 (8×4)": (454.0, 87.5, 2.67), "d48 (12×4)": None,
+          "d200 (200×1)": None}
+#: goals of issue 8 (wall seconds on 2 cores; peak memory ≤ 1 GiB; β ≤ 10×, γ ≤ 2× the attained value)
+GOAL_SECONDS = {8: 30, 12: 30, 32: 60, 48: 120, 200: None}  # d = 200: an answer, not a crash
+SCALING_SIZES = ((4, 2), (6, 2), (8, 4), (12, 4), (200, 1))
+
+
+def issue8_system(m: int, p: int, seed: int = 0, half_width: float = 0.02) -> LinearSystem:
+    """The generator of issue 8 (seeded): :func:`theory_checks._common.scaling_system` — A ~ N(0, 1) scaled to
+    ρ(A) = 1.02, B ~ N(0, 1), K = −dlqr(A, B, I, I), Θ = the box of ``half_width`` around it, s1 ~ N(0, 1),
+    N = 60, α = 0.1."""
+    from theory_checks._common import scaling_system
+
+    return scaling_system(m, p, seed=seed, half_width=half_width)
+
+
+def measure_check(system: LinearSystem, timeout: float = 1800.0) -> dict:
+    """``regretlab check --json`` as its own process: wall and CPU seconds, peak RSS, the JSON."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "system.toml"
+        path.write_text(_toml(system))
+        code = ("import json, resource, subprocess, sys, time\n"
+                "t = time.perf_counter()\n"
+                "p = subprocess.run([sys.executable, '-m', 'regretlab.cli', 'check', sys.argv[1], '--json'],"
+                " capture_output=True, text=True)\n"
+                "wall = time.perf_counter() - t\n"
+                "r = resource.getrusage(resource.RUSAGE_CHILDREN)\n"
+                "print(json.dumps({'status': p.returncode, 'wall': wall, 'cpu': r.ru_utime + r.ru_stime,"
+                " 'rss_gib': r.ru_maxrss / 2**20, 'stdout': p.stdout, 'stderr': p.stderr[-2000:]}))\n")
+        out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True,
+                             timeout=timeout, check=True)
+    rec = json.loads(out.stdout)
+    rec["doc"] = json.loads(rec.pop("stdout")) if rec["status"] == 0 else None
+    return rec
+
+
+def bench_scaling(sizes=SCALING_SIZES) -> list[dict]:
+    """The table of issue 8: d = m·p from the generator (seed 0), one ``check`` process each."""
+    rows = []
+    for m, p in sizes:
+        rec = measure_check(issue8_system(m, p))
+        row = {"system": f"d{m * p} ({m}×{p})", "d": m * p, "wall_s": rec["wall"], "cpu_s": rec["cpu"],
+               "rss_gib": rec["rss_gib"], "status": rec["status"], "error": rec["stderr"] if rec["status"] else ""}
+        for k in ("alpha", "gamma", "beta", "G"):
+            c = (rec["doc"] or {}).get("constants", {}).get(k, {})
+            bound, attained = (c.get("lower"), c.get("upper")) if k == "alpha" else (c.get("upper"), c.get("lower"))
+            ratio = (attained / bound if k == "alpha" else bound / attained) if bound and attained else float("inf")
+            row[k] = {"bound": bound, "attained": attained, "ratio": ratio, "method": c.get("method", ""),
+                      "certified": c.get("certified", False)}
+        rows.append(row)
+    return rows
+
+
+def _print_scaling(rows) -> bool:
+    ok = True
+    print("regretlab check on the issue-8 generator, seed 0 (goals: wall ≤ 30/30/60/120 s for d = 8/12/32/48,"
+          " ≤ 1 GiB, β ≤ 10×, γ ≤ 2× the attained value)")
+    for row in rows:
+        before = BEFORE.get(row["system"])
+        was = ("not measured" if row["system"] not in BEFORE else "crash (MemoryError)" if before is None
+               else f"{before[0]:.0f} s wall, {before[1]:.0f} s CPU, {before[2]:.2f} GiB")
+        goal = GOAL_SECONDS.get(row["d"], 60)
+        good = row["status"] == 0 and row["rss_gib"] <= 1.0 and (
+            goal is None or (row["wall_s"] <= goal and row["beta"]["ratio"] <= 10 and row["gamma"]["ratio"] <= 2))
+        ok &= good
+        print(f"  {row['system']:<11} wall {row['wall_s']:6.1f} s  CPU {row['cpu_s']:6.1f} s  peak {row['rss_gib']:.2f} GiB"
+              f"   (before: {was})   {'OK' if good else 'MISSED'}")
+        if row["status"]:
+            print(f"      exit {row['status']}: {row['error'].strip().splitlines()[-1] if row['error'].strip() else ''}")
+            continue
+        for k, name in (("alpha", "α"), ("gamma", "γ"), ("beta", "β"), ("G", "G")):
+            c = row[k]
+            print(f"      {name:<2} bound {_g(c['bound']):>10}  attained {_g(c['attained']):>10}  "
+                  f"ratio {c['ratio']:8.3g}  {c['method'] or 'not certified'}")
+    return ok
+
+
+def _g(x) -> str:
+    return "—" if x is None else f"{x:.4g}"
 
 
 def system_with_modulus(target: float = 0.9) -> tuple[LinearSystem, np.ndarray]:
@@ -112,13 +195,16 @@ def bench_fixed_point(target: float = 0.9, tol: float = 1e-10) -> dict:
 
 
 def main() -> int:
-    print("regretlab check on d = 4 systems (goal: ≤ 60 s, certified β ≤ 1.5× witness)")
+    print("regretlab check on d = 4 systems (goal: ≤ 60 s and not slower than before, certified β ≤ 1.5× witness)")
     ok = True
-    for row in bench_check():
-        good = row["wall_s"] <= 60 and row["beta_ratio"] <= 1.5
+    for row, before in zip(bench_check(), ("d4 (4×1)", "d4 (2×2)")):
+        was = BEFORE[before]
+        good = row["wall_s"] <= 60 and row["beta_ratio"] <= 1.5 and row["cpu_s"] <= was[1]
         ok &= good
-        print(f"  {row['system']:<22} wall {row['wall_s']:6.1f} s   β upper/lower = {row['beta_ratio']:.3f}   "
-              f"all certified: {row['all_certified']}   {'OK' if good else 'MISSED'}")
+        print(f"  {row['system']:<22} wall {row['wall_s']:6.1f} s  CPU {row['cpu_s']:6.1f} s  (before: {was[0]:.1f} s wall, "
+              f"{was[1]:.1f} s CPU)   β upper/lower = {row['beta_ratio']:.3f}   all certified: {row['all_certified']}   "
+              f"{'OK' if good else 'MISSED'}")
+    ok &= _print_scaling(bench_scaling())
     fp = bench_fixed_point()
     good = fp["speedup_newton"] >= 5 and fp["speedup_anderson"] >= 5
     ok &= good
