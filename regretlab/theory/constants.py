@@ -350,6 +350,10 @@ def _ascend(fun_grad, x0, theta_set: ThetaSet, maxiter: int = 40, max_evals: int
     return best[0], best[1]
 
 
+#: function evaluations of one local search of :func:`extremize`
+EXTREMIZE_EVALUATIONS = 200
+
+
 def extremize(fun_batch, theta_set: ThetaSet, samples: np.ndarray, maximize: bool = True, n_local: int = 3):
     """The best of ``fun_batch`` over the samples, polished locally (derivative-free) from the ``n_local`` best.
 
@@ -369,12 +373,16 @@ def extremize(fun_batch, theta_set: ThetaSet, samples: np.ndarray, maximize: boo
         v = float(fun_batch(theta_set.project(x)[None])[0])
         return -sign * v if np.isfinite(v) else 1e300
 
+    gradient_free = not (bounds or isinstance(theta_set, Free))
     for idx in order[:n_local]:
         if not np.isfinite(score[idx]):
             continue
         try:
-            res = minimize(scalar, samples[idx].copy(), method="L-BFGS-B" if bounds or isinstance(theta_set, Free)
-                           else "Powell", bounds=bounds, options={"maxiter": 60})
+            # at most EXTREMIZE_EVALUATIONS evaluations per start (finite-difference gradients cost d + 1 each):
+            # work, not seconds, and bounded at large d
+            res = minimize(scalar, samples[idx].copy(), method="Powell" if gradient_free else "L-BFGS-B",
+                           bounds=bounds, options={"maxiter": 60, ("maxfev" if gradient_free else "maxfun"):
+                                                   EXTREMIZE_EVALUATIONS})
         except (ValueError, np.linalg.LinAlgError, FloatingPointError):
             continue
         x = theta_set.project(res.x)
