@@ -7,10 +7,10 @@ Families (:func:`family`): ``quick`` and ``full`` draw random systems with
 :func:`regretlab.testing.strategies.random_system` (shapes up to d = 6, stable / regularized /
 unstable), then random *noisy* systems (:data:`NOISY`: Gaussian W and s1_cov, the claims then concern the
 exact expected bifunction, docs/system-format.md ``[noise]``); ``full`` adds the *large* systems of the
-scaling benchmark (:func:`scaling_system`: d = 8,
-12, 32). Certified bounds of a large system are not computed (the interval branch and bound costs
-minutes and GiB there), so only the claims registered with ``large=True`` — those that use the
-constants of the losses of a run, or none — run on them.
+scaling benchmark (:func:`scaling_system`: d = 8, 12, 32). Their certified bounds come from the routes
+polynomial in d (the robust LMIs of :mod:`regretlab.theory.certified`, no interval branch and bound);
+where those certify every constant all claims run on them, otherwise only the claims registered with
+``large=True`` (those that use the constants of the losses of a run, or none).
 """
 
 from __future__ import annotations
@@ -103,18 +103,17 @@ class Context:
 
     @cached_property
     def certified(self):
-        """The certified bounds (None on a large system: not computed there)."""
-        if self.large:
-            return None
+        """The certified bounds (on a large system from the LMI routes only, see the module docstring)."""
         import time
 
-        from regretlab.theory.certified import certified_constants
+        from regretlab.theory.certified import ROUTES, certified_constants
 
+        routes = tuple(r for r in ROUTES if r != "interval branch and bound") if self.large else None
         t = time.process_time()
         try:
             return certified_constants(self.system, rel_tol=0.02,
                                        budget={k: self.budget * (2 if k == "beta" else 1)
-                                               for k in ("alpha", "gamma", "beta", "G")})
+                                               for k in ("alpha", "gamma", "beta", "G")}, routes=routes)
         finally:
             self.certified_seconds += time.process_time() - t
 

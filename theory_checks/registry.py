@@ -48,7 +48,7 @@ def claim(title: str, *, ref: str = "", large: bool = False):
     """Register the decorated ``check(ctx)`` under its module's name (one claim per module).
 
     ``large=True``: the claim needs no certified constants (it uses constants of the losses of a run, or
-    none), so it also runs on the large systems of ``--full``, whose certified bounds are not computed.
+    none), so it also runs on the large systems of ``--full`` where the LMI routes do not certify every constant.
     """
 
     def register(func: Callable) -> Callable:

@@ -63,7 +63,7 @@ def evaluate_system(spec, mode: str, seed: int, keys: tuple[str, ...]):
     with np.errstate(all="ignore"), threadpool_limits(limits=1):  # the same BLAS reductions in any worker
         for key in keys:
             cl = claims[key]
-            if spec.large and not cl.large:
+            if spec.large and not cl.large and ctx.constants is None:  # no certified constants there
                 out[key] = ("ok", [], 0.0)
                 continue
             t, shared = time.process_time(), ctx.certified_seconds

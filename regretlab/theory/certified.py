@@ -465,11 +465,13 @@ def _tight(which: str, bound: float | None, witness: float | None, rel_tol: floa
 
 
 def certified_constants(system, rel_tol: float = 0.05, budget: dict | None = None,
-                        witnesses: dict | None = None, boxes: dict | None = None) -> dict[str, CertifiedBound]:
+                        witnesses: dict | None = None, boxes: dict | None = None,
+                        routes: tuple | None = None) -> dict[str, CertifiedBound]:
     """Certified bounds of α (lower) and γ, β, G (upper) over Θ, as {name: :class:`CertifiedBound`}.
 
     ``boxes`` (box budgets, default :func:`default_boxes`) and ``budget`` (safety-net seconds, default
-    :data:`DEFAULT_BUDGET`) map constant names to the limits of :func:`certify_constant`.
+    :data:`DEFAULT_BUDGET`) map constant names to the limits of :func:`certify_constant`; ``routes``
+    restricts the routes of every constant (default all).
 
     ``witnesses`` maps constant names to attained values; its optional ``spectral_radius`` entry (an
     attained ρ(A + Bθ'ᵀ)) lets the routes skip LMIs that cannot be feasible.
@@ -481,5 +483,5 @@ def certified_constants(system, rel_tol: float = 0.05, budget: dict | None = Non
         cache["spectral_radius"] = float(witnesses["spectral_radius"])
     boxes = boxes or {}
     return {k: certify_constant(system, k, rel_tol=rel_tol, time_limit=budget[k], max_boxes=boxes.get(k),
-                                witness=witnesses.get(k), cache=cache)
+                                witness=witnesses.get(k), cache=cache, routes=routes)
             for k in ("alpha", "gamma", "beta", "G")}
