@@ -190,6 +190,9 @@ def test_searches_of_a_heavy_system_are_sized_by_work_and_the_diagnosis_says_wha
     assert n == max(2, SEARCH_WORK // rollout_bytes(big, 1, order=1)) and limits["modulus"]["n_samples"] == n
     assert "d = 200 (m = 200, p = 1, N = 60)" in note and "MiB" in note and "fewer steps N" in note
     assert _search_limits(scaling_system(6, 2)) == ({"modulus": {}, "search": {}}, "")
+    d48 = scaling_system(12, 4)  # not heavy, but its 8 + 4d starts would take 4 GiB of derivatives
+    assert _search_limits(d48) == ({"modulus": {}, "search": {"max_evaluations": SEARCH_WORK // rollout_bytes(
+        d48, 1, order=1)}}, "")
 
 
 @pytest.mark.slow

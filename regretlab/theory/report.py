@@ -28,7 +28,8 @@ from . import theorems as T
 from .certified import CertifiedBound, certified_constants
 from .constants import HEAVY_EVALUATION, NumericConstants, Witness, numeric_constants
 from .diagnosis import Diagnosis, SpectralRange, diagnose, spectral_radius_range
-from .fixedpoint import FixedPoint, FixedPointSearch, Modulus, contraction_modulus, search_fixed_points
+from .fixedpoint import (FixedPoint, FixedPointSearch, Modulus, contraction_modulus, default_starts,
+                         search_fixed_points)
 from .rollout import rollout_bytes
 
 #: a witness must exceed a threshold by this relative margin to refute a condition
@@ -230,6 +231,10 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples) -> TheoryReport
     diagnosis = diagnose(system, num, spectral, failures)
     if heavy_note:
         diagnosis.add(heavy_note)
+    elif search.budget_exhausted:
+        diagnosis.add(f"the fixed-point search stopped at its budget of {search.evaluations} evaluations (sized by "
+                      f"work: one exact derivative of the rollout takes {rollout_bytes(system, 1, order=1) / 2**10:.0f} "
+                      "KiB at this d): more fixed points may exist")
     report = TheoryReport(system, num, cert, constants, lam, psi, modulus, search, conditions, reasons, {}, secs,
                           spectral=spectral, diagnosis=diagnosis)
     report.step_sizes = _step_sizes(report)
@@ -245,7 +250,9 @@ def _search_limits(system) -> tuple[dict, str]:
     most :data:`SEARCH_WORK` bytes of exact derivatives (work, not seconds), and a sentence if they shrank."""
     unit = rollout_bytes(system, 1, order=1)
     if unit <= HEAVY_EVALUATION:
-        return {"modulus": {}, "search": {}}, ""
+        n = int(SEARCH_WORK // unit)  # binding from d ≈ 30 on (the default is 100 per start, 8 + 4d starts)
+        search = {} if n >= 100 * (default_starts(system.dim) + 2) else {"max_evaluations": n}
+        return {"modulus": {}, "search": search}, ""
     n = max(2, int(SEARCH_WORK // unit))
     note = (f"d = {system.dim} (m = {system.m}, p = {system.p}, N = {system.steps}): one exact derivative of the "
             f"rollout takes {unit / 2**20:.0f} MiB, so the contraction modulus samples {n} points of Θ and the "
