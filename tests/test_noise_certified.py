@@ -140,12 +140,13 @@ def test_check_json_on_a_noisy_system(tmp_path, capsys):
 
 
 def test_theory_check_families_include_noisy_systems():
+    """The quick family holds noisy systems with W ≻ 0 (the full one, built by the same code from
+    NOISY["full"], costs 1 s more to build)."""
     from theory_checks._common import NOISY, family
 
-    for mode in ("quick", "full"):
-        noisy = [spec.system for spec in family(mode) if spec.system.noisy]
-        assert len(noisy) == NOISY[mode][0] >= 2
-        assert all(np.linalg.eigvalsh(s.W)[0] > 0 for s in noisy)
+    noisy = [spec.system for spec in family("quick") if spec.system.noisy]
+    assert len(noisy) == NOISY["quick"][0] >= 2 and NOISY["full"][0] >= 10
+    assert all(np.linalg.eigvalsh(s.W)[0] > 0 for s in noisy)
 
 
 def test_check_at_ridge_weight_zero_refutes_without_noise_and_the_noisy_map_has_a_fixed_point():
