@@ -2,7 +2,8 @@
 
 Checked: the names of the package's front door (``dir(regretlab)``), the interfaces a user implements
 (:class:`~regretlab.sets.ThetaSet`, :class:`~regretlab.losses.base.Loss`,
-:class:`~regretlab.problems.base.Problem`, :class:`~regretlab.algorithms.OnPolicyAlgorithm`) and the
+:class:`~regretlab.problems.base.Problem`, :class:`~regretlab.algorithms.OnPolicyAlgorithm`,
+:class:`~regretlab.losses.convex.data_loss.ConvexDataLoss`) and the
 conformance suite (:mod:`regretlab.testing`), each with its public methods. A method that overrides a
 method of an interface listed here takes its "Parameters" from the interface and is not checked again.
 
@@ -23,7 +24,7 @@ CHECKS = ("GL08", "PR01", "PR02", "PR03", "PR07", "PR10")
 
 #: the interfaces a user implements: their methods carry the "Parameters" every implementation shares
 INTERFACES = ("regretlab.sets.ThetaSet", "regretlab.losses.base.Loss", "regretlab.problems.base.Problem",
-              "regretlab.algorithms.base.OnPolicyAlgorithm")
+              "regretlab.algorithms.base.OnPolicyAlgorithm", "regretlab.losses.convex.data_loss.ConvexDataLoss")
 
 #: modules whose functions are public API besides the front door
 MODULES = ("regretlab.testing.checks", "regretlab.testing.strategies")
@@ -31,7 +32,6 @@ MODULES = ("regretlab.testing.checks", "regretlab.testing.strategies")
 #: documented by the helper that is rewriting the file this session (issue 12's closing note lists them);
 #: checked as soon as they leave this set
 PENDING = {
-    "regretlab.losses.convex": "the convex losses' declarations (ℓ, ℓ′, ℓ″, cvxpy models), just split (§1)",
     "regretlab.theory.report": "check_system, being rewritten with the certified search",
 }
 

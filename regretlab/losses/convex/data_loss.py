@@ -128,15 +128,48 @@ class ConvexDataLoss(Loss):
     # -- the declaration ----------------------------------------------------------------------
     @abstractmethod
     def ell(self, z: np.ndarray) -> np.ndarray:
-        """ℓ(z_t, y_t) for every sample, at the predictions z = Sθ."""
+        """ℓ(z_t, y_t) for every sample, at the predictions z = Sθ.
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The predictions z_t = s_tᵀθ, one per sample.
+
+        Returns
+        -------
+        numpy.ndarray
+            One value per sample.
+        """
 
     @abstractmethod
     def dell(self, z: np.ndarray) -> np.ndarray:
-        """ℓ′(z_t, y_t) = ∂ℓ/∂z (a subgradient where ℓ has a kink)."""
+        """ℓ′(z_t, y_t) = ∂ℓ/∂z (a subgradient where ℓ has a kink).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The predictions z_t = s_tᵀθ, one per sample.
+
+        Returns
+        -------
+        numpy.ndarray
+            One value per sample.
+        """
 
     @abstractmethod
     def d2ell(self, z: np.ndarray) -> np.ndarray:
-        """ℓ″(z_t, y_t) = ∂²ℓ/∂z² (where it exists)."""
+        """ℓ″(z_t, y_t) = ∂²ℓ/∂z² (where it exists).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The predictions z_t = s_tᵀθ, one per sample.
+
+        Returns
+        -------
+        numpy.ndarray
+            One value per sample.
+        """
 
     @classmethod
     @abstractmethod
