@@ -317,3 +317,19 @@ def test_every_route_is_sound_on_larger_random_systems(system):
         for route, value in b.candidates.items():
             if isinstance(value, float):
                 assert_sound(name, value, seen[name])
+
+
+def test_inputs_small_enough_to_underflow_are_refused_not_certified():
+    """B = 1e-200: products of inputs underflow below the routes' rounding model, so no certificate is claimed
+    (a sound bound cannot be promised); α keeps the ridge weight, which needs no arithmetic."""
+    from regretlab.theory.report import check_system
+
+    s = LinearSystem(np.array([[0.5]]), np.array([[1e-200, 3e-200]]), np.array([[0.3], [0.2]]), np.array([1.0]), 2,
+                     alpha=0.1, theta_set=Box([-1, -1], [1, 1]))
+    for name in ("gamma", "beta", "G"):
+        b = certify_constant(s, name)
+        assert not b.certified and b.bound is None and "underflow" in b.note, (name, b)
+    a = certify_constant(s, "alpha")
+    assert a.certified and a.bound == 0.1 and a.method == "ridge weight"
+    out = check_system(s)
+    assert out["constants"]["beta"]["certified"] is False and "underflow" in out["constants"]["beta"]["note"]

@@ -53,7 +53,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..sets import Box, Free
+from ..sets import Ball, Box, Free
 from . import lmi
 from .branch_bound import BATCH_BYTES, interval_bound
 from .intervals import MR, U, einsum, norm2_upper
@@ -72,6 +72,9 @@ DEFAULT_BUDGET = {"alpha": 60.0, "gamma": 60.0, "beta": 120.0, "G": 60.0}
 INTERVAL_MAX_DIM = 8
 #: … and for β up to this one (beyond, its bound on the second derivatives is loose)
 INTERVAL_BETA_MAX_DIM = 4
+#: nonzero inputs (A, B, K, k, s₁, Θ's bounds, noise) smaller than this are refused: products of such
+#: numbers underflow, and the routes' rounding model (relative errors (1 + kU)) does not cover underflow
+UNDERFLOW_GUARD = 1e-100
 #: an LMI is attempted only if its estimated solve time is below this many seconds (the certificates are
 #: shared by the constants and cached, so they are budgeted apart from the per-constant budgets)
 LMI_SECONDS = 60.0
@@ -123,6 +126,18 @@ def _witness_known(witness) -> bool:
 # -- routes ---------------------------------------------------------------------------------------
 def _noisy(system) -> bool:
     return bool(getattr(system, "noisy", False))
+
+
+def _smallest_input(system) -> float:
+    """The smallest nonzero magnitude among the system's inputs (∞ if all are zero)."""
+    ts = system.theta_set
+    parts = [system.A, system.B, system.K, system.k, system.s1]
+    parts += [ts.lower, ts.upper] if isinstance(ts, Box) else [ts.center, [ts.radius]] if isinstance(ts, Ball) else []
+    if _noisy(system):
+        parts += [system.noise.W, system.noise.s1_cov]
+    flat = np.abs(np.concatenate([np.ravel(np.asarray(x, dtype=float)) for x in parts]))
+    flat = flat[flat > 0]
+    return float(flat.min()) if flat.size else float("inf")
 
 
 def _noise_floor(system, routes) -> dict:
@@ -388,6 +403,15 @@ def certify_constant(system, which: str, rel_tol: float = 0.05, time_limit: floa
     refuse_custom_loss(system)
     cache = {} if cache is None else cache
     side = "lower" if which == "alpha" else "upper"
+    tiny = _smallest_input(system)
+    if tiny < UNDERFLOW_GUARD:
+        note = (f"an input is as small as {tiny:.3g} (< {UNDERFLOW_GUARD:g}): products of such numbers underflow, "
+                "which the certified routes' rounding model does not cover; rescale the system (the units of s or u)")
+        if which == "alpha" and "ridge weight" in routes:  # Γ(θ') ⪰ 0 needs no arithmetic on the inputs
+            return CertifiedBound(which, side, system.alpha, float("nan"), True, 0, 0.0, False,
+                                  "α ≥ ridge weight since Γ(θ') ⪰ 0; " + note, "ridge weight",
+                                  {"ridge weight": system.alpha})
+        return CertifiedBound(which, side, None, float("nan"), False, 0, 0.0, False, note, "", {})
     ts = system.theta_set
     t0 = time.perf_counter()
     limit = DEFAULT_BUDGET[which] if time_limit is None else time_limit
