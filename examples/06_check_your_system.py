@@ -102,7 +102,7 @@ def main(argv=None) -> int:
     import control
 
     from regretlab.config import load_system
-    from regretlab.problems.linear import LinearSystem, lqr_supervisor
+    from regretlab.problems import LinearSystem, lqr_supervisor
     from regretlab.sets import Box
     from regretlab.theory import check_system
 

@@ -21,7 +21,7 @@ from functools import cached_property
 import numpy as np
 
 from regretlab.errors import RegretlabError
-from regretlab.problems.linear import LinearSystem, lqr_supervisor
+from regretlab.problems import LinearSystem, lqr_supervisor
 from regretlab.sets import Box
 from regretlab.testing.strategies import matrix_with_radius, random_system
 from regretlab.theory import theorems as T

@@ -6,6 +6,7 @@ supervisor callable; gymnasium is imported only when an environment is made).
 
 from .base import Problem
 from .gym import GymProblem
-from .linear import LinearSystem, lqr_supervisor
+from .linear import LinearSystem
+from .lqr import lqr_supervisor
 
 __all__ = ["Problem", "GymProblem", "LinearSystem", "lqr_supervisor"]

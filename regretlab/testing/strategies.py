@@ -3,7 +3,7 @@
 The hypothesis strategies draw every number as an array with ``hypothesis.extra.numpy`` (no seed handed to
 numpy), so a failing example shrinks to a small, readable one: :func:`linear_systems` (A with a drawn
 spectral radius — stable < 1 or unstable > 1 —, B, s₁, k, α, Θ a box or a ball around the supervisor's
-gain θ_sup = Kᵀ, θ₁ in Θ; K = −(R + BᵀPB)⁻¹BᵀPA by :func:`~regretlab.problems.linear.lqr_supervisor`),
+gain θ_sup = Kᵀ, θ₁ in Θ; K = −(R + BᵀPB)⁻¹BᵀPA by :func:`~regretlab.problems.lqr.lqr_supervisor`),
 :func:`scalar_systems`, :func:`abk_triples`, :func:`float_arrays`, :func:`spd_matrices` and :func:`quadratics` (H ≻ 0 of a
 drawn condition number and b), :func:`regression_data`, :func:`theta_sets` and :func:`points_in`. Users can test their own claims
 the same way:
@@ -33,7 +33,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from ..problems.linear import LinearSystem, lqr_supervisor
+from ..problems.linear import LinearSystem
+from ..problems.lqr import lqr_supervisor
 from ..sets import Ball, Box
 
 KINDS = ("stable", "unstable", "regularized")
