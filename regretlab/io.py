@@ -68,11 +68,20 @@ def json_sanitize(obj, path: str = "$"):
     JSON paths (``$.iterations[3].loss``) of the values so replaced. numpy scalars and arrays become lists."""
     replaced: list[str] = []
 
+    # a path is a chain (parent, suffix), joined into "$.a[3].b" only when a value is replaced: formatting
+    # every element's path costs more than the rest of the walk over a long run's records
+    def joined(where) -> str:
+        parts = []
+        while isinstance(where, tuple):
+            where, suffix = where
+            parts.append(suffix)
+        return where + "".join(reversed(parts))
+
     def clean(x, where):
         if isinstance(x, dict):
-            return {k: clean(v, f"{where}.{k}") for k, v in x.items()}
+            return {k: clean(v, (where, f".{k}")) for k, v in x.items()}
         if isinstance(x, (list, tuple)):
-            return [clean(v, f"{where}[{i}]") for i, v in enumerate(x)]
+            return [clean(v, (where, f"[{i}]")) for i, v in enumerate(x)]
         if isinstance(x, bool) or x is None or isinstance(x, (str, int)):
             return x
         if hasattr(x, "tolist"):  # numpy scalar or array
@@ -80,7 +89,7 @@ def json_sanitize(obj, path: str = "$"):
         if isinstance(x, float):
             if math.isfinite(x):
                 return x
-            replaced.append(where)
+            replaced.append(joined(where))
             return None
         return x
 

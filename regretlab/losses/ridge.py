@@ -82,7 +82,10 @@ def ridge_hessian(gram, p: int, alpha) -> np.ndarray:
     """
     G = np.asarray(gram, dtype=float)
     m = G.shape[-1]
-    blocks = np.einsum("...ab,qr->...aqbr", G, np.eye(p)).reshape(*G.shape[:-2], m * p, m * p)
+    if p == 1:  # G ⊗ I_1 = G (what the einsum below computes, without its cost on the per-iteration path)
+        blocks = G
+    else:
+        blocks = np.einsum("...ab,qr->...aqbr", G, np.eye(p)).reshape(*G.shape[:-2], m * p, m * p)
     return 2.0 * blocks + np.asarray(alpha, dtype=float)[..., None, None] * np.eye(m * p)
 
 
@@ -161,7 +164,10 @@ class RidgeLoss(Loss):
         x = self._theta(theta)
         if self.stats.root is None:
             return float(0.5 * x @ (self.H @ x) - self.b @ x + self.stats.const)
-        residual = self.stats.root @ np.vstack([x.reshape(self.m, self.p), -np.eye(self.p)])
+        stacked = np.zeros((self.m + self.p, self.p))  # [θ; −I]
+        stacked[:self.m] = x.reshape(self.m, self.p)
+        stacked[np.arange(self.m, self.m + self.p), np.arange(self.p)] = -1.0
+        residual = self.stats.root @ stacked
         return float(np.sum(residual * residual) + 0.5 * self.alpha * (x @ x))
 
     def grad(self, theta) -> np.ndarray:

@@ -404,9 +404,13 @@ class LinearSystem:
         """R with RᵀR = c Σ_t E[s_t; u*_t][s_t; u*_t]ᵀ = T M Tᵀ, M = c Σ_t [[P_t, μ_t], [μ_tᵀ, 1]] (PSD) and
         T = [[I, 0], [K, k]] since u* = Ks + k: from M = LLᵀ (eigenvalues clipped at 0), R = (TL)ᵀ."""
         m = self.m
-        M = self.weight * np.block([[sum_P, sum_mu[:, None]], [sum_mu[None, :], np.array([[float(self.steps)]])]])
+        M = np.empty((m + 1, m + 1))  # assembled by slices: np.block costs more than the rest of this per call
+        M[:m, :m], M[:m, m], M[m, :m], M[m, m] = sum_P, sum_mu, sum_mu, float(self.steps)
+        M *= self.weight
         lam, Q = np.linalg.eigh(0.5 * (M + M.T))
-        T = np.block([[np.eye(m), np.zeros((m, 1))], [self.K, self.k[:, None]]])
+        T = np.zeros((m + self.p, m + 1))
+        T[np.arange(m), np.arange(m)] = 1.0
+        T[m:, :m], T[m:, m] = self.K, self.k
         return (T @ (Q * np.sqrt(np.clip(lam, 0.0, None)))).T
 
     def _check_moments(self, P, theta_gen) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import huber
 
 from ..._validate import as_finite_array
 from ...errors import InputError
@@ -55,6 +54,8 @@ class HuberLoss(SmoothConvexDataLoss):
 
     def ell(self, z):
         """h_δ(z_t − y_t) = 2·scipy.special.huber(δ, z_t − y_t)."""
+        from scipy.special import huber  # imported here: scipy.special costs ~60 ms, and `run` never needs it
+
         return 2.0 * huber(self.delta, z - self.labels)
 
     def dell(self, z):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.special import expit, log_expit
 
 from ...errors import InputError
 from .data_loss import DataTerm, SmoothConvexDataLoss
@@ -35,14 +34,20 @@ class LogisticLoss(SmoothConvexDataLoss):
 
     def ell(self, z):
         """log(1 + e^{−y_t z_t})."""
+        from scipy.special import log_expit  # imported here: scipy.special costs ~60 ms, and `run` never needs it
+
         return -log_expit(self.labels * z)
 
     def dell(self, z):
         """−y_t σ(−y_t z_t)."""
+        from scipy.special import expit
+
         return -self.labels * expit(-self.labels * z)
 
     def d2ell(self, z):
         """σ(z_t)σ(−z_t) ≤ 1/4."""
+        from scipy.special import expit
+
         return expit(z) * expit(-z)
 
     @property
