@@ -542,7 +542,11 @@ class LinearSystem:
         U = self.labels(X)
         c = self.weight / S.shape[1]
         # RᵀR = c Σ [s; u*][s; u*]ᵀ, for values without cancellation
-        root = np.linalg.qr(np.sqrt(c) * np.hstack([X, U]), mode="r") if exact_values else None
+        root = None
+        if exact_values:
+            data = np.concatenate([X, U], axis=1)
+            data *= np.sqrt(c)  # in place: a second M·N × (m + p) temporary costs more than the product
+            root = np.linalg.qr(data, mode="r")
         return RidgeLoss(RidgeStats(c * gram(X), c * gram(X, U), float(c * np.einsum("ij,ij->", U, U)), len(X),
                                     root), alpha)
 

@@ -63,9 +63,15 @@ def psd_factor(X: np.ndarray) -> np.ndarray:
 
 
 def _apply_factor(Z: np.ndarray, L: np.ndarray) -> np.ndarray:
-    """Rows z ↦ (L z)ᵀ for the rows of Z (n × m): an elementwise product when L is diagonal."""
-    if not np.any(L - np.diag(np.diag(L))):
-        return Z * np.diag(L)
+    """Rows z ↦ (L z)ᵀ for the rows of Z (n × m): an elementwise product when L is diagonal.
+
+    With equal diagonal entries (isotropic noise, same sign bits) the product is by that scalar: the same
+    products, but numpy broadcasts a scalar several times faster than a length-m row over a tall Z.
+    """
+    diagonal = np.diag(L)
+    if not np.any(L - np.diag(diagonal)):
+        same = np.all(diagonal == diagonal[0]) and np.all(np.signbit(diagonal) == np.signbit(diagonal[0]))  # ±0 too
+        return Z * diagonal[0] if same else Z * diagonal
     return Z @ L.T
 
 
