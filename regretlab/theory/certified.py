@@ -167,85 +167,68 @@ def _lmi_seconds(unc: lmi.Uncertainty) -> float:
     return 2.5e-9 * n ** 3
 
 
-def _gramian(system, lmi_seconds: float, cache: dict):
-    """The verified robust Gramian of the state (cached per system); None if it does not fit or fails."""
-    if "gramian" in cache:
-        return cache["gramian"]
-    out = None
-    why = []
+def _certificate(cache: dict, key: str, lmi_seconds: float, attempt):
+    """The first verified certificate over the uncertainty structures, finest first; None if none is.
+
+    ``attempt(structure)`` gives (order, bytes, estimated seconds, solve) of the LMI built on
+    ``"entries"`` or the coarser ``"rows"``; an LMI over the memory or time budget is skipped, and an
+    infeasible one ends the search (a coarser structure is a relaxation: infeasible as well). The
+    certificate is cached under ``key`` per system, and the reasons the structures failed under
+    ``key + "_why"``.
+    """
+    if key in cache:
+        return cache[key]
+    out, why = None, []
     for structure in ("entries", "rows"):
-        unc = lmi.closed_loop_uncertainty(system, structure=structure)
-        if lmi.lmi_bytes(unc) > lmi.LMI_BYTES:
-            why.append(f"{structure}: LMI of order {unc.size} exceeds the memory budget")
+        order, nbytes, seconds, solve = attempt(structure)
+        if nbytes > lmi.LMI_BYTES:
+            why.append(f"{structure}: LMI of order {order} exceeds the memory budget")
             continue
-        if _lmi_seconds(unc) > lmi_seconds:
-            why.append(f"{structure}: LMI of order {unc.size} (~{_lmi_seconds(unc):.0f} s) exceeds the time budget")
+        if seconds > lmi_seconds:
+            why.append(f"{structure}: LMI of order {order} (~{seconds:.0f} s) exceeds the time budget")
             continue
-        cert = lmi.gramian_certificate(unc, _initial_moment(system))
+        cert = solve()
         if cert.verified:
             out = cert
             break
         why.append(f"{structure}: {cert.status}")
         if cert.status == "infeasible":
-            break  # a coarser structure is a relaxation: infeasible as well
-    cache["gramian"] = out
-    cache["gramian_why"] = "; ".join(why)
+            break
+    cache[key] = out
+    cache[key + "_why"] = "; ".join(why)
     return out
+
+
+def _gramian(system, lmi_seconds: float, cache: dict):
+    """The verified robust Gramian of the state (cached per system); None if it does not fit or fails."""
+    def attempt(structure):
+        unc = lmi.closed_loop_uncertainty(system, structure=structure)
+        return unc.size, lmi.lmi_bytes(unc), _lmi_seconds(unc), \
+            lambda: lmi.gramian_certificate(unc, _initial_moment(system))
+    return _certificate(cache, "gramian", lmi_seconds, attempt)
 
 
 def _derivative_gramian(system, lmi_seconds: float, cache: dict):
     """The verified robust Gramian of (s_t, ∂s_t) along unit directions."""
-    if "dgramian" in cache:
-        return cache["dgramian"]
-    out, why = None, []
     m = system.m
-    weight = _block_weight(system)
-    for structure in ("entries", "rows"):
+
+    def attempt(structure):
         unc = lmi.derivative_uncertainty(system, lmi.closed_loop_uncertainty(system, structure=structure))
-        if lmi.lmi_bytes(unc) > lmi.LMI_BYTES:
-            why.append(f"{structure}: LMI of order {unc.size} exceeds the memory budget")
-            continue
-        if _lmi_seconds(unc) > lmi_seconds:
-            why.append(f"{structure}: LMI of order {unc.size} (~{_lmi_seconds(unc):.0f} s) exceeds the time budget")
-            continue
-        cert = lmi.gramian_certificate(unc, _initial_moment(system, derivative=True),
-                                       groups=[np.arange(m), np.arange(m, 2 * m)], weights=[1.0, weight])
-        if cert.verified:
-            out = cert
-            break
-        why.append(f"{structure}: {cert.status}")
-        if cert.status == "infeasible":
-            break
-    cache["dgramian"] = out
-    cache["dgramian_why"] = "; ".join(why)
-    return out
+        return unc.size, lmi.lmi_bytes(unc), _lmi_seconds(unc), \
+            lambda: lmi.gramian_certificate(unc, _initial_moment(system, derivative=True),
+                                            groups=[np.arange(m), np.arange(m, 2 * m)],
+                                            weights=[1.0, _block_weight(system)])
+    return _certificate(cache, "dgramian", lmi_seconds, attempt)
 
 
 def _gain(system, lmi_seconds: float, cache: dict):
     """The verified robust ℓ2 gain of x⁺ = M(θ')x + Bu over Θ."""
-    if "gain" in cache:
-        return cache["gain"]
-    out, why = None, []
-    for structure in ("entries", "rows"):
+    def attempt(structure):
         unc = lmi.closed_loop_uncertainty(system, structure=structure)
         size = unc.size + system.p
-        est = _lmi_seconds(unc) * ((size / unc.size) ** 6)
-        if 8 * size ** 2 * (unc.unknowns() + 1) > lmi.LMI_BYTES:
-            why.append(f"{structure}: LMI of order {size} exceeds the memory budget")
-            continue
-        if est > lmi_seconds:
-            why.append(f"{structure}: LMI of order {size} (~{est:.0f} s) exceeds the time budget")
-            continue
-        cert = lmi.gain_certificate(system, unc)
-        if cert.verified:
-            out = cert
-            break
-        why.append(f"{structure}: {cert.status}")
-        if cert.status == "infeasible":
-            break
-    cache["gain"] = out
-    cache["gain_why"] = "; ".join(why)
-    return out
+        return size, 8 * size ** 2 * (unc.unknowns() + 1), _lmi_seconds(unc) * ((size / unc.size) ** 6), \
+            lambda: lmi.gain_certificate(system, unc)
+    return _certificate(cache, "gain", lmi_seconds, attempt)
 
 
 def _block_weight(system) -> float:
