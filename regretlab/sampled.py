@@ -61,10 +61,7 @@ def resolve_sampling(problem, sampling) -> Sampling | None:
         sampling = getattr(problem, "sampling", None)
         if sampling is None:
             return None
-    if isinstance(sampling, dict):
-        sampling = Sampling(**sampling)
-    if not isinstance(sampling, Sampling):
-        raise InputError(f"sampling must be a Sampling, a dict {{trajectories, seed}}, None or False; got {sampling!r}")
+    sampling = Sampling.coerce(sampling, "a Sampling, a dict {trajectories, seed}, None or False")
     if not callable(getattr(problem, "sample_loss", None)):
         raise InputError(f"{type(problem).__name__} cannot sample losses: a sampled run needs "
                          "problem.sample_loss(theta_gen, alpha, trajectories, rng) (docs/system-format.md)")

@@ -41,6 +41,16 @@ class Sampling:
         if not isinstance(self.seed, np.random.SeedSequence):
             object.__setattr__(self, "seed", _check_int(self.seed, "seed", 0))
 
+    @classmethod
+    def coerce(cls, value, accepted: str = "a Sampling or a dict {trajectories, seed}") -> "Sampling":
+        """``value`` as a Sampling: itself, or built from a dict of its fields; else :class:`InputError`
+        saying that sampling must be ``accepted``."""
+        if isinstance(value, dict):
+            return cls(**value)
+        if not isinstance(value, cls):
+            raise InputError(f"sampling must be {accepted}, got {value!r}")
+        return value
+
     @property
     def sequence(self) -> np.random.SeedSequence:
         """The run's root ``SeedSequence``."""

@@ -17,12 +17,15 @@ rollouts, the estimate a learner that collects M trajectories per iteration sees
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from .._validate import as_count, as_finite_array, check_memory
 from ..errors import InputError, RolloutOverflowError
 from ..losses.base import Loss
 from ..losses.ridge import RidgeLoss, RidgeStats
+from ..sampling import Sampling
 from ..sets import Free, ThetaSet
 from .base import STATE_LIMIT, theta_matrix
 from .noise import (GaussianNoise, draw_noise, expected_statistics, gram, moment_sequence, moment_sums,
@@ -132,7 +135,12 @@ class LinearSystem:
         self.theta_set = theta_set
         self.theta1 = theta1
         self.noise = GaussianNoise.from_values(m, W, s1_cov)
-        self.sampling = None if sampling is None else _sampling(sampling, self)
+        self.sampling = None if sampling is None else Sampling.coerce(sampling)
+        if self.sampling is not None:
+            self.sampling.check_memory(self.steps, m)
+            if not self.noisy:
+                warnings.warn("sampling is set on a system without noise (W = s1_cov = 0): every sampled "
+                              "trajectory is the same deterministic rollout", stacklevel=2)
         if loss is not None and not callable(loss):
             raise InputError(f"loss must be a callable (states, labels, alpha, weight) -> Loss, got {loss!r}")
         if loss is not None and (self.noisy or self.sampling is not None):
@@ -586,19 +594,3 @@ class LinearSystem:
 def rollout_bytes(steps: int, m: int, p: int) -> int:
     """Bytes one rollout of N = ``steps`` states allocates (states, labels and their temporaries, float64)."""
     return 8 * int(steps) * (3 * int(m) + 2 * int(p))
-
-
-def _sampling(value, system: "LinearSystem"):
-    """A :class:`~regretlab.sampling.Sampling` from one or a dict; warns if the system has no noise."""
-    from ..sampling import Sampling
-
-    sampling = value if isinstance(value, Sampling) else Sampling(**value) if isinstance(value, dict) else None
-    if sampling is None:
-        raise InputError(f"sampling must be a Sampling or a dict {{trajectories, seed}}, got {value!r}")
-    sampling.check_memory(system.steps, system.m)
-    if not system.noisy:
-        import warnings
-
-        warnings.warn("sampling is set on a system without noise (W = s1_cov = 0): every sampled trajectory is "
-                      "the same deterministic rollout", stacklevel=3)
-    return sampling
