@@ -1,16 +1,17 @@
 """Benchmarks of sampled runs (issue 9), each against a baseline measured in the same run.
 
 * ``regretlab run`` of 1000 DAgger iterations on a 4-state system (d = 4, N = 60) with ``[noise]`` and
-  ``[sampling] trajectories = 100`` — 100 sampled rollouts per iteration advanced in one batched
-  recursion, the CRN re-rollout of θ_{n−1} for λ̂ (100 more), and the exact expected loss, argmin and
-  regret (moment recursion) every iteration — as a whole process (imports and JSON included): goal ≤ 3 s.
+  ``[sampling] trajectories = 100`` — 100 sampled rollouts per iteration and the CRN re-rollout of θ_{n−1}
+  for λ̂ (100 more, on the same draws), all 200 advanced together in one batched recursion, and the exact
+  expected loss, argmin and regret (moment recursion) every iteration — as a whole process (imports and
+  JSON included): goal ≤ 3 s.
   Baseline: the same command on the same system without ``[noise]``/``[sampling]`` (one deterministic
   rollout per iteration); the ratio is reported, and the sampled run with ``--lambda-estimate plain``
   (no re-rollout) beside it.
 * the per-iteration cost split: sampling f̂_n (M = 100), the exact expectation, the argmins.
 
-Whole-process times are the best of a few repeats (wall) with their CPU time (children's rusage); the
-machine is shared, so wall times are inflated and CPU times are given beside them.
+Whole-process times are the best and the median of a few repeats (wall) with their CPU times (children's
+rusage, least and median); the machine is shared, so wall times are inflated and CPU times are given beside them.
 """
 
 from __future__ import annotations
@@ -62,7 +63,7 @@ def _process(argv, repeats):
     return min(walls), float(np.median(walls)), min(cpus)
 
 
-def bench_cli(repeats: int = 3) -> dict:
+def bench_cli(repeats: int = 5) -> dict:
     """Whole ``regretlab run`` processes: sampled (CRN and plain λ̂) and deterministic, alternating."""
     exe = str(Path(sys.executable).with_name("regretlab"))
     with tempfile.TemporaryDirectory() as tmp:
@@ -82,7 +83,9 @@ def bench_cli(repeats: int = 3) -> dict:
                 out[name]["cpu_s"].append(cpu)
         for name in runs:
             walls = out[name]["best_s"]
-            out[name] = {"best_s": min(walls), "median_s": float(np.median(walls)), "cpu_s": min(out[name]["cpu_s"])}
+            cpus = out[name]["cpu_s"]
+            out[name] = {"best_s": min(walls), "median_s": float(np.median(walls)), "cpu_s": min(cpus),
+                         "cpu_median_s": float(np.median(cpus))}
     det, smp = out["deterministic"], out["sampled"]
     return {"iterations": ITERATIONS, "trajectories": TRAJECTORIES, "d": 4, "N": 60, **out,
             "ratio_wall": smp["best_s"] / det["best_s"], "ratio_cpu": smp["cpu_s"] / det["cpu_s"],
@@ -128,7 +131,8 @@ def main():
                         ("sampled", f"sampled M = {TRAJECTORIES}, λ̂ by crn, exact expected_* every iteration"),
                         ("sampled_plain", f"sampled M = {TRAJECTORIES}, λ̂ plain (no re-rollout)")):
         r = cli[name]
-        print(f"  {label:<72s} best {r['best_s']:.2f} s, median {r['median_s']:.2f} s, CPU {r['cpu_s']:.2f} s")
+        print(f"  {label:<72s} best {r['best_s']:.2f} s, median {r['median_s']:.2f} s, CPU {r['cpu_s']:.2f} s "
+              f"(median {r['cpu_median_s']:.2f} s)")
     print(f"  ratio sampled / deterministic: {cli['ratio_wall']:.2f}× wall, {cli['ratio_cpu']:.2f}× CPU "
           f"(goal ≤ {GOAL_S:.0f} s for the sampled run){'' if cli['ok'] else '  MISSED'}")
     return {"cli_run": cli, "parts": parts}

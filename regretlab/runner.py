@@ -174,7 +174,7 @@ def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=
                 loss = problem.loss_at(theta, alpha)
                 solution = loss.argmin(theta_set)
             else:
-                seen = sampler.observe(n, theta, alpha)
+                seen = sampler.observe(n, theta, alpha, last.theta if last is not None else None)
                 loss, solution = seen.loss, seen.solution
             value = loss.value(theta)
             regret = loss.excess(theta, solution)

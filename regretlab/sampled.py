@@ -12,7 +12,7 @@ noise floor however small the step, and λ̂ is biased upward (and AOR over-regu
 
 * ``"plain"`` — the formula above, Section 9 as written;
 * ``"crn"`` — common random numbers: θ_{n−1} is rolled out again with iteration n's noise draws (M more
-  rollouts), and λ̂_n = ‖θ̂*_n − θ̂*'_{n−1}‖ / ‖θ_n − θ_{n−1}‖ compares two argmins that share their noise,
+  rollouts, advanced together with θ_n's in one batched recursion when the problem has ``sample_losses``), and λ̂_n = ‖θ̂*_n − θ̂*'_{n−1}‖ / ‖θ_n − θ_{n−1}‖ compares two argmins that share their noise,
   so the noise cancels to first order (β̂_n uses the same pair of losses);
 * ``"split"`` — split sample: with θ̂*_{n,A}, θ̂*_{n,B} the argmins of two halves of the M trajectories,
   X_g = θ̂*_{n,g} − θ̂*_{n−1,g} are independent given the iterates, so X_A·X_B estimates ‖Δθ*‖² without the
@@ -50,7 +50,9 @@ class Observed:
     loss: Loss
     solution: Solution
     parts: list | None = None
-    draws: np.ndarray | None = None  # the noise draws, kept for the CRN re-rollout of the next iteration
+    draws: np.ndarray | None = None  # the noise draws, kept for a CRN re-rollout of θ_{n−1} in estimates
+    previous: Loss | None = None  # f̂ of θ_{n−1} on these draws (CRN), when rolled out together with θ_n
+    previous_theta: np.ndarray | None = None  # that θ_{n−1}
 
 
 def resolve_sampling(problem, sampling) -> Sampling | None:
@@ -83,29 +85,41 @@ class Sampler:
         self.method = lambda_estimate
         self.extra_rollouts = 0  # rollouts made for λ̂ only (the CRN re-rollouts of θ_{n−1})
 
-    def observe(self, n: int, theta: np.ndarray, alpha: float) -> Observed:
-        """Roll out θ_n M times with iteration n's stream: f̂_n, θ̂*_n (and the halves for split/floor)."""
+    def observe(self, n: int, theta: np.ndarray, alpha: float, prev_theta: np.ndarray | None = None) -> Observed:
+        """Roll out θ_n M times with iteration n's stream: f̂_n, θ̂*_n (and the halves for split/floor).
+
+        For ``"crn"``, ``prev_theta`` = θ_{n−1} is rolled out on the same draws in the same batch when the
+        problem offers ``sample_losses`` (:meth:`~regretlab.problems.linear.LinearSystem.sample_losses`).
+        """
         M, rng = self.sampling.trajectories, self.sampling.generator(n)
-        parts = draws = None
+        parts = draws = previous = None
         if self.method in ("split", "floor"):
             loss, parts = self.problem.sample_loss_groups(theta, alpha, M, rng, groups=2)
         elif self.method == "crn" and callable(getattr(self.problem, "draw_noise", None)):
-            draws = self.problem.draw_noise(M, rng)  # drawn once, reused for θ_n's re-rollout at n + 1
-            loss = self.problem.sample_loss(theta, alpha, M, draws=draws)
+            draws = self.problem.draw_noise(M, rng)  # drawn once, shared by θ_n and θ_{n−1}
+            if prev_theta is not None and callable(getattr(self.problem, "sample_losses", None)):
+                # only the argmin and gradient of θ_{n−1}'s loss are needed, but its square root is cheap
+                loss, previous = self.problem.sample_losses([theta, prev_theta], alpha, M, draws=draws)
+                self.extra_rollouts += M
+            else:
+                loss = self.problem.sample_loss(theta, alpha, M, draws=draws)
         else:
             loss = self.problem.sample_loss(theta, alpha, M, rng)
-        return Observed(n, theta, loss, loss.argmin(self.theta_set), parts, draws)
+        return Observed(n, theta, loss, loss.argmin(self.theta_set), parts, draws, previous,
+                        prev_theta if previous is not None else None)
 
     def estimates(self, prev: Observed, cur: Observed) -> tuple[float, float]:
         """(λ̂_n, β̂_n) from iterations n − 1 and n, both losses at the current α_n."""
         alpha = cur.loss.alpha
         if self.method == "crn":  # θ_{n−1} again, with iteration n's noise draws
             M = self.sampling.trajectories
-            # only its argmin and gradient are needed: no square root of the data (exact_values=False)
-            prev_loss = (self.problem.sample_loss(prev.theta, alpha, M, draws=cur.draws, exact_values=False)
-                         if cur.draws is not None
-                         else self.problem.sample_loss(prev.theta, alpha, M, self.sampling.generator(cur.n)))
-            self.extra_rollouts += self.sampling.trajectories
+            if cur.previous is not None and np.array_equal(cur.previous_theta, prev.theta):
+                prev_loss = cur.previous if cur.previous.alpha == alpha else cur.previous.with_alpha(alpha)
+            else:  # only its argmin and gradient are needed: no square root of the data (exact_values=False)
+                prev_loss = (self.problem.sample_loss(prev.theta, alpha, M, draws=cur.draws, exact_values=False)
+                             if cur.draws is not None
+                             else self.problem.sample_loss(prev.theta, alpha, M, self.sampling.generator(cur.n)))
+                self.extra_rollouts += M
             prev_star = prev_loss.argmin(self.theta_set).theta
         else:
             prev_loss = prev.loss if prev.loss.alpha == alpha else prev.loss.with_alpha(alpha)

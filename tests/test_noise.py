@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from regretlab.errors import ConfigError, InputError, RolloutOverflowError
-from regretlab.problems.linear import LinearSystem
+from regretlab.losses.ridge import RidgeLoss
+from regretlab.problems.linear import SAMPLED_ROOT_RCOND, LinearSystem
 from regretlab.problems.noise import GaussianNoise, moment_steps, sample_bytes
 from regretlab.sampling import Sampling
 from regretlab.sets import Box
@@ -153,20 +154,58 @@ def test_the_noise_draws_do_not_depend_on_theta_common_random_numbers(system):
     np.testing.assert_allclose(noise[0][1], noise[1][1], rtol=0, atol=1e-12)
 
 
-def test_the_batched_scan_equals_the_step_by_step_recursion(system):
-    """The Hillis–Steele scan over time gives s_{t+1} = M s_t + L_W z_{t+1}, s_1 = s̄_1 + L_1 z_1, to rounding."""
+def test_sampled_states_equal_the_closed_form_sum_of_propagated_noise(system):
+    """s_t = M^{t−1}(s̄_1 + L_1 z_1) + Σ_{2≤j≤t} M^{t−j} L_W z_j, by matrix powers (no recursion), to rounding."""
     theta = system.theta1
     draws = system.draw_noise(5, np.random.default_rng(4))
     S = system.sample_states(theta, draws=draws)
     M = system.closed_loop(theta)
-    s = system.s1 + draws[0] @ system.noise.s1_factor.T
+    e = np.concatenate([(system.s1 + draws[0] @ system.noise.s1_factor.T)[None],
+                        draws[1:] @ system.noise.W_factor.T])  # e_1 = s_1, e_j = w_{j−1}
     for t in range(system.steps):
-        np.testing.assert_allclose(S[t], s, rtol=1e-11, atol=1e-13)
-        if t + 1 < system.steps:
-            s = s @ M.T + draws[t + 1] @ system.noise.W_factor.T
+        closed = sum(e[j] @ np.linalg.matrix_power(M, t - j).T for j in range(t + 1))
+        np.testing.assert_allclose(S[t], closed, rtol=1e-11, atol=1e-13)
     np.testing.assert_array_equal(S, system.sample_states(theta, 5, np.random.default_rng(4)))
     with pytest.raises(InputError, match="shape"):
         system.sample_states(theta, draws=draws[:, :, :1])
+
+
+def test_policies_rolled_out_together_are_bit_identical_to_each_alone(system):
+    """sample_losses([θ'_1, θ'_2]) on shared draws (a sampled run's CRN pair) = sample_loss of each, bit for bit."""
+    th1, th2 = system.theta1, system.theta_set.project(system.theta1 - 0.2)
+    draws = system.draw_noise(6, np.random.default_rng(8))
+    pair = system.sample_losses([th1, th2], 0.3, draws=draws)
+    for theta, together in zip((th1, th2), pair):
+        alone = system.sample_loss(theta, 0.3, draws=draws)
+        assert np.array_equal(together.H, alone.H) and np.array_equal(together.b, alone.b)
+        assert together.stats.const == alone.stats.const and np.array_equal(together.stats.root, alone.stats.root)
+    assert not np.array_equal(pair[0].H, pair[1].H)
+    states = system.sample_states(th2, draws=draws)
+    assert np.array_equal(system._rollouts([th1, th2], None, None, draws)[:, 1], states)
+
+
+@pytest.mark.parametrize("degenerate", [False, True])
+def test_sampled_loss_values_equal_the_qr_of_the_data(system, degenerate):
+    """f̂'s statistics and square root (from its moment matrix, or a QR of the data when that is ill conditioned)
+    give the values and regrets of the loss built from the sampled states and labels themselves."""
+    if degenerate:  # every state on the line R·e_1: the (m + 1)² moment matrix is singular, the QR path is taken
+        system = LinearSystem([[0.9, 0.0], [0.0, 0.5]], [[0.1], [0.0]], [[-0.4, 0.3]], [1.0, 0.0], 12, k=[0.2],
+                              W=[[0.01, 0.0], [0.0, 0.0]], s1_cov=[[0.1, 0.0], [0.0, 0.0]])
+    theta = system.theta1 + 0.1
+    draws = system.draw_noise(9, np.random.default_rng(2))
+    loss = system.sample_loss(theta, 0.2, draws=draws)
+    X = system.sample_states(theta, draws=draws).reshape(-1, system.m)
+    direct = RidgeLoss.from_data(X, system.labels(X), 0.2, system.weight / 9)  # QR of the data
+    assert np.array_equal(loss.stats.gram, direct.stats.gram)
+    np.testing.assert_allclose(loss.stats.cross, direct.stats.cross, rtol=1e-12, atol=1e-15)
+    assert loss.stats.const == pytest.approx(direct.stats.const, rel=1e-12)
+    sol = loss.argmin(system.theta_set)
+    for at in (theta, sol.theta, theta + 0.5):
+        assert loss.value(at) == pytest.approx(direct.value(at), rel=1e-11)
+        assert loss.excess(at, sol) == pytest.approx(direct.excess(at, sol), rel=1e-9, abs=1e-15)
+    sum_s, sum_ss = X.sum(axis=0), X.T @ X
+    fallback = system._moment_root(sum_s, sum_ss, len(X), system.weight / 9, SAMPLED_ROOT_RCOND) is None
+    assert fallback == degenerate
 
 
 def test_iteration_streams_are_seed_sequence_children():

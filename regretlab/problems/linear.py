@@ -18,6 +18,7 @@ rollouts, the estimate a learner that collects M trajectories per iteration sees
 from __future__ import annotations
 
 import warnings
+from functools import cached_property
 
 import numpy as np
 
@@ -29,10 +30,12 @@ from ..sampling import Sampling
 from ..sets import Free, ThetaSet
 from .base import STATE_LIMIT, theta_matrix
 from .noise import (GaussianNoise, draw_noise, expected_statistics, gram, moment_sequence, moment_sums,
-                    sample_states)
+                    sample_rollouts)
 
 
 REDUCTIONS = ("mean", "sum")
+#: a sampled loss takes its square root from its moment matrix when λ_min > this · λ_max (else a QR of the data)
+SAMPLED_ROOT_RCOND = 1e-6
 
 
 class LinearSystem:
@@ -406,20 +409,30 @@ class LinearSystem:
         sum_mu, sum_P = moment_sums(self.closed_loop(theta_gen), self.s1, self.noise, self.steps)
         self._check_moments(sum_P, theta_gen)
         G, C, const = expected_statistics(sum_mu, sum_P, self.K, self.k, self.steps, self.weight)
-        return RidgeStats(G, C, const, self.steps, self._moment_root(sum_mu, sum_P))
+        return RidgeStats(G, C, const, self.steps, self._moment_root(sum_mu, sum_P, self.steps, self.weight))
 
-    def _moment_root(self, sum_mu, sum_P) -> np.ndarray:
-        """R with RᵀR = c Σ_t E[s_t; u*_t][s_t; u*_t]ᵀ = T M Tᵀ, M = c Σ_t [[P_t, μ_t], [μ_tᵀ, 1]] (PSD) and
-        T = [[I, 0], [K, k]] since u* = Ks + k: from M = LLᵀ (eigenvalues clipped at 0), R = (TL)ᵀ."""
+    def _moment_root(self, sum_mu, sum_P, count: int, weight: float, rcond: float = 0.0) -> np.ndarray | None:
+        """R with RᵀR = c Σ_t E[s_t; u*_t][s_t; u*_t]ᵀ = T M Tᵀ, M = c Σ_t [[P_t, μ_t], [μ_tᵀ, 1]] (PSD; ``count``
+        terms of weight c) and T = [[I, 0], [K, k]] since u* = Ks + k: from M = LLᵀ (eigenvalues clipped at 0),
+        R = (TL)ᵀ. With ``rcond`` > 0, ``None`` unless λ_min(M) > rcond·λ_max(M)."""
         m = self.m
         M = np.empty((m + 1, m + 1))  # assembled by slices: np.block costs more than the rest of this per call
-        M[:m, :m], M[:m, m], M[m, :m], M[m, m] = sum_P, sum_mu, sum_mu, float(self.steps)
-        M *= self.weight
+        M[:m, :m], M[:m, m], M[m, :m], M[m, m] = sum_P, sum_mu, sum_mu, float(count)
+        M *= weight
         lam, Q = np.linalg.eigh(0.5 * (M + M.T))
+        if rcond and not lam[0] > rcond * lam[-1]:
+            return None
+        return (self._label_map @ (Q * np.sqrt(np.clip(lam, 0.0, None)))).T
+
+    @cached_property
+    def _label_map(self) -> np.ndarray:
+        """T = [[I, 0], [K, k]]: [s; u*] = T [s; 1]."""
+        m = self.m
         T = np.zeros((m + self.p, m + 1))
         T[np.arange(m), np.arange(m)] = 1.0
         T[m:, :m], T[m:, m] = self.K, self.k
-        return (T @ (Q * np.sqrt(np.clip(lam, 0.0, None)))).T
+        T.setflags(write=False)
+        return T
 
     def _check_moments(self, P, theta_gen) -> None:
         if not np.all(np.abs(P) < STATE_LIMIT ** 2 / self.steps):  # also catches inf and nan
@@ -468,10 +481,16 @@ class LinearSystem:
         numpy.ndarray
             (N, M, m).
         """
+        return self._rollouts([theta_gen], trajectories, rng, draws)[:, 0]
+
+    def _rollouts(self, thetas_gen, trajectories, rng, draws) -> np.ndarray:
+        """(N, k, M, m): the sampled states of k policies on the same draws (:func:`.noise.sample_rollouts`)."""
         draws = self.draw_noise(trajectories, rng) if draws is None else self._check_draws(draws)
-        S = sample_states(self.closed_loop(theta_gen), self.s1, self.noise, draws)
+        S = sample_rollouts([self.closed_loop(theta) for theta in thetas_gen], self.s1, self.noise, draws)
         if not (S.max() < STATE_LIMIT and S.min() > -STATE_LIMIT):  # also catches nan
-            self._overflow(theta_gen, "sampled states")
+            for i, theta in enumerate(thetas_gen):
+                if not (S[:, i].max() < STATE_LIMIT and S[:, i].min() > -STATE_LIMIT):
+                    self._overflow(theta, "sampled states")
         return S
 
     def _check_draws(self, draws) -> np.ndarray:
@@ -489,6 +508,7 @@ class LinearSystem:
         (:meth:`draw_noise`; then M is their second dimension): the same draws give the same noise for
         any θ' (common random numbers). ``exact_values=False`` skips the square root of the data that keeps
         values free of cancellation (they then come from G, C, κ): enough for the argmin and gradients.
+        :meth:`sample_losses` gives the losses of several θ' on the same draws at once.
 
         Parameters
         ----------
@@ -509,8 +529,37 @@ class LinearSystem:
         -------
         RidgeLoss
         """
-        S = self.sample_states(theta_gen, trajectories, rng, draws)
-        return self._average_loss(S, self.alpha if alpha is None else alpha, exact_values)
+        return self.sample_losses([theta_gen], alpha, trajectories, rng, draws, exact_values)[0]
+
+    def sample_losses(self, thetas_gen, alpha: float | None = None, trajectories: int = 1, rng=None, draws=None,
+                      exact_values: bool = True) -> list[RidgeLoss]:
+        """[f̂_{θ'_1}, …, f̂_{θ'_k}] on the same noise (common random numbers), rolled out in one batched recursion.
+
+        Each is bit for bit the :meth:`sample_loss` of its θ' with the same ``rng`` state or ``draws``
+        (:func:`.noise.sample_rollouts`): a sampled run's CRN estimate of λ̂ rolls θ_n and θ_{n−1} out together.
+
+        Parameters
+        ----------
+        thetas_gen : sequence of array_like
+            The policies θ'_1..θ'_k rolled out, flat vectors of length d = m·p.
+        alpha : float, optional
+            The ridge weight α (default the system's).
+        trajectories : int, default 1
+            M (ignored with ``draws``).
+        rng : numpy.random.Generator or int, optional
+            Where the noise comes from when no ``draws`` are given.
+        draws : numpy.ndarray, optional
+            Standard normal draws of shape (N, M, m).
+        exact_values : bool, default True
+            Keep a square root of the data for values without cancellation.
+
+        Returns
+        -------
+        list of RidgeLoss
+        """
+        S = self._rollouts(thetas_gen, trajectories, rng, draws)
+        alpha = self.alpha if alpha is None else alpha
+        return [self._average_loss(S[:, i], alpha, exact_values) for i in range(S.shape[1])]
 
     def sample_loss_groups(self, theta_gen, alpha: float | None = None, trajectories: int = 2, rng=None,
                            groups: int = 2) -> tuple[RidgeLoss, list[RidgeLoss]]:
@@ -545,18 +594,26 @@ class LinearSystem:
                                               for lo, hi in zip(bounds[:-1], bounds[1:])]
 
     def _average_loss(self, S: np.ndarray, alpha: float, exact_values: bool = True) -> RidgeLoss:
-        """The ridge loss averaged over the trajectories (axis 1) of sampled states S (N, M, m)."""
-        X = S.reshape(-1, self.m)
-        U = self.labels(X)
+        """The ridge loss averaged over the trajectories (axis 1) of sampled states S (N, M, m).
+
+        Its statistics are those of the exact loss (:func:`.noise.expected_statistics`) with the sample
+        moments Σ s and Σ s sᵀ over all M·N states, weight c/M, in place of Σ μ_t and Σ P_t. The square
+        root of the data comes likewise from the (m + 1)² moment matrix (:meth:`_moment_root`) when that is
+        well conditioned (λ_min > :data:`SAMPLED_ROOT_RCOND` · λ_max: values then carry a relative error of
+        order ε·cond ≤ 1e-10), else from a QR factorization of the M·N × (m + p) data [s, u*].
+        """
+        X = S.reshape(-1, self.m)  # a copy when S is one policy's slice of a batch
         c = self.weight / S.shape[1]
-        # RᵀR = c Σ [s; u*][s; u*]ᵀ, for values without cancellation
+        sum_s, sum_ss = np.ones(len(X)) @ X, gram(X)
+        G, C, const = expected_statistics(sum_s, sum_ss, self.K, self.k, len(X), c)
         root = None
-        if exact_values:
-            data = np.concatenate([X, U], axis=1)
-            data *= np.sqrt(c)  # in place: a second M·N × (m + p) temporary costs more than the product
-            root = np.linalg.qr(data, mode="r")
-        return RidgeLoss(RidgeStats(c * gram(X), c * gram(X, U), float(c * np.einsum("ij,ij->", U, U)), len(X),
-                                    root), alpha)
+        if exact_values:  # RᵀR = c Σ [s; u*][s; u*]ᵀ, for values without cancellation
+            root = self._moment_root(sum_s, sum_ss, len(X), c, SAMPLED_ROOT_RCOND)
+            if root is None:
+                data = np.concatenate([X, self.labels(X)], axis=1)
+                data *= np.sqrt(c)  # in place: a second M·N × (m + p) temporary costs more than the product
+                root = np.linalg.qr(data, mode="r")
+        return RidgeLoss(RidgeStats(G, C, const, len(X), root), alpha)
 
     def _overflow(self, theta_gen, what: str):
         radius = float(np.max(np.abs(np.linalg.eigvals(self.closed_loop(theta_gen)))))

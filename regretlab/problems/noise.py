@@ -12,7 +12,8 @@ so the expected loss is again a ridge loss with G = c Σ_t P_t, C = c Σ_t (P_t 
 
 :func:`sample_states` draws M trajectories at once (one batched recursion over all of them) from a numpy
 ``Generator``; the draws do not depend on θ', so two rollouts from generators in the same state share
-their noise (common random numbers).
+their noise (common random numbers), and :func:`sample_rollouts` advances several policies on the same
+draws together.
 """
 
 from __future__ import annotations
@@ -62,8 +63,9 @@ def psd_factor(X: np.ndarray) -> np.ndarray:
     return Q * np.sqrt(np.clip(lam, 0.0, None))
 
 
-def _apply_factor(Z: np.ndarray, L: np.ndarray) -> np.ndarray:
-    """Rows z ↦ (L z)ᵀ for the rows of Z (n × m): an elementwise product when L is diagonal.
+def _multiplier(L: np.ndarray) -> tuple[bool, float | np.ndarray]:
+    """How rows z ↦ (L z)ᵀ are applied to a tall Z: (True, scalar or row) for an elementwise product when L
+    is diagonal, else (False, Lᵀ) for a matrix product.
 
     With equal diagonal entries (isotropic noise, same sign bits) the product is by that scalar: the same
     products, but numpy broadcasts a scalar several times faster than a length-m row over a tall Z.
@@ -71,8 +73,14 @@ def _apply_factor(Z: np.ndarray, L: np.ndarray) -> np.ndarray:
     diagonal = np.diag(L)
     if not np.any(L - np.diag(diagonal)):
         same = np.all(diagonal == diagonal[0]) and np.all(np.signbit(diagonal) == np.signbit(diagonal[0]))  # ±0 too
-        return Z * diagonal[0] if same else Z * diagonal
-    return Z @ L.T
+        return True, (float(diagonal[0]) if same else diagonal)
+    return False, np.ascontiguousarray(L.T)
+
+
+def _apply(Z: np.ndarray, multiplier: tuple[bool, float | np.ndarray], out: np.ndarray) -> np.ndarray:
+    """``out`` = rows (L z)ᵀ of the rows of Z (n × m), L's :func:`_multiplier` given."""
+    elementwise, factor = multiplier
+    return np.multiply(Z, factor, out=out) if elementwise else np.matmul(Z, factor, out=out)
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,6 +111,11 @@ class GaussianNoise:
     def s1_factor(self) -> np.ndarray:
         """L_1 with L_1 L_1ᵀ = Σ_1."""
         return psd_factor(self.s1_cov)
+
+    @cached_property
+    def _multipliers(self) -> tuple:
+        """(L_1's, L_W's) :func:`_multiplier`, decided once."""
+        return _multiplier(self.s1_factor), _multiplier(self.W_factor)
 
 
 #: up to this many states the moments are rolled out as one affine recursion in (vec P, μ, 1) by doubling
@@ -199,8 +212,9 @@ def gram(X: np.ndarray, Y: np.ndarray | None = None) -> np.ndarray:
 
 
 def sample_bytes(trajectories: int, steps: int, m: int) -> int:
-    """Bytes of one batch of sampled trajectories: the noise draws, the states and a scan temporary (float64)."""
-    return 8 * int(trajectories) * int(steps) * int(m) * 3
+    """Bytes of one batch of sampled trajectories (float64): the noise draws, their innovations, the states of
+    two policies rolled out together (the CRN pair of a sampled run) and a copy of one for its statistics."""
+    return 8 * int(trajectories) * int(steps) * int(m) * 5
 
 
 def check_sample_size(trajectories: int, steps: int, m: int, limit: int = MAX_SAMPLE_BYTES) -> None:
@@ -208,8 +222,8 @@ def check_sample_size(trajectories: int, steps: int, m: int, limit: int = MAX_SA
     need = sample_bytes(trajectories, steps, m)
     if need > limit:
         raise InputError(f"sampling M × N × m = {trajectories} × {steps} × {m} states needs about "
-                         f"{need / 1024 ** 3:.3g} GiB (noise draws, states and a temporary), more than the limit "
-                         f"of {limit / 1024 ** 3:.3g} GiB; use fewer trajectories")
+                         f"{need / 1024 ** 3:.3g} GiB (noise draws, innovations, the states of two policies and a "
+                         f"copy), more than the limit of {limit / 1024 ** 3:.3g} GiB; use fewer trajectories")
 
 
 def draw_noise(steps: int, trajectories: int, m: int, rng: np.random.Generator) -> np.ndarray:
@@ -221,26 +235,47 @@ def draw_noise(steps: int, trajectories: int, m: int, rng: np.random.Generator) 
     return rng.standard_normal((int(steps), int(trajectories), int(m)))
 
 
-def sample_states(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, draws: np.ndarray) -> np.ndarray:
-    """States of sampled rollouts from their draws z (:func:`draw_noise`), shape (N, M_traj, m).
+def innovations(s1: np.ndarray, noise: GaussianNoise, draws: np.ndarray) -> np.ndarray:
+    """The terms e_t of s_{t+1} = M s_t + e_{t+1} from the draws z (:func:`draw_noise`), shape (N, M_traj, m).
 
-    s_1 = s̄_1 + L_1 z_1 and s_{t+1} = M s_t + L_W z_{t+1}, i.e. s_t = Σ_{j≤t} M^{t−j} e_j with e_1 = s_1 and
-    e_t = w_{t−1}: all M_traj trajectories advance together, by an inclusive scan over time (Hillis–Steele:
-    s_t ← s_t + M^{2^k} s_{t−2^k} for k = 0, 1, …, log₂N batched products instead of N steps). The draws do
-    not depend on M, so the same draws give the same noise for any θ' (common random numbers).
+    e_1 = s_1 = s̄_1 + L_1 z_1 and e_t = w_{t−1} = L_W z_t: they do not depend on M (common random numbers).
     """
     steps, _, m = draws.shape
-    S = np.empty_like(draws)
-    S[0] = _apply_factor(draws[0], noise.s1_factor) + s1
+    first, rest = noise._multipliers
+    E = np.empty_like(draws)
+    _apply(draws[0], first, E[0])
+    E[0] += s1
     if steps > 1:
-        S[1:] = _apply_factor(draws[1:].reshape(-1, m), noise.W_factor).reshape(steps - 1, -1, m)
-    power_T = M.T  # (M^shift)ᵀ
-    shift = 1
+        _apply(draws[1:].reshape(-1, m), rest, E[1:].reshape(-1, m))
+    return E
+
+
+def sample_rollouts(closed_loops: np.ndarray, s1: np.ndarray, noise: GaussianNoise, draws: np.ndarray) -> np.ndarray:
+    """States of sampled rollouts of k closed loops M_1..M_k on the same draws, shape (N, k, M_traj, m).
+
+    s_1 = e_1 and s_{t+1} = M_i s_t + e_{t+1} (:func:`innovations`), step by step: one batched product per
+    step advances all k × M_traj trajectories (a stack of k products of M_traj × m by m × m), N − 1 steps in
+    all. Each M_i's rollout is its own product in the stack, so it is bit-identical to rolling M_i out
+    alone (k = 1): two policies rolled out together see exactly the noise, and get exactly the states,
+    each would get alone.
+    """
+    loops = np.asarray(closed_loops, dtype=float)
+    steps, trajectories, m = draws.shape
+    S = np.empty((steps, len(loops), trajectories, m))
+    S[:] = innovations(s1, noise, draws)[:, None]
+    transposed = np.ascontiguousarray(np.swapaxes(loops, 1, 2))  # rows s_tᵀ times M_iᵀ
+    product = np.empty(S.shape[1:])
     with np.errstate(over="ignore", invalid="ignore"):  # an unstable loop overflows: the caller refuses it
-        while shift < steps:
-            # one 2-D product over all earlier rows (formed from the old values before the sum)
-            S[shift:] += (S[:-shift].reshape(-1, m) @ power_T).reshape(steps - shift, -1, m)
-            shift *= 2
-            if shift < steps:
-                power_T = power_T @ power_T
+        for t in range(1, steps):
+            np.matmul(S[t - 1], transposed, out=product)
+            S[t] += product
     return S
+
+
+def sample_states(M: np.ndarray, s1: np.ndarray, noise: GaussianNoise, draws: np.ndarray) -> np.ndarray:
+    """States of sampled rollouts of one closed loop M from their draws z (:func:`draw_noise`), (N, M_traj, m).
+
+    s_1 = s̄_1 + L_1 z_1 and s_{t+1} = M s_t + L_W z_{t+1}: :func:`sample_rollouts` with k = 1. The draws do
+    not depend on M, so the same draws give the same noise for any θ' (common random numbers).
+    """
+    return sample_rollouts(M[None], s1, noise, draws)[:, 0]
