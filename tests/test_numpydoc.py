@@ -29,17 +29,6 @@ INTERFACES = ("regretlab.sets.ThetaSet", "regretlab.losses.base.Loss", "regretla
 #: modules whose functions are public API besides the front door
 MODULES = ("regretlab.testing.checks", "regretlab.testing.strategies")
 
-#: documented by the helper that is rewriting the file this session (issue 12's closing note lists them);
-#: checked as soon as they leave this set
-PENDING = {
-    "regretlab.theory.report": "check_system, being rewritten with the certified search",
-}
-
-
-def _pending(module: str) -> bool:
-    return any(module == name or module.startswith(name + ".") for name in PENDING)
-
-
 def _resolve(qualname: str):
     module, _, name = qualname.rpartition(".")
     return getattr(importlib.import_module(module), name)
@@ -74,7 +63,7 @@ def public_api() -> list[str]:
         if not (inspect.isclass(obj) or inspect.isfunction(obj)):
             continue  # ALGORITHMS, a registry (dict)
         qualname = f"{obj.__module__}.{obj.__qualname__}"
-        if _pending(obj.__module__) or qualname in names or f"{qualname}.__init__" in names:
+        if qualname in names or f"{qualname}.__init__" in names:
             continue
         if not getattr(obj, "_is_protocol", False):  # a Protocol has no constructor to document
             names.append(qualname)
@@ -91,9 +80,9 @@ def test_the_front_door_and_the_interfaces_are_covered():
 
     assert {"regretlab.problems.linear.LinearSystem", "regretlab.problems.linear.LinearSystem.loss_at",
             "regretlab.sets.Box", "regretlab.losses.base.Loss.argmin", "regretlab.testing.checks.check_loss",
-            "regretlab.testing.strategies.linear_systems"} <= set(API)
+            "regretlab.testing.strategies.linear_systems", "regretlab.theory.report.check_system"} <= set(API)
     homes = {_resolve_export(name) for name in regretlab.__all__}
-    assert all(_pending(home) or any(q.startswith(home + ".") for q in API) for home in homes)
+    assert all(any(q.startswith(home + ".") for q in API) for home in homes)
 
 
 def _resolve_export(name: str) -> str:

@@ -340,9 +340,27 @@ def _step_sizes(report: TheoryReport) -> dict:
 def check_system(system: LinearSystem, symbolic: bool = False, **kwargs) -> dict:
     """The JSON object of ``regretlab check --json`` (docs/cli-json.md), keys exactly as specified.
 
-    With ``symbolic=True`` the exact sympy formulas of ``regretlab check --symbolic`` are added as the
-    string ``doc["symbolic"]`` (small systems; a sentence saying why not otherwise). Other keyword
-    arguments go to :func:`analyze`.
+    The constants α, γ, β, G of Assumptions 1–3 over Θ (sampled witnesses and certified bounds), λ = β/α,
+    ψ = α/γ, the contraction modulus of F, the fixed points of θ ← F(θ) (Section 6.1) and the theorems'
+    conditions, computed by :func:`analyze`.
+
+    Parameters
+    ----------
+    system : LinearSystem
+        The system to check (a deterministic or noisy :class:`~regretlab.problems.linear.LinearSystem`).
+    symbolic : bool, default False
+        Add the exact sympy formulas of ``regretlab check --symbolic`` as the string ``doc["symbolic"]``
+        (small systems; a sentence saying why not otherwise).
+    **kwargs
+        Passed to :func:`analyze`: ``budget`` (safety-net seconds per constant of the certified search,
+        a dict keyed by ``"alpha"``, ``"gamma"``, ``"beta"``, ``"G"``), ``rel_tol`` (the relative gap
+        between certified bound and witness at which the search stops, default 0.05), ``seed`` (of the
+        sampled witnesses, default 0) and ``n_samples`` (their number, default by the system's size).
+
+    Returns
+    -------
+    dict
+        The ``--json`` document: plain JSON types only, so ``json.dumps`` writes it as is.
     """
     return analyze(system, symbolic=symbolic, **kwargs).to_json()
 
