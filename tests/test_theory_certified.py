@@ -5,6 +5,8 @@ sampled θ' (an independent computation: RidgeLoss statistics of sampled rollout
 enumeration), on random systems including non-normal and nearly unstable closed loops.
 """
 
+from collections import Counter
+
 import mpmath
 import numpy as np
 import pytest
@@ -206,20 +208,31 @@ def test_design_example_certified_tightly():
     assert cert["beta"].method == "interval branch and bound"
 
 
-@settings(max_examples=6, deadline=None)
-@given(linear_systems(max_dim=2, max_steps=8))
-def test_certified_bounds_dominate_every_sampled_witness(system):
-    cert = certified_constants(system, rel_tol=0.1, budget=FAST)
-    P = sample_theta_set(system.theta_set, 150, np.random.default_rng(0))
-    lmin, lmax = hessian_extremes(system, P)
-    if cert["alpha"].certified:
-        assert cert["alpha"].bound <= np.nanmin(lmin) * (1 + 1e-12)
-    if cert["gamma"].certified:
-        assert cert["gamma"].bound >= np.nanmax(lmax) * (1 - 1e-12)
-    if cert["beta"].certified:
-        assert cert["beta"].bound >= np.nanmax(jacobian_sup_at(system, P)[0]) * (1 - 1e-12)
-    if cert["G"].certified:
-        assert cert["G"].bound >= np.nanmax(gradient_sup_at(system, P)[0]) * (1 - 1e-12)
+def test_certified_bounds_dominate_every_sampled_witness():
+    """Every certified bound is on the right side of 150 sampled values; the comparisons are counted, so an
+    uncertified constant cannot pass silently: each of α, γ, β, G must be certified and checked on some of
+    the drawn systems (all six certify all four on a quiet machine; the time budget is only a safety net)."""
+    checked = Counter()
+
+    @settings(max_examples=6, deadline=None)
+    @given(linear_systems(max_dim=2, max_steps=8))
+    def dominate(system):
+        cert = certified_constants(system, rel_tol=0.1, budget=FAST)
+        P = sample_theta_set(system.theta_set, 150, np.random.default_rng(0))
+        lmin, lmax = hessian_extremes(system, P)
+        sampled = {"alpha": lambda: lmin, "gamma": lambda: lmax, "beta": lambda: jacobian_sup_at(system, P)[0],
+                   "G": lambda: gradient_sup_at(system, P)[0]}
+        for k, values in sampled.items():
+            if not cert[k].certified:
+                continue
+            if k == "alpha":
+                assert cert[k].bound <= np.nanmin(values()) * (1 + 1e-12)
+            else:
+                assert cert[k].bound >= np.nanmax(values()) * (1 - 1e-12), k
+            checked[k] += 1
+
+    dominate()
+    assert all(checked[k] > 0 for k in ("alpha", "gamma", "beta", "G")), checked
 
 
 def test_alpha_beyond_the_ridge_weight_is_certified_against_sampled_values():
