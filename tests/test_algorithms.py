@@ -120,3 +120,116 @@ def test_bad_algorithm_parameters():
         MultipleImitationGradient(0.1, inner_steps=0)
     with pytest.raises(InputError):
         DAgger(aggregate_alpha="sometimes")
+
+
+# -- the contract around update (written from mutation testing's survivors) -----------------------------
+def _projected_step(system, theta, eta):
+    """P_Θ(θ − η∇f_θ(θ)) on the box Θ, from the raw-rollout gradient of tests/reference.py."""
+    from reference import loss_grad
+
+    return np.clip(theta - eta * loss_grad(system, theta, theta), system.theta_set.lower, system.theta_set.upper)
+
+
+@pytest.mark.parametrize("make", [ImitationGradient, lambda eta: MultipleImitationGradient(eta, 1), MirrorDescentIG])
+def test_the_step_size_passed_to_update_overrides_the_configured_one(example_system, make):
+    """AOR's step rule hands update an η of its own: the configured η (0.3) must then not be used."""
+    sys = example_system
+    theta, loss = sys.theta1, sys.loss_at(sys.theta1)
+    algorithm = make(0.3)
+    new = algorithm.update(algorithm.init_state(), theta, loss, sys.theta_set, 0.05, sys.alpha)
+    assert np.allclose(new, _projected_step(sys, theta, 0.05), rtol=0, atol=1e-10)
+    assert not np.allclose(new, _projected_step(sys, theta, 0.3), rtol=0, atol=1e-6)
+
+
+def test_the_mirror_step_stays_in_theta_where_the_gradient_step_leaves_it(example_system):
+    """With η = 10 the unconstrained step leaves the box; h = ½‖θ‖² makes the mirror step P_Θ(θ − η∇f)."""
+    sys = example_system
+    theta, loss = sys.theta1, sys.loss_at(sys.theta1)
+    raw = theta - 10.0 * loss.grad(theta)
+    assert not sys.theta_set.contains(raw)
+    algorithm = MirrorDescentIG(10.0)
+    new = algorithm.update(algorithm.init_state(), theta, loss, sys.theta_set, None, sys.alpha)
+    assert np.allclose(new, _projected_step(sys, theta, 10.0), rtol=0, atol=1e-10)
+
+
+def test_dagger_regularizes_the_pooled_data_with_the_current_or_each_weight(example_system):
+    """Two losses formed with α₁ = 0.1 and α₂ = 0.4 (AOR moved α): "current" fits the pooled data with
+    2·α₂, "each" with α₁ + α₂ (Algorithm 4's Update(θ_n, α̂_n) vs Σ f_m as formed)."""
+    sys = example_system
+    theta1, theta2 = sys.theta1, sys.theta1 + np.array([-0.3, 0.2])
+    S = np.vstack([sys.states(theta1), sys.states(theta2)])
+    for mode, alpha_total in (("current", 2 * 0.4), ("each", 0.1 + 0.4)):
+        algorithm = DAgger(aggregate_alpha=mode)
+        state = algorithm.init_state()
+        algorithm.update(state, theta1, sys.loss_at(theta1, 0.1), sys.theta_set, None, 0.1)
+        new = algorithm.update(state, theta2, sys.loss_at(theta2, 0.4), sys.theta_set, None, 0.4)
+        assert_is_pooled_fit(new, S, sys.labels(S), alpha_total, sys.weight, sys.theta_set)
+
+
+def test_params_are_the_result_files_names():
+    """Result files (and the theory reading them) keep the paper's K; the mirror map is named."""
+    assert MultipleImitationGradient(0.2, 7, divide_eta_by_K=True).params() == \
+        {"name": "mig", "eta": 0.2, "K": 7, "divide_eta_by_K": True}
+    assert MirrorDescentIG(0.5).params() == {"name": "mirror-ig", "eta": 0.5, "h": "half_squared_norm"}
+
+    class Weighted:  # a callable without __name__
+        def __call__(self, var):
+            return var
+
+    assert MirrorDescentIG(0.5, h=Weighted(), grad_h=np.asarray).params()["h"] == "custom"
+
+
+def test_constructors_store_normalized_parameters():
+    """Parameters are stored as the types result files and comparisons expect (float η, int K, bool)."""
+    ig = ImitationGradient("0.25")
+    assert ig.eta == 0.25 and type(ig.eta) is float
+    mig = MultipleImitationGradient(np.float32(0.5), inner_steps=3.0, divide_eta_by_K=1)
+    assert (type(mig.eta), type(mig.inner_steps), mig.divide_eta_by_K) == (float, int, True)
+    assert type(MirrorDescentIG(1).eta) is float
+
+
+def test_bad_parameters_are_refused_with_what_was_wrong():
+    from regretlab.algorithms.base import check_step_size
+
+    with pytest.raises(InputError, match="eta must be a finite positive step size, got 0.0"):
+        check_step_size(0)
+    with pytest.raises(InputError, match="eta must be a number, got 'fast'"):
+        ImitationGradient("fast")
+    with pytest.raises(InputError, match=r"K \(inner steps\) must be a positive integer, got 2.5"):
+        MultipleImitationGradient(0.1, inner_steps=2.5)
+    with pytest.raises(InputError, match="give both h and grad_h"):
+        MirrorDescentIG(0.1, h=lambda var: var)
+
+
+def test_register_refuses_a_second_class_under_a_taken_name():
+    from regretlab.algorithms.base import ALGORITHMS, register
+
+    before = dict(ALGORITHMS)
+    assert register(ImitationGradient) is ImitationGradient  # the same class again: a no-op
+    assert ALGORITHMS == before
+
+    class Impostor(ImitationGradient):
+        name = "ig"
+
+    with pytest.raises(ValueError, match="an algorithm named 'ig' is already registered"):
+        register(Impostor)
+    assert ALGORITHMS == before
+
+    class Fresh(ImitationGradient):
+        name = "test-fresh-ig"
+
+    try:
+        assert register(Fresh) is Fresh and ALGORITHMS["test-fresh-ig"] is Fresh
+    finally:
+        ALGORITHMS.pop("test-fresh-ig", None)
+
+
+def test_the_default_state_saving_refuses_what_a_checkpoint_cannot_hold():
+    algorithm = ImitationGradient(0.1)
+    plain = {"n": 2, "trace": [1.0, [2.0, None]], "x": np.zeros(2)}
+    saved = algorithm.state_to_dict(plain)
+    assert saved["trace"] == [1.0, [2.0, None]] and saved["trace"] is not plain["trace"]
+    with pytest.raises(InputError, match=r"per-run state \(trace\)"):
+        algorithm.state_to_dict({"n": 2, "trace": [1.0, object()]})
+    with pytest.raises(InputError, match=r"per-run state \(x\)"):
+        algorithm.state_to_dict({"x": np.zeros(2, dtype=np.float32)})
