@@ -10,13 +10,15 @@ These are the exact per-iteration solvers behind DAgger's argmin and every θ*_n
 * a ball: the trust-region subproblem, solved through the secular equation 1/‖x(μ)‖ = 1/r by the
   safeguarded Newton iteration of Moré & Sorensen (H ≻ 0 so the "hard case" cannot occur).
 
-When the unconstrained minimizer lies in Θ it is returned after a single solve (the fast path).
+When the unconstrained minimizer lies in Θ it is returned after a single solve (the fast path). That path
+uses numpy alone for d ≤ :data:`SMALL_DIM`; the triangular solves of larger or constrained problems use
+LAPACK through ``scipy.linalg``, imported on first use (importing it costs about 0.3 s, most of the
+start-up of a small ``regretlab run``).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import lapack
 
 from .errors import NotStronglyConvexError, SolverFailure
 from .sets import Ball, Box, Free, ThetaSet
@@ -30,17 +32,33 @@ def _not_pd(where: str) -> NotStronglyConvexError:
     )
 
 
+#: up to this dimension the fast path solves Hx = b by one LU solve (numpy), once the Cholesky factorization
+#: has shown H ≻ 0: at this size that costs no more than the two triangular solves with the factor
+SMALL_DIM = 16
+
+
+def _lapack():
+    """``scipy.linalg.lapack``, imported on first use (see the module docstring)."""
+    from scipy.linalg import lapack
+
+    return lapack
+
+
 def cholesky(H: np.ndarray) -> np.ndarray:
     """Lower Cholesky factor L of H = LLᵀ, or :class:`NotStronglyConvexError` if H is not positive definite."""
-    c, info = lapack.dpotrf(H, lower=1, clean=1)
-    if info != 0:
-        raise _not_pd(f"Cholesky failed at pivot {info}")
-    return c
+    try:
+        return np.linalg.cholesky(H)
+    except np.linalg.LinAlgError as exc:
+        raise _not_pd("Cholesky failed") from exc
 
 
 def solve_free(H: np.ndarray, b: np.ndarray, L: np.ndarray | None = None) -> np.ndarray:
-    """argmin over R^d: x = H⁻¹b by Cholesky (``L`` a precomputed factor)."""
-    x, info = lapack.dpotrs(cholesky(H) if L is None else L, b, lower=1)
+    """argmin over R^d: x = H⁻¹b, H ≻ 0 by its Cholesky factor (``L`` precomputed); for d ≤ :data:`SMALL_DIM`
+    an LU solve of H, else the triangular solves with L (LAPACK dpotrs)."""
+    L = cholesky(H) if L is None else L
+    if b.size <= SMALL_DIM:
+        return np.linalg.solve(H, b)
+    x, info = _lapack().dpotrs(L, b, lower=1)
     if info != 0:  # pragma: no cover - dpotrs only fails on bad arguments
         raise SolverFailure(f"LAPACK dpotrs failed with info={info}")
     return x
@@ -72,6 +90,7 @@ def solve_box(H, b, lower, upper, x0=None, L=None, max_iter=None):
     satisfies the KKT conditions. Returns ``(x, iterations)``.
     """
     d = b.size
+    lapack = _lapack()
     if L is None:
         L = cholesky(H)
     if x0 is None:
@@ -141,6 +160,7 @@ def solve_ball(H, b, center, radius, x0=None, max_iter=100):
     if norm_y <= radius:
         return center + y, 0.0, 0
     eye = np.eye(b.size)
+    lapack = _lapack()
     # ‖y(μ)‖ ≥ ‖g‖/(λ_max + μ), and λ_max ≤ min(‖H‖_∞, ‖H‖_F): the root lies above
     lam_max = min(float(np.abs(H).sum(axis=1).max()), float(np.linalg.norm(H)))
     mu = max(0.0, float(np.linalg.norm(g)) / radius - lam_max)

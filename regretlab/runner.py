@@ -203,9 +203,9 @@ def run(problem, algorithm: OnPolicyAlgorithm | str, iterations: int, *, theta1=
             if sampler is not None:  # the truth beside what the learner saw: f_n = E J_τ, exactly
                 exact = problem.loss_at(theta, alpha)
                 exact_solution = exact.argmin(theta_set)
-                record.update(expected_loss=exact.value(theta), expected_theta_star=exact_solution.theta,
-                              expected_regret=exact.excess(theta, exact_solution),
-                              loss_error=value - exact.value(theta),
+                exact_value = exact.value(theta)
+                record.update(expected_loss=exact_value, expected_theta_star=exact_solution.theta,
+                              expected_regret=exact.excess(theta, exact_solution), loss_error=value - exact_value,
                               estimation_error=float(np.linalg.norm(solution.theta - exact_solution.theta)))
             for name, val in record.items():
                 log.setdefault(name, []).append(val)

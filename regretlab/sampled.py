@@ -98,8 +98,9 @@ class Sampler:
         elif self.method == "crn" and callable(getattr(self.problem, "draw_noise", None)):
             draws = self.problem.draw_noise(M, rng)  # drawn once, shared by θ_n and θ_{n−1}
             if prev_theta is not None and callable(getattr(self.problem, "sample_losses", None)):
-                # only the argmin and gradient of θ_{n−1}'s loss are needed, but its square root is cheap
-                loss, previous = self.problem.sample_losses([theta, prev_theta], alpha, M, draws=draws)
+                # only the argmin and gradient of θ_{n−1}'s loss are needed: no square root of its data
+                loss, previous = self.problem.sample_losses([theta, prev_theta], alpha, M, draws=draws,
+                                                            exact_values=(True, False))
                 self.extra_rollouts += M
             else:
                 loss = self.problem.sample_loss(theta, alpha, M, draws=draws)

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from regretlab.errors import NotStronglyConvexError
-from regretlab.qp import minimize_quadratic, projected_gradient_residual, solve_box, _solve_box_bvls
+from regretlab.qp import SMALL_DIM, minimize_quadratic, projected_gradient_residual, solve_box, solve_free, _solve_box_bvls
 from regretlab.sets import Ball, Box, Free
 from regretlab.testing.strategies import quadratics, theta_sets
 
@@ -127,3 +130,27 @@ def test_singular_hessian_is_not_strongly_convex():
     H = np.array([[1.0, 1.0], [1.0, 1.0]])
     with pytest.raises(NotStronglyConvexError, match="not strongly convex"):
         minimize_quadratic(H, np.ones(2), Box([-1, -1], [1, 1]))
+
+
+@pytest.mark.parametrize("d", [3, SMALL_DIM, SMALL_DIM + 1, 40])
+def test_the_fast_path_equals_an_independent_cholesky_solve_at_every_size(d):
+    """x = H⁻¹b by LU (d ≤ SMALL_DIM) or by the Cholesky factor's triangular solves (larger d): scipy's
+    cho_solve gives the same x to rounding, also on an ill-conditioned H."""
+    from scipy.linalg import cho_factor, cho_solve
+
+    for condition in (1e2, 1e10):
+        H, b, _ = random_qp(d, d, condition)
+        x = solve_free(H, b)
+        np.testing.assert_allclose(x, cho_solve(cho_factor(H), b), rtol=condition * 1e-14, atol=0)
+    with pytest.raises(NotStronglyConvexError, match="Cholesky failed"):
+        solve_free(-H, b)
+
+
+def test_a_small_run_does_not_import_scipy_linalg():
+    """The fast path of a small problem needs numpy only: `regretlab run` starts without scipy.linalg's ~0.3 s."""
+    code = ("import sys; from regretlab.problems.linear import LinearSystem; from regretlab.runner import run; "
+            "from regretlab.algorithms import DAgger; "
+            "s = LinearSystem([[1.0, 0.1], [0.0, 1.0]], [[0.0], [0.1]], [[-3.0, -2.5]], [1.0, 0.0], 20); "
+            "run(s, DAgger(), 3); print('scipy.linalg' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"

@@ -550,8 +550,8 @@ class LinearSystem:
             Where the noise comes from when no ``draws`` are given.
         draws : numpy.ndarray, optional
             Standard normal draws of shape (N, M, m).
-        exact_values : bool, default True
-            Keep a square root of the data for values without cancellation.
+        exact_values : bool or sequence of bool, default True
+            Keep a square root of the data for values without cancellation (one flag per θ', or one for all).
 
         Returns
         -------
@@ -559,7 +559,10 @@ class LinearSystem:
         """
         S = self._rollouts(thetas_gen, trajectories, rng, draws)
         alpha = self.alpha if alpha is None else alpha
-        return [self._average_loss(S[:, i], alpha, exact_values) for i in range(S.shape[1])]
+        flags = [exact_values] * S.shape[1] if isinstance(exact_values, bool) else list(exact_values)
+        if len(flags) != S.shape[1]:
+            raise InputError(f"exact_values must be one flag or one per policy ({S.shape[1]}), got {exact_values!r}")
+        return [self._average_loss(S[:, i], alpha, flag) for i, flag in enumerate(flags)]
 
     def sample_loss_groups(self, theta_gen, alpha: float | None = None, trajectories: int = 2, rng=None,
                            groups: int = 2) -> tuple[RidgeLoss, list[RidgeLoss]]:
