@@ -167,13 +167,35 @@ def test_rates_in_N_fit_the_growth_of_R_D(reg):
         assert chk.status == "holds" and chk.measured < 0.01
     assert T.growth_exponent(np.ones(100)) == pytest.approx(1.0, abs=0.02)  # linear growth: exponent 1
     assert T.growth_exponent(1.0 / np.arange(1, 101) ** 2) == pytest.approx(0.0, abs=0.01)  # summable: 0
-    # a chattering run (demo system, IG with η = 0.2) has R_D growing like N; claimed O(1), it fails
+    # the slope written as Σ C_j Δlog R_D is the least-squares slope (numpy's fit, N/2..N)
+    r = np.random.default_rng(0).random(101)
+    assert T.growth_exponent(r) == pytest.approx(np.polyfit(np.log(np.arange(51, 102)), np.log(np.cumsum(r)[50:]),
+                                                            1)[0], rel=1e-12)
+    # the allowance is the sup over r_n ≤ r̄_n: attained at r̄ = r, above the fit for larger r̄, below for smaller
+    assert T.allowed_exponent(r, r) == pytest.approx(T.growth_exponent(r), rel=1e-12)
+    assert T.allowed_exponent(r, 2 * r) > T.growth_exponent(r) > T.allowed_exponent(r, r / 2)
+    # a chattering run (demo system, IG with the η ≈ 0.2 of constants that do not hold there): R_D grows
+    # like N while the per-iteration bound G q^(n−1) e₁ (q = 0.87) allows none of it: it fails
     demo = LinearSystem([[0.8]], [[1.0]], [[-0.05]], [1.15], 30, k=[0.3], alpha=0.15, theta_set=Box([-0.5], [0.4]))
-    wrong = T.TheoryConstants(alpha=10.0, gamma=10.5, beta=0.1, G=1.0, D=0.9)
-    run = run_fn(demo, DAgger(), 200)
-    assert T.dynamic_regret_rate(demo, run, wrong).status == "holds"  # DAgger converges there
-    chatter = run_fn(demo, ImitationGradient(0.2), 200)
-    assert T.growth_exponent(chatter.regrets) > 0.8  # far above the slack of an O(1) claim
+    wrong = T.TheoryConstants(alpha=2.5, gamma=2.5, beta=1e-3, G=1.0, D=0.9)
+    chatter = T.dynamic_regret_rate(demo, run_fn(demo, ImitationGradient(T.imitation_gradient_eta(wrong)), 200), wrong)
+    assert chatter.applicable and chatter.status == "fails" and chatter.measured > 0.8 > 1e-3 > chatter.bound
+    other = T.TheoryConstants(alpha=10.0, gamma=10.5, beta=0.1, G=1.0, D=0.9)
+    assert T.dynamic_regret_rate(demo, run_fn(demo, DAgger(), 200), other).status == "holds"  # DAgger converges
+
+
+def test_rate_in_N_before_the_theorems_horizon_is_no_violation(reg):
+    """Valid but loose constants (γ raised until α² ≈ 2γβ) make Theorem 3's η ≈ 6e-11 and q = 1 − 2e-12:
+    R_D = O(1) only for N ≫ 10¹¹, and at N = 60 it grows linearly (exponent 1). The finite-N allowance of
+    the theorem's own bound covers it (theory_checks --full system 63, fitted exponent 0.60, was a false
+    violation of "O(1) + 0.05")."""
+    s, c, _ = reg
+    loose = T.TheoryConstants(c.alpha, c.alpha ** 2 / (2 * c.beta) * (1 - 1e-3), c.beta, c.G, c.D)
+    assert loose.gamma > c.gamma and T.imitation_gradient_condition(loose)
+    eta = T.imitation_gradient_eta(loose)
+    chk = T.dynamic_regret_rate(s, run_fn(s, ImitationGradient(eta), 60), loose)
+    assert chk.applicable and chk.measured == pytest.approx(1.0, abs=1e-3)
+    assert chk.status == "holds" and chk.bound > 1
 
 
 def test_aor_estimates_never_exceed_the_certified_constants(reg):

@@ -48,7 +48,7 @@ from .lemmas import (decreasing_distance_lemma, path_variation_lemma, series_bou
 from .monotonicity import strong_monotonicity
 from .multiple_imitation_gradient import (MIG_ETA_FRACTION, mig_halving, multiple_imitation_gradient_convergence,
                                           multiple_imitation_gradient_theorem)
-from .rates import RATE_SLACK, dynamic_regret_rate, growth_exponent
+from .rates import allowed_exponent, dynamic_regret_rate, growth_exponent
 
 __all__ = [
     # constants and closed forms
@@ -71,7 +71,7 @@ __all__ = [
     # Section 6.5
     "strong_monotonicity",
     # rates in N
-    "RATE_SLACK", "growth_exponent", "dynamic_regret_rate",
+    "allowed_exponent", "growth_exponent", "dynamic_regret_rate",
     # Section 9
     "aor_estimates",
     # Section 7 and the appendix
