@@ -2,13 +2,14 @@
 the exit status."""
 
 import csv
+import time
 
 import numpy as np
 import pytest
 
 from regretlab.errors import RegretlabError
 from theory_checks import claim, load_claims
-from theory_checks._common import LARGE, family, scaling_system
+from theory_checks._common import LARGE, Context, family, scaling_system
 from theory_checks.registry import CLAIMS
 from theory_checks.runner import main, run_checks
 
@@ -21,6 +22,27 @@ def test_quick_mode_has_no_violations_and_tries_every_claim():
         assert r.errors == 0, (r.claim, r.messages)
         assert r.systems >= 1, f"claim never applicable in quick mode: {r.claim}"
         assert r.worst_ratio <= 1 + 1e-6
+
+
+def test_the_table_is_a_function_of_the_seed_not_of_the_clock(monkeypatch):
+    """The certified constants' branch and bound is limited in boxes, not seconds: under a clock running
+    20× fast (a machine 20× slower) a quick system's constants and every claim on it are the same.
+    Under the former limit (0.4 s per constant, 0.8 s for β) β stopped after 0.04 s of real time there."""
+    spec = family("quick")[2]  # d = 2, no noise: β needs 83 boxes (0.4 s CPU for the four constants)
+    claims = load_claims()
+
+    def outcome():
+        ctx = Context(spec.system, "quick", seed=0)
+        checks = [(c.name, c.status, c.measured, c.bound) for k in ("strong_monotonicity", "proposition_1",
+                                                                     "contraction_modulus") for c in claims[k].check(ctx)]
+        return checks, {k: (b.bound, b.boxes, b.method) for k, b in ctx.certified.items()}, ctx.stopped_by_the_clock()
+
+    real = outcome()
+    t0, perf = time.perf_counter(), time.perf_counter
+    monkeypatch.setattr(time, "perf_counter", lambda: t0 + 20 * (perf() - t0))
+    slow = outcome()
+    assert slow == real and real[2] == []
+    assert real[1]["beta"][1] > 50  # the branch and bound did work that a 20× slower clock would have cut
 
 
 def test_every_claim_module_registers_one_claim_found_without_a_list():

@@ -26,16 +26,40 @@ from regretlab.sets import Box
 from regretlab.testing.strategies import matrix_with_radius, random_system
 from regretlab.theory import theorems as T
 
-#: (number of random systems, (m, p) shapes, max N, certified time budget per constant in seconds)
+#: the fewest boxes a constant's branch and bound gets
+MIN_BOXES = 100
+#: Theorem 4's K = ⌈(1/η + α) log 4/(2α)⌉ inner steps above this are not run (the claims skip the system)
+MAX_K = 2000
+
+#: (number of random systems, (m, p) shapes, max N, the certified constants' work budget: a share of the
+#: branch and bound's default box budget, counted in rollouts (:func:`box_budget`))
 MODES = {
-    "quick": (9, [(1, 1), (2, 1), (1, 2), (1, 1), (2, 1), (1, 1)], 12, 0.4),
-    "full": (60, [(1, 1), (2, 1), (1, 2), (3, 1), (2, 2), (4, 1), (3, 2), (6, 1), (2, 3)], 30, 1.0),
+    "quick": (9, [(1, 1), (2, 1), (1, 2), (1, 1), (2, 1), (1, 1)], 12, 1 / 25),
+    "full": (60, [(1, 1), (2, 1), (1, 2), (3, 1), (2, 2), (4, 1), (3, 2), (6, 1), (2, 3)], 30, 1 / 10),
 }
+#: the certified constants' relative tolerance (the branch and bound stops within it of an attained value)
+REL_TOL = 0.02
+#: wall-clock safety net per constant (seconds), far above what the work budgets take: a constant it
+#: stops is listed by the runner (that row then depends on the machine), never silently
+SAFETY_SECONDS = 60.0
 #: the noisy systems of each mode: (number, (m, p) shapes, noise level of random_system)
 NOISY = {"quick": (2, [(1, 1), (2, 1)], 0.05), "full": (12, [(1, 1), (2, 1), (1, 2), (3, 1), (2, 2)], 0.05)}
 #: the large systems of ``full``: (m, p) of the scaling generator, d = m·p
 LARGE = {"quick": [], "full": [(4, 2), (6, 2), (8, 4)]}
 KINDS = ("stable", "regularized", "unstable")
+CONSTANTS = ("alpha", "gamma", "beta", "G")
+
+
+def box_budget(system, which: str, share: float) -> int:
+    """The branch-and-bound budget of one certified constant: ``share`` of
+    :func:`regretlab.theory.certified.default_boxes` (which scales with d), divided by the rollouts one box
+    costs (1, or the moment sources of a noisy system, :func:`regretlab.theory.moments.moment_sources`).
+    Work, not seconds: the constants, hence which systems meet each theorem's hypotheses, depend on the seed only."""
+    from regretlab.theory.certified import default_boxes
+    from regretlab.theory.moments import moment_sources
+
+    rollouts = len(moment_sources(system)) if getattr(system, "noisy", False) else 1
+    return max(MIN_BOXES, int(default_boxes(system, which) * share / rollouts))
 
 
 def scaling_system(m: int, p: int, seed: int = 0, steps: int = 60, alpha: float = 0.1,
@@ -97,13 +121,14 @@ class Context:
         self.mode = mode
         self.large = large
         self.rng = np.random.default_rng(seed)
-        self.budget = MODES[mode][3]
+        self.share = MODES[mode][3]
         self.certified_seconds = 0.0  # CPU seconds spent computing ``certified``
         self._runs = {}
 
     @cached_property
     def certified(self):
-        """The certified bounds (on a large system from the LMI routes only, see the module docstring)."""
+        """The certified bounds (on a large system from the LMI routes only, see the module docstring), each
+        constant's branch and bound limited in work (:func:`box_budget`), so they are a function of the seed."""
         import time
 
         from regretlab.theory.certified import ROUTES, certified_constants
@@ -111,11 +136,17 @@ class Context:
         routes = tuple(r for r in ROUTES if r != "interval branch and bound") if self.large else None
         t = time.process_time()
         try:
-            return certified_constants(self.system, rel_tol=0.02,
-                                       budget={k: self.budget * (2 if k == "beta" else 1)
-                                               for k in ("alpha", "gamma", "beta", "G")}, routes=routes)
+            return certified_constants(self.system, rel_tol=REL_TOL, routes=routes,
+                                       boxes={k: box_budget(self.system, k, self.share) for k in CONSTANTS},
+                                       budget=dict.fromkeys(CONSTANTS, SAFETY_SECONDS))
         finally:
             self.certified_seconds += time.process_time() - t
+
+    def stopped_by_the_clock(self) -> list[str]:
+        """The constants whose branch and bound the wall-clock safety net stopped (empty when none did)."""
+        if "certified" not in self.__dict__ or self.certified is None:
+            return []
+        return [k for k, b in self.certified.items() if "time limit" in b.note]
 
     @cached_property
     def constants(self) -> T.TheoryConstants | None:
@@ -160,12 +191,27 @@ class Context:
         return sample_theta_set(self.system.theta_set, n, self.rng)[-n:]
 
     def run(self, key: str, algorithm, iterations: int, theta1=None, aor=None):
-        """A run of ``algorithm`` (cached under ``key``)."""
+        """A run of ``algorithm`` (cached under ``key`` and ``iterations``)."""
         from regretlab.runner import run
 
-        if key not in self._runs:
-            self._runs[key] = run(self.system, algorithm, iterations, theta1=theta1, aor=aor)
-        return self._runs[key]
+        if (key, iterations) not in self._runs:
+            self._runs[key, iterations] = run(self.system, algorithm, iterations, theta1=theta1, aor=aor)
+        return self._runs[key, iterations]
+
+    def ig_theorem_run(self, c: T.TheoryConstants):
+        """Imitation Gradient with Theorem 3's η for 3 × :attr:`iterations` (shared by its claims)."""
+        from regretlab.algorithms import ImitationGradient
+
+        return self.run("ig-theorem", ImitationGradient(T.imitation_gradient_eta(c)), 3 * self.iterations)
+
+    def mig_theorem_run(self, c: T.TheoryConstants):
+        """Multiple Imitation Gradient with Theorem 4's K and η = MIG_ETA_FRACTION·η_max for 2 ×
+        :attr:`iterations` (shared by its claims); None when K > :data:`MAX_K`."""
+        from regretlab.algorithms import MultipleImitationGradient
+
+        eta = T.MIG_ETA_FRACTION * T.multiple_imitation_gradient_eta_max(c)
+        K = T.multiple_imitation_gradient_K(c, eta)
+        return None if K > MAX_K else self.run("mig-theorem", MultipleImitationGradient(eta, K), 2 * self.iterations)
 
     @property
     def iterations(self) -> int:

@@ -11,4 +11,4 @@ def imitation_gradient(ctx):
     c = ctx.constants
     if c is None or not imitation_gradient_condition(c):
         return []
-    return [imitation_gradient_theorem(ctx.system, c, iterations=ctx.iterations * 3)]
+    return [imitation_gradient_theorem(ctx.system, c, result=ctx.ig_theorem_run(c))]

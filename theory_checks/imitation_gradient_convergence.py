@@ -12,4 +12,4 @@ def imitation_gradient_convergence(ctx):
     c, fp = ctx.constants, ctx.fixed_point
     if c is None or fp is None or not imitation_gradient_condition(c):
         return []
-    return convergence(ctx.system, c, fp.theta, iterations=ctx.iterations * 3)
+    return convergence(ctx.system, c, fp.theta, result=ctx.ig_theorem_run(c))

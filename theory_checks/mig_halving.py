@@ -5,9 +5,8 @@ Only the f_n of the run matter, so on the large systems the run's own constants 
 from regretlab.algorithms import MultipleImitationGradient
 from regretlab.theory.theorems import mig_halving as halving, multiple_imitation_gradient_K
 
+from ._common import MAX_K
 from .registry import claim
-
-MAX_K = 2000
 
 
 @claim("MIG halving ||theta_(n+1) - theta*_n|| <= 1/2 ||theta_n - theta*_n||", ref="6.4", large=True)

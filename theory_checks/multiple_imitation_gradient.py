@@ -5,15 +5,13 @@ from regretlab.theory import theorems as T
 
 from .registry import claim
 
-MAX_K = 2000
-
 
 @claim("Multiple Imitation Gradient theorem (R_D bound with its eta, K)", ref="6.4")
 def multiple_imitation_gradient(ctx):
     c = ctx.constants
     if c is None or not T.multiple_imitation_gradient_condition(c):
         return []
-    eta = T.MIG_ETA_FRACTION * T.multiple_imitation_gradient_eta_max(c)
-    if T.multiple_imitation_gradient_K(c, eta) > MAX_K:
+    run = ctx.mig_theorem_run(c)
+    if run is None:
         return []
-    return [T.multiple_imitation_gradient_theorem(ctx.system, c, iterations=ctx.iterations, eta=eta)]
+    return [T.multiple_imitation_gradient_theorem(ctx.system, c, eta=run.algorithm["eta"], result=run)]

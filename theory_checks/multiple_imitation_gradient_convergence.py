@@ -6,15 +6,13 @@ from regretlab.theory import theorems as T
 
 from .registry import claim
 
-MAX_K = 2000
-
 
 @claim("Multiple Imitation Gradient convergence (regret -> 0, theta_n -> theta*)", ref="6.4")
 def multiple_imitation_gradient_convergence(ctx):
     c, fp = ctx.constants, ctx.fixed_point
     if c is None or fp is None or not T.multiple_imitation_gradient_condition(c):
         return []
-    eta = T.MIG_ETA_FRACTION * T.multiple_imitation_gradient_eta_max(c)
-    if T.multiple_imitation_gradient_K(c, eta) > MAX_K:
+    run = ctx.mig_theorem_run(c)
+    if run is None:
         return []
-    return T.multiple_imitation_gradient_convergence(ctx.system, c, fp.theta, iterations=ctx.iterations, eta=eta)
+    return T.multiple_imitation_gradient_convergence(ctx.system, c, fp.theta, eta=run.algorithm["eta"], result=run)

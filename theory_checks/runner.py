@@ -48,12 +48,14 @@ class Timing:
     cpu: float = 0.0
     certified: float = 0.0  # CPU seconds of the certified constants (part of cpu)
     per_system: list = field(default_factory=list)  # (index, d, cpu seconds)
+    clock_stops: list = field(default_factory=list)  # (index, constant): stopped by the wall-clock safety net
 
 
 def evaluate_system(spec, mode: str, seed: int, keys: tuple[str, ...]):
     """All claims ``keys`` on one system: {key: ("ok", [(status, ratio, name, measured, bound, kind, detail)],
     cpu seconds) or ("error", message, cpu seconds)}, the CPU seconds spent in all and those of the
-    certified constants (computed first, shared by the claims)."""
+    certified constants (computed first, shared by the claims), and the constants the wall-clock safety
+    net stopped (normally none)."""
     from threadpoolctl import threadpool_limits
 
     t0 = time.process_time()
@@ -75,7 +77,7 @@ def evaluate_system(spec, mode: str, seed: int, keys: tuple[str, ...]):
                 continue
             out[key] = ("ok", [(c.status, c.ratio, c.name, c.measured, c.bound, c.kind, c.detail) for c in checks],
                         time.process_time() - t - (ctx.certified_seconds - shared))
-    return out, time.process_time() - t0, ctx.certified_seconds
+    return out, time.process_time() - t0, ctx.certified_seconds, ctx.stopped_by_the_clock()
 
 
 def run_checks(mode: str = "quick", seed: int = 0, modules=None, verbose: bool = False, jobs: int = 1,
@@ -105,11 +107,12 @@ def run_checks(mode: str = "quick", seed: int = 0, modules=None, verbose: bool =
             outcomes[i] = res
     if timing is not None:
         timing.wall = time.perf_counter() - t0
-        timing.cpu = float(sum(cpu for _, cpu, _ in outcomes))
-        timing.certified = float(sum(cert for _, _, cert in outcomes))
-        timing.per_system = [(s.index, s.system.dim, cpu) for s, (_, cpu, _) in zip(specs, outcomes)]
+        timing.cpu = float(sum(o[1] for o in outcomes))
+        timing.certified = float(sum(o[2] for o in outcomes))
+        timing.per_system = [(s.index, s.system.dim, o[1]) for s, o in zip(specs, outcomes)]
+        timing.clock_stops = [(s.index, k) for s, o in zip(specs, outcomes) for k in o[3]]
     rows = [ClaimRow(claims[k].title, k) for k in keys]
-    for spec, (result, _, _) in zip(specs, outcomes):
+    for spec, (result, *_) in zip(specs, outcomes):
         for key, row in zip(keys, rows):
             kind, payload, seconds = result[key]
             row.seconds += seconds
@@ -206,8 +209,12 @@ def main(argv=None) -> int:
     dead = broken(rows)
     for r in dead:
         print(f"[{r.module}] raised on every system it was tried on: nothing checked")
+    for index, constant in timing.clock_stops:
+        print(f"[certified] system {index}: {constant} was stopped by the wall-clock safety net, not by its work "
+              "budget: the rows that use it depend on this machine's load")
     print(f"\n{mode} mode: {len(family(mode, args.seed))} systems, {violations} violation(s), {undefined} undefined "
           f"bound(s), {errors} error(s); {timing.wall:.1f} s wall, {timing.cpu:.1f} s CPU ({timing.certified:.1f} s "
           f"of it certified constants) in {args.jobs} worker(s); "
+          f"{len(timing.clock_stops)} constant(s) stopped by the wall-clock safety net; "
           f"table written to {args.csv}")
     return 1 if violations or dead else 0

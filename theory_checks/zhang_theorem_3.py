@@ -5,9 +5,8 @@ Its proof uses only the f_n of the run, so on the large systems the constants of
 from regretlab.algorithms import MultipleImitationGradient
 from regretlab.theory.theorems import multiple_imitation_gradient_K, zhang_theorem_3 as zhang
 
+from ._common import MAX_K
 from .registry import claim
-
-MAX_K = 2000
 
 
 @claim("Zhang et al. Theorem 3 (MIG regret vs squared path variation)", ref="7.2", large=True)

@@ -15,10 +15,12 @@ def _ig_hypotheses(problem, result, c: TheoryConstants, eta: float) -> dict:
             "interior optima (Assumption 3)": interior_optima(problem, result.theta_stars)}
 
 
-def imitation_gradient_theorem(problem, c: TheoryConstants, iterations: int = 200, theta1=None) -> TheoremCheck:
+def imitation_gradient_theorem(problem, c: TheoryConstants, iterations: int = 200, theta1=None,
+                               result=None) -> TheoremCheck:
     """Theorem 3: λ < 1, 2λ < ψ and η = α(α² − 2γβ)/(2γ²(α² − β²)) ⇒ R_D ≤ GD/(1 − ρ − ηβγ/α).
 
-    Runs Imitation Gradient with that η; measured = R_D. The proof also uses Assumption 3 (interior
+    Runs Imitation Gradient with that η (or checks ``result``, a run of it, e.g. shared with
+    :func:`imitation_gradient_convergence`); measured = R_D. The proof also uses Assumption 3 (interior
     optima, ∇f_n(θ*_n) = 0): the check is applicable only when every θ*_n of the run is interior.
     """
     from ...algorithms import ImitationGradient
@@ -27,20 +29,20 @@ def imitation_gradient_theorem(problem, c: TheoryConstants, iterations: int = 20
         return _check("Imitation Gradient theorem", math.nan, math.inf, {"λ < 1 and 2λ < ψ": False},
                       f"conditions fail: λ = {c.lam:.4g}, 2λ = {2 * c.lam:.4g}, ψ = {c.psi:.4g}")
     eta = imitation_gradient_eta(c)
-    result = _run(problem, ImitationGradient(eta), iterations, theta1=theta1)
+    result = _run(problem, ImitationGradient(eta), iterations, theta1=theta1) if result is None else result
     return _check("Imitation Gradient theorem", result.dynamic_regret, imitation_gradient_bound(c, eta),
                   _ig_hypotheses(problem, result, c, eta),
-                  f"η = {eta:.6g}, N = {iterations}, 1 − ρ − ηβγ/α = {1 - imitation_gradient_factor(c, eta):.4g}")
+                  f"η = {eta:.6g}, N = {len(result.regrets)}, 1 − ρ − ηβγ/α = {1 - imitation_gradient_factor(c, eta):.4g}")
 
 
 def imitation_gradient_convergence(problem, c: TheoryConstants, theta_star, iterations: int = 200,
-                                   theta1=None) -> list[TheoremCheck]:
+                                   theta1=None, result=None) -> list[TheoremCheck]:
     """Theorem 3's second claim: f_n(θ_n) − f_n(θ*_n) → 0 and θ_n converges (to the fixed point θ*).
 
     The proof's inequalities (Lemma 5's ‖θ_{n+1} − θ*_n‖ ≤ ρ‖θ_n − θ*_n‖ and Lemma 4's per-step
     ‖θ*_{n+1} − θ*_n‖ ≤ ηβγ/α‖θ_n − θ*_n‖) give a per-iteration factor q = ρ + ηβγ/α < 1 and
     ‖θ_{n+1} − θ_n‖ ≤ ηγ‖θ_n − θ*_n‖; returns two checks (regret, iterates) on an IG run with the
-    theorem's η, worst n each.
+    theorem's η (``result``, or a new one), worst n each.
     """
     from ...algorithms import ImitationGradient
 
@@ -48,7 +50,7 @@ def imitation_gradient_convergence(problem, c: TheoryConstants, theta_star, iter
         bad = _check("Imitation Gradient convergence", math.nan, math.inf, {"λ < 1 and 2λ < ψ": False})
         return [bad]
     eta = imitation_gradient_eta(c)
-    result = _run(problem, ImitationGradient(eta), iterations, theta1=theta1)
+    result = _run(problem, ImitationGradient(eta), iterations, theta1=theta1) if result is None else result
     return _convergence_checks("Imitation Gradient convergence", problem, result, theta_star, c,
                                imitation_gradient_factor(c, eta), eta * c.gamma,
                                _ig_hypotheses(problem, result, c, eta))

@@ -34,9 +34,10 @@ def _mig_hypotheses(problem, result, c: TheoryConstants, eta: float, inner_steps
 
 
 def multiple_imitation_gradient_theorem(problem, c: TheoryConstants, iterations: int = 100,
-                                        eta: float | None = None, theta1=None) -> TheoremCheck:
+                                        eta: float | None = None, theta1=None, result=None) -> TheoremCheck:
     """Theorem 4: λ < 1, λ log 4 < ψ^{3/2}, η < η_max and K = ⌈(1/η + α) log 4/(2α)⌉ ⇒
-    R_D ≤ γD²/(1 − 4β²η²γ³K²/α³). Runs MIG (K steps of size η each); measured = R_D.
+    R_D ≤ γD²/(1 − 4β²η²γ³K²/α³). Runs MIG (K steps of size η each; or checks ``result``, a run of it);
+    measured = R_D.
 
     Applicable only when every θ*_n of the run is interior (Assumption 3): the proof's last step
     f_n(θ_n) − f_n(θ*_n) ≤ (γ/2)‖θ_n − θ*_n‖² needs ∇f_n(θ*_n) = 0, and with θ*_n at a corner of Θ
@@ -52,22 +53,23 @@ def multiple_imitation_gradient_theorem(problem, c: TheoryConstants, iterations:
                       f"conditions fail: λ log 4 = {c.lam * LOG4:.4g}, ψ^1.5 = {c.psi ** 1.5:.4g}")
     eta = _mig_eta(c, eta)
     K = multiple_imitation_gradient_K(c, eta)
-    result = _run(problem, MultipleImitationGradient(eta, K), iterations, theta1=theta1)
+    if result is None:
+        result = _run(problem, MultipleImitationGradient(eta, K), iterations, theta1=theta1)
     denom = multiple_imitation_gradient_denominator(c, eta, K)
     return _check("Multiple Imitation Gradient theorem", result.dynamic_regret,
                   multiple_imitation_gradient_bound(c, eta, K), _mig_hypotheses(problem, result, c, eta, K),
-                  f"η = {eta:.6g} (< {multiple_imitation_gradient_eta_max(c):.6g}), K = {K}, N = {iterations}, "
+                  f"η = {eta:.6g} (< {multiple_imitation_gradient_eta_max(c):.6g}), K = {K}, N = {len(result.regrets)}, "
                   f"1 − 4β²η²γ³K²/α³ = {denom:.4g}" + (" ≤ 0: bound undefined" if denom <= 0 else ""))
 
 
 def multiple_imitation_gradient_convergence(problem, c: TheoryConstants, theta_star, iterations: int = 100,
-                                            eta: float | None = None, theta1=None) -> list[TheoremCheck]:
+                                            eta: float | None = None, theta1=None, result=None) -> list[TheoremCheck]:
     """Theorem 4's second claim: f_n(θ_n) − f_n(θ*_n) → 0 and θ_n converges (to the fixed point θ*).
 
     From the proof: ‖θ_{n+1} − θ*_n‖ ≤ ½‖θ_n − θ*_n‖ (Lemma 7), ‖θ*_{n+1} − θ*_n‖ ≤ (βηγK/α)‖θ_n − θ*_n‖
     and ‖θ_{n+1} − θ_n‖ ≤ ηγK‖θ_n − θ*_n‖, so q = ½ + βηγK/α; the proof needs 1 > 2βηγK/α (q < 1),
     which it says the condition on η ensures — where it does not, the bounds are undefined. Two checks
-    (regret, iterates), worst n each.
+    (regret, iterates) on ``result`` (a run of MIG with that η and K) or a new run, worst n each.
     """
     from ...algorithms import MultipleImitationGradient
 
@@ -76,7 +78,8 @@ def multiple_imitation_gradient_convergence(problem, c: TheoryConstants, theta_s
                        {"λ < 1 and λ log 4 < ψ^{3/2}": False})]
     eta = _mig_eta(c, eta)
     K = multiple_imitation_gradient_K(c, eta)
-    result = _run(problem, MultipleImitationGradient(eta, K), iterations, theta1=theta1)
+    if result is None:
+        result = _run(problem, MultipleImitationGradient(eta, K), iterations, theta1=theta1)
     return _convergence_checks("Multiple Imitation Gradient convergence", problem, result, theta_star, c,
                                multiple_imitation_gradient_factor(c, eta, K), eta * c.gamma * K,
                                _mig_hypotheses(problem, result, c, eta, K))
