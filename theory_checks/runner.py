@@ -47,7 +47,8 @@ class Timing:
     wall: float = 0.0
     cpu: float = 0.0
     certified: float = 0.0  # CPU seconds of the certified constants (part of cpu)
-    per_system: list = field(default_factory=list)  # (index, d, cpu seconds)
+    per_system: list = field(default_factory=list)  # (index, d, cpu seconds, of it certified constants)
+    per_claim: dict = field(default_factory=dict)  # {claim module: [cpu seconds per system]}
     clock_stops: list = field(default_factory=list)  # (index, constant): stopped by the wall-clock safety net
 
 
@@ -109,7 +110,8 @@ def run_checks(mode: str = "quick", seed: int = 0, modules=None, verbose: bool =
         timing.wall = time.perf_counter() - t0
         timing.cpu = float(sum(o[1] for o in outcomes))
         timing.certified = float(sum(o[2] for o in outcomes))
-        timing.per_system = [(s.index, s.system.dim, o[1]) for s, o in zip(specs, outcomes)]
+        timing.per_system = [(s.index, s.system.dim, o[1], o[2]) for s, o in zip(specs, outcomes)]
+        timing.per_claim = {k: [o[0][k][2] for o in outcomes] for k in keys}
         timing.clock_stops = [(s.index, k) for s, o in zip(specs, outcomes) for k in o[3]]
     rows = [ClaimRow(claims[k].title, k) for k in keys]
     for spec, (result, *_) in zip(specs, outcomes):
@@ -217,4 +219,6 @@ def main(argv=None) -> int:
           f"of it certified constants) in {args.jobs} worker(s); "
           f"{len(timing.clock_stops)} constant(s) stopped by the wall-clock safety net; "
           f"table written to {args.csv}")
+    top = sorted(timing.per_system, key=lambda x: -x[2])[:5]
+    print("most CPU: " + ", ".join(f"system {i} (d = {d}) {cpu:.1f} s ({cert:.1f} s certified)" for i, d, cpu, cert in top))
     return 1 if violations or dead else 0
