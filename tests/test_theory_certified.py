@@ -111,6 +111,53 @@ def test_norm_and_eigenvalue_bounds_hold_for_members():
         assert lo_ev <= ev[0] and ev[-1] <= hi_ev
 
 
+def unstable_4x1_system(steps=40):
+    """m = 4, p = 1 with unstable closed loops in Θ (ρ up to ≈ 1.13), like the d = 4 benchmark system."""
+    rng = np.random.default_rng(3)
+    A = np.eye(4) * 0.8 + rng.normal(size=(4, 4)) * 0.1
+    B = rng.normal(size=(4, 1)) * 0.3
+    th = -0.3 * rng.normal(size=4)
+    return LinearSystem(A, B, th[None], rng.normal(size=4), steps, k=[0.1], alpha=0.5,
+                        theta_set=Box(th - 0.3, th + 0.3), theta1=th)
+
+
+@pytest.mark.parametrize("which", ["alpha", "gamma"])
+def test_linearized_corner_bounds_enclose_sampled_eigenvalues(which):
+    """The corner linearization + mean-value remainder (α, γ at d ≤ 4) bounds λ over each box: compared with
+    eigvalsh of the Hessian at points sampled in small and large sub-boxes, corners included."""
+    from regretlab.theory.branch_bound import LINEARIZED_MAX_DIM, _Objective
+
+    s = unstable_4x1_system()
+    assert s.dim <= LINEARIZED_MAX_DIM
+    obj = _Objective(s, which)
+    assert obj.linearize
+    rng = np.random.default_rng(5)
+    lo0, hi0 = s.theta_set.lower, s.theta_set.upper
+    checked = 0
+    for frac in (1.0, 0.2, 0.03, 0.005):
+        corner = lo0 + rng.random(4) * (1 - frac) * (hi0 - lo0)
+        lo, hi = corner, corner + frac * (hi0 - lo0)
+        ub, wit, smear = obj(lo[None], hi[None])
+        assert smear.shape == (1, 4) and np.all(smear >= 0)
+        P = np.vstack([lo + rng.random((40, 4)) * (hi - lo), np.where(rng.random((16, 4)) < 0.5, lo, hi)])
+        for th in P:
+            ev = np.linalg.eigvalsh(loss_hessian(s, th))
+            assert (-ev[0] if which == "alpha" else ev[-1]) <= ub[0] * (1 + 1e-12) + 1e-12
+            checked += 1
+        assert wit[0] <= ub[0]
+    assert checked == 4 * 56
+
+
+def test_smear_branching_and_corners_converge_within_a_box_budget_the_widest_side_needed_4x_of():
+    """γ on the unstable 4×1 system (N = 10) to 5 %: 775 boxes (bisection along the widest side without the
+    corner bound took 3129), and the bound is ≥ the values at Θ's vertices."""
+    s = unstable_4x1_system(steps=10)
+    out = interval_bound(s, "gamma", rel_tol=0.05, max_boxes=1500)
+    assert out.converged and out.boxes < 1500
+    vals = [np.linalg.eigvalsh(loss_hessian(s, th))[-1] for th in s.theta_set.vertices()]
+    assert max(vals) <= out.bound <= out.best * 1.05
+
+
 # -- the LMI certificates ------------------------------------------------------------------------------
 def non_normal_system(steps=30):
     """Non-normal and nearly unstable: eigenvector condition number 2.5e3, ρ(A + Bθ'ᵀ) ∈ [0.93, 0.995] over Θ."""

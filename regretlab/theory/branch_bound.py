@@ -13,8 +13,14 @@ quadratically with the box (the natural one suffers the wrapping effect of the N
   ‖J(X, c)‖₂ + r‖[vec J_1 … vec J_d]‖₂ on a ball;
 * G ≤ sup_X max_v ‖H(X)v − b(X)‖ on a box, ‖H(X)c − b(X)‖ + r‖H(X)‖₂ on a ball.
 
-The branch and bound refines the box with the largest upper bound (bisecting its widest side, in
-batches) until the certified bound is within ``rel_tol`` of the best value attained at a box centre,
+Up to :data:`LINEARIZED_MAX_DIM`, α and γ also use the linearization of H at the box centre, whose
+λ_max (−λ_min) is convex in θ' and so maximal at one of the box's 2^d corners, plus the mean-value
+remainder Σ_k r_k|∂_kH(X) − ∂_kH(c)| (:func:`_corners`): the first-order variation is then bounded
+exactly instead of entrywise.
+
+The branch and bound refines the boxes with the largest upper bounds (in batches), bisecting each
+along the side of largest smear r_k·|∂_k q(X)| (the side that accounts for most of its centred form's
+spread), until the certified bound is within ``rel_tol`` of the best value attained at a box centre,
 or the box budget runs out (work, not seconds: the result depends on the inputs only) — the bound is
 valid at every stage, only its tightness improves.
 A ball Θ is covered by its bounding box, dropping boxes that miss the ball. The cost of a box grows
@@ -38,6 +44,8 @@ from .moments import alpha_floor
 
 #: memory (bytes) one batch of boxes may take; the batch shrinks to fit (at least one box)
 BATCH_BYTES = 256 * 2 ** 20
+#: up to this d, α and γ are also bounded by H's linearization at each box centre over the box's 2^d corners
+LINEARIZED_MAX_DIM = 4
 
 
 # -- the enclosures --------------------------------------------------------------------------------
@@ -322,12 +330,14 @@ class _Objective:
         # (2^d ≤ MAX_VERTICES); otherwise (and on a ball) the triangle inequality around the centre
         self.enumerate = isinstance(ts, Box) and 2 ** ts.dim <= MAX_VERTICES
         self.vertices = box_vertices(ts) if self.enumerate else None
+        self.linearize = isinstance(ts, Box) and ts.dim <= LINEARIZED_MAX_DIM
         if isinstance(ts, Box):
             self.centre, self.half = 0.5 * (ts.lower + ts.upper), np.nextafter(0.5 * (ts.upper - ts.lower), np.inf)
         else:
             self.centre, self.half = ts.center, None
 
-    def __call__(self, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(self, lo, hi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(certified upper bounds, centre values, smear (n, d): r_k·|∂_k q| over each box) for boxes [lo, hi]."""
         s = self.system
         box, centre, rad = _boxes_mr(lo, hi)
         order = 2 if self.which == "beta" else 1
@@ -341,18 +351,28 @@ class _Objective:
             lo_ev, hi_ev = sym_eig_bounds(H.mid, H.rad)
             ev_c = np.linalg.eigvalsh(np.nan_to_num(_hessian(s, Ec.G).mid))  # centre values (witnesses)
             cen_lo, cen_hi = ev_c[:, 0], ev_c[:, -1]
+            dH, dHc = _hessian_derivs(s, E.dG), _hessian_derivs(s, Ec.dG)
+            if self.linearize:
+                # H(c + δ) = H(c) + Σ_k δ_k ∂_kH(c) + R, |R| ≤ Σ_k r_k|∂_kH(X) − ∂_kH(c)| entrywise (mean value)
+                gap = (np.abs(dH.mid - dHc.mid) + dH.rad + dHc.rad) * (1 + 4 * U)
+                tail = norm2_upper(np.zeros_like(H.rad), _spread(gap, rad, 1))
+                llo, lhi = sym_eig_bounds(*_corners(_hessian(s, Ec.G), dHc, rad))
+                lo_ev = np.maximum(lo_ev, np.nextafter(llo.min(axis=1) - tail, -np.inf))
+                hi_ev = np.minimum(hi_ev, np.nextafter(lhi.max(axis=1) + tail, np.inf))
+            smear = _smear(dH.mag().reshape(len(lo), s.dim, -1).sum(axis=-1), rad)
             if self.which == "alpha":
-                return -lo_ev, -cen_lo  # maximize −λ_min
-            return hi_ev, cen_hi
+                return -lo_ev, -cen_lo, smear  # maximize −λ_min
+            return hi_ev, cen_hi, smear
         if self.which == "beta":
             if self.enumerate:
                 V = self.vertices
                 J_nat = _jac_at(s, E.dG, E.dC, V)
-                J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, V), _djac_at(s, E.d2G, E.d2C, V), rad, 2)
+                dJ = _djac_at(s, E.d2G, E.d2C, V)
+                J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, V), dJ, rad, 2)
                 J = J_nat.intersect(J_c)
                 ub = norm2_upper(J.mid, J.rad).max(axis=1)
                 wit = np.linalg.norm(np.nan_to_num(J_c.mid), ord=2, axis=(-2, -1)).max(axis=1)
-                return ub, wit
+                return ub, wit, _smear(dJ.mag().sum(axis=(-2, -1)).max(axis=1), rad)
             c = self.centre
             J_nat = _jac_at(s, E.dG, E.dC, c[None])
             J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, c[None]), _djac_at(s, E.d2G, E.d2C, c[None]), rad, 2)
@@ -371,16 +391,17 @@ class _Objective:
                 spread = np.sum(self.half * norm2_upper(Jim, Jir * (1 + 4 * U)), axis=1) * (1 + 4 * (s.dim + 2) * U)
             ub = norm2_upper(J.mid[:, 0], J.rad[:, 0]) + spread
             wit = np.linalg.norm(np.nan_to_num(J_c.mid[:, 0]), ord=2, axis=(-2, -1))
-            return ub, wit
+            return ub, wit, None
         # gradient bound G
         if self.enumerate:
             V = self.vertices
             g_nat = _grad_at(s, E.G, E.C, V)
-            g_c = _centred(_grad_at(s, Ec.G, Ec.C, V), _dgrad_at(s, E.dG, E.dC, V), rad, 2)
+            dg = _dgrad_at(s, E.dG, E.dC, V)
+            g_c = _centred(_grad_at(s, Ec.G, Ec.C, V), dg, rad, 2)
             g = g_nat.intersect(g_c)
             ub = vector_norm_upper(g.mid, g.rad).max(axis=1)
             wit = np.linalg.norm(np.nan_to_num(g_c.mid), axis=-1).max(axis=1)
-            return ub, wit
+            return ub, wit, _smear(dg.mag().sum(axis=-1).max(axis=1), rad)
         c = self.centre
         r = ts.radius if self.half is None else float(np.nextafter(np.linalg.norm(self.half) * (1 + 4 * s.dim * U), np.inf))
         g_nat = _grad_at(s, E.G, E.C, c[None])
@@ -390,7 +411,43 @@ class _Objective:
         _, hmax = sym_eig_bounds(H.mid, H.rad)
         ub = vector_norm_upper(g.mid[:, 0], g.rad[:, 0]) + r * hmax * (1 + 4 * U)
         wit = np.linalg.norm(np.nan_to_num(g_c.mid[:, 0]), axis=-1)
-        return ub, wit
+        return ub, wit, None
+
+
+def _corners(point: MR, slope: MR, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mid, rad) enclosing the linearization q(c) + Σ_k σ_k r_k ∂_kq(c) at every corner σ ∈ {−1, 1}^d.
+
+    ``point`` (n, …) and ``slope`` (n, k, …) enclose q and its derivatives at the box centres, ``radius``
+    (n, k) the half-widths; the result has the corners on a new axis 1 (n, 2^d, …), the slopes' radii and
+    the (2d + 1)-term sum's rounding in the radius. A convex function of the linearization (a norm, λ_max,
+    −λ_min) takes its max over the box |δ_k| ≤ r_k at one of these corners.
+    """
+    d = radius.shape[1]
+    sig = np.array(np.meshgrid(*([[-1.0, 1.0]] * d), indexing="ij")).reshape(d, -1).T  # (2^d, d)
+    n, tail = point.shape[0], point.shape[1:]
+    with np.errstate(over="ignore", invalid="ignore"):
+        steps = radius[:, :, None] * slope.mid.reshape(n, d, -1)  # r_k ∂_kq(c)
+        mid = point.mid.reshape(n, 1, -1) + np.einsum("sk,nkx->nsx", sig, steps)
+        scale = np.abs(point.mid).reshape(n, 1, -1) + np.sum(np.abs(steps), axis=1)[:, None]
+        rad = point.rad.reshape(n, 1, -1) + np.sum(radius[:, :, None] * slope.rad.reshape(n, d, -1), axis=1)[:, None]
+        rad = (rad * (1 + 2 * U) + 2 * gamma_n(2 * d + 2) * scale) * (1 + 4 * U) + (d + 2) * ETA
+    shape = (n, len(sig)) + tail
+    return mid.reshape(shape), np.broadcast_to(rad, mid.shape).reshape(shape)
+
+
+def _spread(gap: np.ndarray, radius: np.ndarray, axis_k: int) -> np.ndarray:
+    """Σ_k r_k·gap_k rounded up, the k axis of ``gap`` at ``axis_k`` (a mean-value remainder's magnitude)."""
+    shape = [1] * gap.ndim
+    shape[0], shape[axis_k] = radius.shape
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.sum(gap * radius.reshape(shape), axis=axis_k) * (1 + 2 * (radius.shape[1] + 2) * U)
+
+
+def _smear(slopes: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """r_k·|∂_k q| over each box (n, d): how much of the centred form's spread side k accounts for."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = slopes * radius
+    return np.where(np.isnan(out), np.inf, out)
 
 
 def _hessian_derivs(system, dG: MR) -> MR:
@@ -430,7 +487,9 @@ def _misses_ball(lo, hi, ball: Ball) -> np.ndarray:
 def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, max_boxes: int = 20_000,
                      time_limit: float | None = None, batch: int = 96, cap: float | None = None,
                      abs_tol: float = 0.0, initial_best: float | None = None) -> BranchAndBound:
-    """Certified max over Θ of a function given by ``objective(lo, hi) -> (upper bounds, centre values)``.
+    """Certified max over Θ of a function given by ``objective(lo, hi) -> (upper bounds, centre values,
+    smear)``; a box is bisected along the side of largest smear (r_k·|∂_k q| over the box, (n, d)), or
+    along its widest relative side where the smear is None or zero.
 
     The search stops when the bound is within ``rel_tol`` of the best centre value or after
     ``max_boxes`` box evaluations — a budget counted in work, so the result is a function of the
@@ -443,7 +502,8 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, max_
     lo0, hi0 = _initial_box(theta_set)
     span = np.maximum(hi0 - lo0, np.finfo(float).tiny)
     los, his = lo0[None], hi0[None]
-    ubs, wits = objective(los, his)
+    ubs, wits, smear = objective(los, his)
+    smear = np.zeros(los.shape) if smear is None else smear
     ubs = np.where(np.isnan(ubs), np.inf, ubs)
     if cap is not None:
         ubs = np.minimum(ubs, cap)
@@ -469,8 +529,8 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, max_
         idx = np.argpartition(-ubs, k - 1)[:k]
         keep = np.ones(len(ubs), dtype=bool)
         keep[idx] = False
-        plo, phi = los[idx], his[idx]
-        axis = np.argmax((phi - plo) / span, axis=1)
+        plo, phi, psm = los[idx], his[idx], np.where(his[idx] > los[idx], smear[idx], -1.0)
+        axis = np.where(np.any(psm > 0, axis=1), np.argmax(psm, axis=1), np.argmax((phi - plo) / span, axis=1))
         mid = 0.5 * (plo[np.arange(k), axis] + phi[np.arange(k), axis])
         lo_a, hi_a = plo.copy(), phi.copy()
         hi_a[np.arange(k), axis] = mid
@@ -482,7 +542,8 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, max_
             inside = ~_misses_ball(clo, chi, theta_set)
             clo, chi = clo[inside], chi[inside]
         if len(clo):
-            cub, cwit = objective(clo, chi)
+            cub, cwit, csmear = objective(clo, chi)
+            csmear = np.zeros(clo.shape) if csmear is None else csmear
             cub = np.where(np.isnan(cub), np.inf, cub)
             if cap is not None:
                 cub = np.minimum(cub, cap)
@@ -494,15 +555,16 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, max_
             if np.any(np.isfinite(cwit)):
                 best = max(best, float(np.nanmax(np.where(np.isfinite(cwit), cwit, -np.inf))))
         else:
-            cub = np.empty(0)
+            cub, csmear = np.empty(0), np.zeros((0, los.shape[1]))
         los = np.vstack([los[keep], clo])
         his = np.vstack([his[keep], chi])
         ubs = np.concatenate([ubs[keep], cub])
+        smear = np.vstack([smear[keep], csmear])
         # boxes that cannot beat the best witness are done: remember their bound
         done = ubs <= best
         if np.any(done):
             discarded = max(discarded, float(np.max(ubs[done])))
-            los, his, ubs = los[~done], his[~done], ubs[~done]
+            los, his, ubs, smear = los[~done], his[~done], ubs[~done], smear[~done]
     top = float(np.max(ubs)) if len(ubs) else -np.inf
     return BranchAndBound(max(top, discarded), best, evaluated, stopped)
 
@@ -517,7 +579,7 @@ def box_bytes(system, which: str) -> int:
     nv = len(box_vertices(ts)) if isinstance(ts, Box) and d < 63 and 2 ** d <= MAX_VERTICES else 1
     enclosure = 2 * (N * nd * (m + p) + nd * m * (m + p)) + (2 * d * d * m * (m + p) if order == 2 else 0)
     if which in ("alpha", "gamma"):
-        objective = 2 * (d * d + d * d * d)
+        objective = 2 * (d * d + d * d * d) + (2 * 2 ** d * d * d if isinstance(ts, Box) and d <= LINEARIZED_MAX_DIM else 0)
     elif which == "beta":
         objective = 2 * nv * (d * d + d * d * d) + (d ** 3 if nv == 1 else 0)
     else:

@@ -79,12 +79,11 @@ class MR:
 
     def intersect(self, other: "MR") -> "MR":
         """The intersection, outward rounded (both must enclose the same quantity)."""
-        lo = np.maximum(self.lo, other.lo)
-        hi = np.minimum(self.hi, other.hi)
+        slo, shi = self.lo, self.hi
+        lo = np.maximum(slo, other.lo)
+        hi = np.minimum(shi, other.hi)
         bad = ~(lo <= hi)  # NaN or empty (cannot happen for true enclosures): keep the first operand
-        lo = np.where(bad, self.lo, lo)
-        hi = np.where(bad, self.hi, hi)
-        return MR.from_bounds(lo, hi)
+        return MR.from_bounds(np.where(bad, slo, lo), np.where(bad, shi, hi))
 
     # -- arithmetic -----------------------------------------------------------------------------------
     def __add__(self, other):
