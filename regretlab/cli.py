@@ -341,7 +341,7 @@ def _report(result, error, system, aor, args, note, problems, interrupted=False)
         if replaced and error is None:
             error = doc["error"] = f"not representable (reported as null): {', '.join(replaced[:5])}"
             doc["completed"] = False
-        print_json(doc)
+        print_json(doc, sanitized=True)
     else:
         _print_table(result, system, result.algorithm["name"] + (" + AOR" if aor else ""), args, note)
         if args.out and not any(text.startswith("could not save") for text in problems):

@@ -103,9 +103,12 @@ def guard(prog: str, command: Callable[[], int]) -> int:
             return EXIT_FAILURE
 
 
-def print_json(obj, **kwargs) -> list[str]:
-    """Print ``obj`` as strict JSON (no NaN/Infinity: they become ``null``); returns the paths so replaced."""
-    clean, replaced = json_sanitize(obj)
+def print_json(obj, sanitized: bool = False, **kwargs) -> list[str]:
+    """Print ``obj`` as strict JSON (no NaN/Infinity: they become ``null``); returns the paths so replaced.
+
+    ``sanitized=True``: ``obj`` already went through :func:`~regretlab.io.json_sanitize` (it is not walked again).
+    """
+    clean, replaced = (obj, []) if sanitized else json_sanitize(obj)
     print(json.dumps(clean, allow_nan=False, **kwargs), flush=True)
     return replaced
 

@@ -77,11 +77,14 @@ def json_sanitize(obj, path: str = "$"):
             parts.append(suffix)
         return where + "".join(reversed(parts))
 
+    def kept(v) -> bool:  # a finite Python float, most of a run's records: kept without a call of clean
+        return type(v) is float and math.isfinite(v)
+
     def clean(x, where):
         if isinstance(x, dict):
-            return {k: clean(v, (where, f".{k}")) for k, v in x.items()}
+            return {k: v if kept(v) else clean(v, (where, f".{k}")) for k, v in x.items()}
         if isinstance(x, (list, tuple)):
-            return [clean(v, (where, f"[{i}]")) for i, v in enumerate(x)]
+            return [v if kept(v) else clean(v, (where, f"[{i}]")) for i, v in enumerate(x)]
         if isinstance(x, bool) or x is None or isinstance(x, (str, int)):
             return x
         if hasattr(x, "tolist"):  # numpy scalar or array

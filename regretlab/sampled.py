@@ -12,8 +12,9 @@ noise floor however small the step, and λ̂ is biased upward (and AOR over-regu
 
 * ``"plain"`` — the formula above, Section 9 as written;
 * ``"crn"`` — common random numbers: θ_{n−1} is rolled out again with iteration n's noise draws (M more
-  rollouts, advanced together with θ_n's in one batched recursion when the problem has ``sample_losses``), and λ̂_n = ‖θ̂*_n − θ̂*'_{n−1}‖ / ‖θ_n − θ_{n−1}‖ compares two argmins that share their noise,
-  so the noise cancels to first order (β̂_n uses the same pair of losses);
+  rollouts, advanced together with θ_n's in one batched recursion when the problem has ``sample_losses``),
+  and λ̂_n = ‖θ̂*_n − θ̂*'_{n−1}‖ / ‖θ_n − θ_{n−1}‖ compares two argmins that share their noise, so the
+  noise cancels to first order (β̂_n uses the same pair of losses);
 * ``"split"`` — split sample: with θ̂*_{n,A}, θ̂*_{n,B} the argmins of two halves of the M trajectories,
   X_g = θ̂*_{n,g} − θ̂*_{n−1,g} are independent given the iterates, so X_A·X_B estimates ‖Δθ*‖² without the
   noise term: λ̂_n = √max(X_A·X_B, 0) / ‖θ_n − θ_{n−1}‖ (needs M ≥ 2);

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numbers
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -58,10 +59,15 @@ class Sampling:
 
     def generator(self, n: int) -> np.random.Generator:
         """The generator of iteration n ≥ 1: the (n−1)-th child of the root sequence (as ``spawn`` would give)."""
-        root = self.sequence
-        child = np.random.SeedSequence(root.entropy, spawn_key=tuple(root.spawn_key) + (int(n) - 1,),
-                                       pool_size=root.pool_size)
+        entropy, spawn_key, pool_size = self._root
+        child = np.random.SeedSequence(entropy, spawn_key=spawn_key + (int(n) - 1,), pool_size=pool_size)
         return np.random.default_rng(child)
+
+    @cached_property
+    def _root(self) -> tuple:
+        """(entropy, spawn key, pool size) of the root sequence: what :meth:`generator` derives children from."""
+        root = self.sequence
+        return root.entropy, tuple(root.spawn_key), root.pool_size
 
     def spawn(self, count: int) -> list["Sampling"]:
         """``count`` samplings with independent streams (children of this one's root), for parallel runs."""

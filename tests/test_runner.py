@@ -227,3 +227,18 @@ def test_python_api_arguments_are_checked(example_system, args, kwargs, message)
 def test_a_registry_name_is_an_algorithm(example_system):
     by_name = run(example_system, "dagger", 8)
     assert json.dumps(by_name.to_dict()) == json.dumps(run(example_system, DAgger(), 8).to_dict())
+
+
+def test_json_sanitize_replaces_every_non_finite_value_and_names_its_path():
+    """Finite floats pass through unchanged (the inline fast path); inf/nan anywhere — Python or numpy, nested
+    in dicts, lists, tuples or arrays — become None, and their JSON paths are reported."""
+    from regretlab.io import json_sanitize
+
+    doc = {"a": 1.5, "b": float("nan"), "c": [0.25, float("inf"), (np.float64(-np.inf), 2)],
+           "d": {"e": np.array([1.0, np.nan]), "f": True, "g": None, "h": "x", "i": np.float64(3.0)}}
+    clean, replaced = json_sanitize(doc)
+    assert clean == {"a": 1.5, "b": None, "c": [0.25, None, [None, 2]],
+                     "d": {"e": [1.0, None], "f": True, "g": None, "h": "x", "i": 3.0}}
+    assert type(clean["d"]["i"]) is float and type(clean["d"]["e"]) is list
+    assert replaced == ["$.b", "$.c[1]", "$.c[2][0]", "$.d.e[1]"]
+    json.dumps(clean, allow_nan=False)

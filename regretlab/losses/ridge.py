@@ -82,6 +82,10 @@ def ridge_hessian(gram, p: int, alpha) -> np.ndarray:
     """
     G = np.asarray(gram, dtype=float)
     m = G.shape[-1]
+    if p == 1 and G.ndim == 2 and np.ndim(alpha) == 0:  # one Hessian 2G + αI: α added on the diagonal only
+        H = 2.0 * G
+        H.flat[::m + 1] += float(alpha)
+        return H
     if p == 1:  # G ⊗ I_1 = G (what the einsum below computes, without its cost on the per-iteration path)
         blocks = G
     else:
@@ -164,11 +168,9 @@ class RidgeLoss(Loss):
         x = self._theta(theta)
         if self.stats.root is None:
             return float(0.5 * x @ (self.H @ x) - self.b @ x + self.stats.const)
-        stacked = np.zeros((self.m + self.p, self.p))  # [θ; −I]
-        stacked[:self.m] = x.reshape(self.m, self.p)
-        stacked[np.arange(self.m, self.m + self.p), np.arange(self.p)] = -1.0
-        residual = self.stats.root @ stacked
-        return float(np.sum(residual * residual) + 0.5 * self.alpha * (x @ x))
+        root = self.stats.root
+        residual = root[:, :self.m] @ x.reshape(self.m, self.p) - root[:, self.m:]  # R [θ; −I]
+        return float(np.vdot(residual, residual) + 0.5 * self.alpha * (x @ x))
 
     def grad(self, theta) -> np.ndarray:
         """∇f(θ) = Hx − b = vec(2Gθ − 2C + αθ)."""
@@ -208,7 +210,7 @@ class RidgeLoss(Loss):
         if self.stats.root is None:
             return float(0.5 * delta @ (self.H @ delta) + first)
         step = self.stats.root[:, :self.m] @ delta.reshape(self.m, self.p)
-        return float(np.sum(step * step) + 0.5 * self.alpha * (delta @ delta) + max(first, 0.0))
+        return float(np.vdot(step, step) + 0.5 * self.alpha * (delta @ delta) + max(first, 0.0))
 
     # -- declared assumptions ------------------------------------------------------------------
     @cached_property
