@@ -96,6 +96,24 @@ def test_box_enclosures_contain_sampled_values():
     assert E.d2G.contains(R.d2gram).all() and E.d2C.contains(R.d2cross).all()
 
 
+def test_box_enclosures_with_unstable_loops_contain_sampled_values():
+    """The per-step mean-value form of s_t and ∂s_t keeps the enclosures sound over a long horizon with unstable
+    closed loops (the 4×1 system, N = 40): sampled exact statistics lie in them, on a box and a sub-box."""
+    s = unstable_4x1_system()
+    rng = np.random.default_rng(6)
+    # radius of the G enclosure without the per-step mean-value form: 46.1 and 4.18 (now 7.5 and 1.08)
+    for frac, width in ((0.05, 15.0), (0.01, 2.0)):
+        lo = s.theta_set.upper - frac * (s.theta_set.upper - s.theta_set.lower)
+        hi = s.theta_set.upper
+        E = enclose_statistics(s, MR.from_bounds(lo[None], hi[None]), order=2)
+        P = np.vstack([lo + rng.random((60, 4)) * (hi - lo), np.where(rng.random((8, 4)) < 0.5, lo, hi)])
+        R = rollout_derivatives(s, P, order=2)
+        assert E.G.contains(R.gram).all() and E.C.contains(R.cross).all()
+        assert E.dG.contains(R.dgram).all() and E.dC.contains(R.dcross).all()
+        assert E.d2G.contains(R.d2gram).all() and E.d2C.contains(R.d2cross).all()
+        assert E.G.rad.max() < width  # and tighter than without it
+
+
 def test_norm_and_eigenvalue_bounds_hold_for_members():
     rng = np.random.default_rng(2)
     mid = rng.normal(size=(4, 4))
@@ -149,8 +167,8 @@ def test_linearized_corner_bounds_enclose_sampled_eigenvalues(which):
 
 
 def test_smear_branching_and_corners_converge_within_a_box_budget_the_widest_side_needed_4x_of():
-    """γ on the unstable 4×1 system (N = 10) to 5 %: 775 boxes (bisection along the widest side without the
-    corner bound took 3129), and the bound is ≥ the values at Θ's vertices."""
+    """γ on the unstable 4×1 system (N = 10) to 5 %: bisection along the widest side without the corner bound and
+    the per-step mean-value form took 3129 boxes; and the bound is ≥ the values at Θ's vertices."""
     s = unstable_4x1_system(steps=10)
     out = interval_bound(s, "gamma", rel_tol=0.05, max_boxes=1500)
     assert out.converged and out.boxes < 1500
