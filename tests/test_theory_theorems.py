@@ -160,6 +160,19 @@ def test_mig_halves_the_distance_to_the_current_optimum(reg):
     assert one.measured > one.bound
 
 
+@pytest.mark.parametrize("noise", [0.0, 0.05])
+def test_merits_read_off_a_run_equal_the_solved_merit(noise):
+    """v(θ_n) of Theorem 1 and the best-iterate remark, taken from the run's own r_n, is the merit solved
+    afresh (bit for bit); with AOR (α changes) it is solved afresh."""
+    from regretlab.regret import merit
+    from regretlab.theory.theorems.fixed_points import merits_along
+
+    s = random_system(np.random.default_rng(3), 2, 1, kind="stable", steps=8, noise=noise)
+    for alg, aor in ((DAgger(), None), (ImitationGradient(0.05), None), (DAgger(), AOR(t=0.1, window=5, every=5))):
+        result = run_fn(s, alg, 12, aor=aor)
+        np.testing.assert_array_equal(merits_along(s, result), [merit(s, th) for th in result.thetas])
+
+
 def test_rates_in_N_fit_the_growth_of_R_D(reg):
     s, c, _ = reg
     for alg in (DAgger(), ImitationGradient(T.imitation_gradient_eta(c))):

@@ -43,6 +43,18 @@ def proposition_2(problem, algorithm, theta_star, iterations: int = 5, tol: floa
                   f"{algorithm.name}, {iterations} iterations from θ*")
 
 
+def merits_along(problem, result) -> np.ndarray:
+    """v(θ_n) (:func:`regretlab.regret.merit`) at every iterate of a run.
+
+    On a run of the problem's own losses (no AOR, no sampling, α_n = α) f_n = f_{θ_n} and θ*_n = F(θ_n)
+    were solved by the same argmin, so v(θ_n) = max(r_n, 0) is read off the run; otherwise each is solved.
+    """
+    own = result.aor is None and result.sampling is None and np.all(np.asarray(result.alphas) == problem.alpha)
+    if own:
+        return np.maximum(np.asarray(result.regrets, dtype=float), 0.0)
+    return np.array([merit(problem, th) for th in result.thetas])
+
+
 def theorem_1(problem, result, theta_star, c: TheoryConstants) -> TheoremCheck:
     """Theorem 1 (sublinear R_D ⇒ a subsequence converges to θ*), quantitatively through the merit v.
 
@@ -52,8 +64,7 @@ def theorem_1(problem, result, theta_star, c: TheoryConstants) -> TheoremCheck:
     x = np.asarray(theta_star, dtype=float)
     hyp = {"λ < 1": contraction_condition(c), "θ* is a fixed point": _is_fixed_point(problem, x)}
     checks = []
-    for th in result.thetas:
-        v = merit(problem, th)
+    for th, v in zip(result.thetas, merits_along(problem, result)):
         bound = math.sqrt(2 * v / c.alpha) / (1 - c.lam) if hyp["λ < 1"] else math.inf
         checks.append(_check("Theorem 1", float(np.linalg.norm(th - x)), bound, hyp))
     return _worst(checks, "Theorem 1", "‖θ_n − θ*‖ ≤ √(2v(θ_n)/α)/(1 − λ), worst n")
@@ -68,8 +79,8 @@ def theorem_1_converse(problem, result, theta_star, c: TheoryConstants) -> Theor
     """
     x = np.asarray(theta_star, dtype=float)
     hyp = {"θ* is a fixed point": _is_fixed_point(problem, x)}
-    checks = [_check("Theorem 1 (converse)", merit(problem, th), c.G * (1 + c.lam) * float(np.linalg.norm(th - x)),
-                     hyp) for th in result.thetas]
+    checks = [_check("Theorem 1 (converse)", float(v), c.G * (1 + c.lam) * float(np.linalg.norm(th - x)), hyp)
+              for th, v in zip(result.thetas, merits_along(problem, result))]
     return _worst(checks, "Theorem 1 (converse)", "v(θ_n) ≤ G(1 + λ)‖θ_n − θ*‖, worst n")
 
 
@@ -82,7 +93,7 @@ def best_iterate(problem, result, theta_star, c: TheoryConstants) -> TheoremChec
     """
     x = np.asarray(theta_star, dtype=float)
     hyp = {"λ < 1": contraction_condition(c), "θ* is a fixed point": _is_fixed_point(problem, x)}
-    v = np.array([merit(problem, th) for th in result.thetas])
+    v = merits_along(problem, result)
     rd = np.cumsum(result.regrets)
     checks = []
     for N in range(1, len(v) + 1):
