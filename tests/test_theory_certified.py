@@ -105,7 +105,11 @@ def test_box_enclosures_with_unstable_loops_contain_sampled_values():
     for frac, width in ((0.05, 15.0), (0.01, 2.0)):
         lo = s.theta_set.upper - frac * (s.theta_set.upper - s.theta_set.lower)
         hi = s.theta_set.upper
-        E = enclose_statistics(s, MR.from_bounds(lo[None], hi[None]), order=2)
+        box = MR.from_bounds(lo[None], hi[None])
+        E, Ec = enclose_statistics(s, box, order=2, centres=True)
+        Rc = rollout_derivatives(s, box.mid, order=2)  # the centres' statistics come from the same recursion
+        assert Ec.G.contains(Rc.gram).all() and Ec.dG.contains(Rc.dgram).all() and Ec.d2C.contains(Rc.d2cross).all()
+        assert Ec.G.rad.max() < 1e-9 * np.abs(Rc.gram).max()
         P = np.vstack([lo + rng.random((60, 4)) * (hi - lo), np.where(rng.random((8, 4)) < 0.5, lo, hi)])
         R = rollout_derivatives(s, P, order=2)
         assert E.G.contains(R.gram).all() and E.C.contains(R.cross).all()

@@ -7,7 +7,8 @@ enclosed. Two enclosures of each quantity q(θ') over X are intersected: the nat
 and the centred (mean-value) form q(c) + Σ_k ∂_k q(X)·[−r_k, r_k], whose overestimation shrinks
 quadratically with the box (the natural one suffers the wrapping effect of the N-step recursion).
 The same mean-value form tightens the state s_t (and ∂s_t, when second derivatives are carried) at
-every step of the recursion, from a rollout of the box centre: without it the enclosures of a long
+every step of the recursion, from the rollout of the box centres (extra rows of the same recursion,
+which also give the centre values the objectives need): without it the enclosures of a long
 horizon with unstable loops blow up until the boxes are tiny (on the d = 4 benchmark system with
 ρ up to 1.13 and N = 40 it cuts the boxes 4–10×).
 
@@ -65,15 +66,19 @@ class BoxEnclosure:
     d2C: MR | None
 
 
-def enclose_statistics(system, box: MR, order: int = 2) -> BoxEnclosure:
+def enclose_statistics(system, box: MR, order: int = 2, centres: bool = False):
     """Interval enclosures of G, C and their θ'-derivatives over boxes ``box`` (MR of shape (n, d)).
+
+    ``centres``: also the enclosures at the box centres (same order), as a pair (boxes, centres) — one
+    rollout serves both, since the centres' rollout is run anyway for the mean-value form of the state.
 
     With noise, the statistics of the expected loss: the sum of the enclosures of the S weighted
     deterministic rollouts of :func:`regretlab.theory.moments.moment_sources` (exact starts, weights
     enclosed), all n·S rollouts in one batch.
     """
     if not getattr(system, "noisy", False):
-        return _enclose_rollout(system, box, order, system.s1[None], system.k[None], None)
+        E, Ec = _enclose_rollout(system, box, order, system.s1[None], system.k[None], None)
+        return (E, Ec) if centres else E
     from .moments import moment_sources
 
     srcs = moment_sources(system)
@@ -85,38 +90,44 @@ def enclose_statistics(system, box: MR, order: int = 2) -> BoxEnclosure:
     for i, src in enumerate(srcs):
         w[i, :len(src.time_weights)] = src.coeff * src.time_weights
     rows = MR(np.repeat(box.mid, S, axis=0), np.repeat(box.rad, S, axis=0))  # row i·S + s: box i, source s
-    E = _enclose_rollout(system, rows, order, np.tile(starts, (n, 1)), np.tile(offsets, (n, 1)),
-                         MR(np.tile(w, (n, 1)), np.tile(np.abs(w) * U, (n, 1))))
+    both = _enclose_rollout(system, rows, order, np.tile(starts, (n, 1)), np.tile(offsets, (n, 1)),
+                            MR(np.tile(w, (n, 1)), np.tile(np.abs(w) * U, (n, 1))))
     ones = np.ones(S)
 
     def total(x):
         return None if x is None else einsum("s,ns...->n...", ones, x.reshape(n, S, *x.shape[1:]), S)
 
-    return BoxEnclosure(*(total(x) for x in (E.G, E.C, E.dG, E.dC, E.d2G, E.d2C)))
+    E, Ec = (BoxEnclosure(*(total(x) for x in (e.G, e.C, e.dG, e.dC, e.d2G, e.d2C))) for e in both)
+    return (E, Ec) if centres else E
 
 
-def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray, time_weights: MR | None) -> BoxEnclosure:
-    """Enclosures of c Σ_t w_t (x_t x_tᵀ, x_t u_tᵀ) and their θ'-derivatives over each row of ``box``, for the
-    rollout x_1 = ``s1`` (row's), x_{t+1} = M(θ')x_t, u_t = Kx_t + ``k`` (row's), t = 1..N; the w_t
-    (``time_weights``, (n, N), enclosed) default to 1."""
+def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray, time_weights: MR | None):
+    """Enclosures of c Σ_t w_t (x_t x_tᵀ, x_t u_tᵀ) and their θ'-derivatives over each row of ``box`` and at
+    its centre, as a pair of :class:`BoxEnclosure`, for the rollout x_1 = ``s1`` (row's), x_{t+1} = M(θ')x_t,
+    u_t = Kx_t + ``k`` (row's), t = 1..N; the w_t (``time_weights``, (n, N), enclosed) default to 1.
+
+    The centres are extra rows of the same recursion; their states give the mean-value forms of the boxes'.
+    """
     n = box.shape[0]
     m, p, d, N = system.m, system.p, system.dim, system.steps
     B, K = system.B, system.K
-    # M(X) = A + B Θᵀ
-    Theta = box.reshape(n, m, p)
-    M = einsum("aq,nbq->nab", B, Theta, p) + system.A[None]
+    # M(X) = A + B Θᵀ over the boxes (rows :n) and at their centres (rows n:)
+    Mx = einsum("aq,nbq->nab", B, box.reshape(n, m, p), p) + system.A[None]
+    Mc = einsum("aq,nbq->nab", B, MR(box.mid.reshape(n, m, p)), p) + system.A[None]
+    M = MR(np.concatenate([Mx.mid, Mc.mid]), np.concatenate([Mx.rad, Mc.rad]))
+    s1 = np.concatenate([np.broadcast_to(s1, (n, m))] * 2)
+    k = np.concatenate([np.broadcast_to(k, (n, p))] * 2)
+    if time_weights is not None:
+        time_weights = MR(np.concatenate([time_weights.mid] * 2), np.concatenate([time_weights.rad] * 2))
     nd = 1 + d + (d * d if order >= 2 else 0)
-    z0 = np.zeros((n, nd, m))
+    z0 = np.zeros((2 * n, nd, m))
     z0[:, 0] = s1
     ball = _BallRollout(M, z0)
     Z = ball.componentwise()
-    # the rollout from each box's centre c (with its first derivatives when the box has second ones), for
-    # the mean-value forms of the state (and of its derivatives) at every step
-    nc = (1 + d if order >= 2 else 1) if np.any(box.rad > 0) else 0  # a point needs no mean-value form
-    if nc:
-        centre = _BallRollout(einsum("aq,nbq->nab", B, MR(box.mid.reshape(n, m, p)), p) + system.A[None],
-                              z0[:, :nc].copy())
-        Zc = centre.componentwise()
+    # the mean-value forms of the state (and of its derivatives when the box has second ones)
+    nc = (1 + d if order >= 2 else 1) if np.any(box.rad > 0) else 0  # a point needs none
+    n_all = n
+    n = 2 * n  # the rows of the recursion (boxes, then centres)
     k_vec = np.zeros((len(k), 1, nd, p))
     k_vec[:, 0, 0] = k
     mids, rads = [], []
@@ -135,17 +146,17 @@ def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray,
         Z_nat = apply_matrix(M, Z, m) + F  # natural extension, intersected with the ball form
         Z = ball.step(F).intersect(Z_nat)
         if nc:
-            Fc = MR(np.zeros((n, nc, m)))
-            if nc > 1:
-                Fc = _set_slice(Fc, slice(1, None), einsum("ni,aq->niqa", Zc[:, 0], B, 1).reshape(n, d, m))
-            Zc = centre.step(Fc)
             # s_{t+1}(θ') ∈ s_{t+1}(c) + Σ_k ∂_k s_{t+1}(X)·[−r_k, r_k] (mean value, entrywise), and so for
             # ∂s with the second derivatives
-            mv = _centred(Zc[:, :1], Z[:, 1:1 + d].reshape(n, d, 1, m), box.rad, 1)
+            h, Zb, Zc = n_all, Z[:n_all], Z[n_all:]
+            mv = _centred(Zc[:, :1], Zb[:, 1:1 + d].reshape(h, d, 1, m), box.rad, 1)
             if nc > 1:
-                mv_d = _centred(Zc[:, 1:], Z[:, 1 + d:].reshape(n, d, d, m), box.rad, 2)
+                mv_d = _centred(Zc[:, 1:1 + d], Zb[:, 1 + d:].reshape(h, d, d, m), box.rad, 2)
                 mv = MR(np.concatenate([mv.mid, mv_d.mid], axis=1), np.concatenate([mv.rad, mv_d.rad], axis=1))
-            Z = _set_slice(Z, slice(0, nc), Z[:, :nc].intersect(mv))
+            top = Zb[:, :nc].intersect(mv)
+            mid, rad = Z.mid.copy(), Z.rad.copy()
+            mid[:h, :nc], rad[:h, :nc] = top.mid, top.rad
+            Z = MR(mid, rad)
         ball.tighten(Z)
     # sums over t = 1..N in one contraction each (N-term rounding bounds)
     Zt = MR(np.stack(mids, axis=1), np.stack(rads, axis=1))  # (n, N, nd, m)
@@ -177,7 +188,12 @@ def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray,
         rawC = acc_C[:, 1 + d:].reshape(n, d, d, m, p)
         crossC = acc_dd_C + acc_dd_C.transpose(0, 2, 1, 3, 4)  # ds_j du_kᵀ + ds_k du_jᵀ
         d2C = (rawC + crossC).scale(c)
-    return BoxEnclosure(G, C, dG, dC, d2G, d2C)
+    h = n_all
+
+    def part(sl):
+        return BoxEnclosure(*(None if x is None else x[sl] for x in (G, C, dG, dC, d2G, d2C)))
+
+    return part(slice(None, h)), part(slice(h, None))
 
 
 def _real_eigenbasis(lam: np.ndarray, V: np.ndarray) -> np.ndarray:
@@ -362,10 +378,9 @@ class _Objective:
     def __call__(self, lo, hi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(certified upper bounds, centre values, smear (n, d): r_k·|∂_k q| over each box) for boxes [lo, hi]."""
         s = self.system
-        box, centre, rad = _boxes_mr(lo, hi)
+        box, _, rad = _boxes_mr(lo, hi)
         order = 2 if self.which == "beta" else 1
-        E = enclose_statistics(s, box, order=order)
-        Ec = enclose_statistics(s, centre, order=1)
+        E, Ec = enclose_statistics(s, box, order=order, centres=True)
         ts = s.theta_set
         if self.which in ("alpha", "gamma"):
             H_nat = _hessian(s, E.G)
