@@ -26,6 +26,9 @@ CHECKS = ("GL08", "PR01", "PR02", "PR03", "PR07", "PR10")
 INTERFACES = ("regretlab.sets.ThetaSet", "regretlab.losses.base.Loss", "regretlab.problems.base.Problem",
               "regretlab.algorithms.base.OnPolicyAlgorithm", "regretlab.losses.convex.data_loss.ConvexDataLoss")
 
+#: classes whose public methods are part of the classes built from them (checked under those classes' names)
+MIXINS = ("SampledLoss",)
+
 #: modules whose functions are public API besides the front door
 MODULES = ("regretlab.testing.checks", "regretlab.testing.strategies")
 
@@ -35,13 +38,16 @@ def _resolve(qualname: str):
 
 
 def _members(cls):
-    """cls's public methods, properties excluded (numpydoc documents those as attributes)."""
-    for attr, member in vars(cls).items():
-        if attr.startswith("_"):
-            continue
-        fn = member.__func__ if isinstance(member, (classmethod, staticmethod)) else member
-        if inspect.isfunction(fn):
-            yield attr
+    """cls's public methods, properties excluded (numpydoc documents those as attributes), with those of the
+    package's mixins it is built from (e.g. LinearSystem's :class:`~regretlab.problems.sampled_loss.SampledLoss`)."""
+    mixins = [base for base in cls.__mro__[1:] if base.__module__.startswith("regretlab.") and base.__name__ in MIXINS]
+    for klass in (cls, *mixins):
+        for attr, member in vars(klass).items():
+            if attr.startswith("_"):
+                continue
+            fn = member.__func__ if isinstance(member, (classmethod, staticmethod)) else member
+            if inspect.isfunction(fn):
+                yield attr
 
 
 def _overrides_interface(cls, attr: str) -> bool:
