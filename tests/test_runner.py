@@ -242,3 +242,16 @@ def test_json_sanitize_replaces_every_non_finite_value_and_names_its_path():
     assert type(clean["d"]["i"]) is float and type(clean["d"]["e"]) is list
     assert replaced == ["$.b", "$.c[1]", "$.c[2][0]", "$.d.e[1]"]
     json.dumps(clean, allow_nan=False)
+
+
+def test_a_refused_argument_is_shown_with_its_type_and_cut_at_60_characters(example_system):
+    from regretlab.errors import InputError
+
+    whole = "x" * 58  # its repr has 60 characters: shown whole
+    with pytest.raises(InputError) as short:
+        run(example_system, DAgger(), 2, callback=whole)
+    assert str(short.value).endswith(f"got {whole!r} (str)")
+    cut = "x" * 59  # 61: the first 57 and "..."
+    with pytest.raises(InputError) as long:
+        run(example_system, DAgger(), 2, callback=cut)
+    assert str(long.value).endswith(f"got {repr(cut)[:57]}... (str)")

@@ -304,3 +304,119 @@ def test_lemmas_test_assumption_3_themselves():
     mig = run_fn(s, MultipleImitationGradient(eta, T.multiple_imitation_gradient_K(c, eta)), 5)
     for lemma in (T.path_variation_lemma(s, ig, c), T.series_bound_lemma(s, ig, c), T.zhang_theorem_3(s, mig, c)):
         assert lemma.status == "not applicable" and not lemma.hypotheses["interior optima (Assumption 3)"]
+
+
+# -- each check's record against a hand computation on given arrays (from mutation testing's survivors) --
+def _run_record(**arrays):
+    """The parts of a RunResult a check reads, as given arrays (a plain namespace)."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(**{k: np.asarray(v, dtype=float) if k not in ("algorithm", "aor") else v
+                              for k, v in arrays.items()})
+
+
+def test_aor_estimates_bound_each_lambda_hat_by_beta_over_the_shifted_alpha():
+    """Bound at iteration n: β/(α − α₀ + α_n), α₀ the problem's weight; iterations where it is ≤ 0 skipped."""
+    from types import SimpleNamespace
+
+    c = T.TheoryConstants(alpha=0.3, gamma=2.0, beta=0.15, G=1.0, D=1.0)
+    result = _run_record(lambda_hats=[np.nan, 0.2, 0.5, 0.1, 9.0], beta_hats=[np.nan, 0.1, 0.12, np.nan, 0.0],
+                         alphas=[1.0, 1.0, 1.3, 0.95, 0.7])
+    lam, beta = T.aor_estimates(SimpleNamespace(alpha=1.0), result, c)
+    # n = 2, 3, 4: α − α₀ + α_n = 0.3, 0.6, 0.25, bounds 0.5, 0.25, 0.6 (ratios 0.4, 2, 1/6); n = 5: 0 (skipped)
+    assert (lam.name, lam.measured, lam.bound, lam.status) == ("AOR λ̂ ≤ λ", 0.5, 0.15 / (0.3 - 1.0 + 1.3), "fails")
+    assert lam.detail == "3 estimates, worst n; n = 3, α_n = 1.3"
+    # β̂ at n = 2, 3, 5 against β = 0.15 (ratios 2/3, 0.8, 0)
+    assert (beta.name, beta.measured, beta.bound, beta.status) == ("AOR β̂ ≤ β", 0.12, 0.15, "holds")
+    assert beta.detail == "3 estimates, worst n; n = 3"
+
+
+def _mig(eta, K, divide=False):
+    return {"name": "mig", "eta": eta, "K": K, "divide_eta_by_K": divide}
+
+
+def test_mig_halving_tests_its_hypotheses_at_their_boundaries():
+    """η < 1/γ and K ≥ ⌈(1/η + α) log 4/(2α)⌉ (= ⌈4.5 · 1.386…⌉ = 7 for η = 0.25, α = 0.5), a plain MIG run."""
+    c = T.TheoryConstants(alpha=0.5, gamma=2.0, beta=0.1, G=1.0, D=1.0)
+    assert math.ceil((1 / 0.25 + 0.5) * math.log(4) / (2 * 0.5)) == 7
+    path = dict(thetas=[[1.0, 0.0], [0.4, 0.0]], theta_stars=[[0.0, 0.0], [0.0, 0.0]], aor=None)
+
+    def hypotheses(algorithm, etas=(0.25, 0.25)):
+        return T.mig_halving(None, _run_record(algorithm=algorithm, etas=etas, **path), c).hypotheses
+
+    assert hypotheses(_mig(0.25, 7)) == {"a MIG run without AOR": True, "η < 1/γ": True,
+                                        "K ≥ ⌈(1/η + α) log 4/(2α)⌉": True}
+    assert hypotheses(_mig(0.25, 6))["K ≥ ⌈(1/η + α) log 4/(2α)⌉"] is False
+    assert hypotheses(_mig(0.5, 7))["η < 1/γ"] is False  # η = 1/γ exactly
+    assert hypotheses(_mig(0.25, 7, divide=True))["a MIG run without AOR"] is False
+    assert hypotheses({"name": "ig", "eta": 0.25})["a MIG run without AOR"] is False
+
+
+def test_mig_halving_reports_the_worst_iteration_and_skips_those_already_at_the_optimum():
+    c = T.TheoryConstants(alpha=0.5, gamma=2.0, beta=0.1, G=1.0, D=1.0)
+    # ‖θ_{n+1} − θ*_n‖ vs ½‖θ_n − θ*_n‖: n = 1: 0.4 vs 0.5; n = 2: 0.3 vs 0.2 (fails); n = 3: θ_3 = θ*_3, skipped
+    result = _run_record(algorithm=_mig(0.25, 7), aor=None, etas=[0.25] * 4,
+                         thetas=[[1.0, 0.0], [0.4, 0.0], [0.3, 0.0], [9.0, 0.0]],
+                         theta_stars=[[0.0, 0.0], [0.0, 0.0], [0.3, 0.0], [0.2, 0.0]])
+    chk = T.mig_halving(None, result, c)
+    assert (chk.name, chk.measured, chk.bound, chk.status) == ("MIG halving", 0.3, 0.5 * 0.4, "fails")
+    assert chk.detail == "‖θ_(n+1) − θ*_n‖ ≤ ½‖θ_n − θ*_n‖, η = 0.25, K = 7, worst n; n = 2"
+    # within 1e-9·(1 + max|θ*|) of θ*_n (here 1e-7 from optima of size 1000) counts as at the optimum
+    stars = np.array([[1000.0, 0.0], [1000.0, 5.0]])
+    at = T.mig_halving(None, _run_record(algorithm=_mig(0.25, 7), aor=None, etas=[0.25] * 2, thetas=stars + 1e-7,
+                                         theta_stars=stars), c)
+    assert (at.name, at.measured, at.bound, at.detail) == ("MIG halving", 0.0, 0.0, "every θ_n is already at θ*_n")
+    assert at.hypotheses == {"a MIG run without AOR": True, "η < 1/γ": True, "K ≥ ⌈(1/η + α) log 4/(2α)⌉": True}
+
+
+def test_the_papers_dagger_sum_runs_over_n_1_to_N():
+    c = T.TheoryConstants(alpha=0.5, gamma=2.0, beta=0.2, G=3.0, D=1.0)
+    lam = 0.2 / 0.5
+    term = [(lam * math.exp(1 - lam) * 3.0) ** 2 / (2 * 0.5 * n ** (2 * (1 - lam))) for n in (1, 2, 3)]
+    assert T.paper_dagger_regret_bound(c, 1) == pytest.approx(term[0], rel=1e-15)
+    assert T.paper_dagger_regret_bound(c, 3) == pytest.approx(sum(term), rel=1e-15)
+
+
+def test_best_iterate_and_proposition_2_on_a_run_by_hand(reg):
+    """best_iterate: for every prefix N, θ̂_N = the iterate of least merit v, bound √(2R_D(N)/(Nα))/(1 − λ);
+    proposition_2: the largest ‖θ_n − θ*‖ of the run started at θ*, against tol·(1 + ‖θ*‖)."""
+    from regretlab.regret import merit
+
+    s, c, star = reg
+    run = run_fn(s, ImitationGradient(1.5 / c.gamma), 6)
+    v = [merit(s, th) for th in run.thetas]
+    rd = np.cumsum(run.regrets)
+    cases = []
+    for N in range(1, 7):
+        best = int(np.argmin(v[:N]))
+        bound = math.sqrt(2 * max(rd[N - 1], 0.0) / (N * c.alpha)) / (1 - c.lam)
+        cases.append((np.linalg.norm(run.thetas[best] - star) / bound, N, best))
+    ratio, N, best = max(cases)
+    chk = T.best_iterate(s, run, star, c)
+    assert chk.name == "Best iterate (remark)" and chk.ratio == pytest.approx(ratio, rel=1e-12)
+    assert chk.detail.endswith(f"worst N; N = {N}, θ̂_N = θ_{best + 1}")
+
+    near = star + 1e-6  # ‖F(θ) − θ‖ ≈ 1e-6: a fixed point at tol = 1e-4, not at the default 1e-8
+    ig = ImitationGradient(0.5 / s.loss_at(star).smoothness)
+    chk = T.proposition_2(s, ig, near, iterations=4, tol=1e-4)
+    moved = run_fn(s, ig, 4, theta1=near).thetas
+    assert chk.name == "Proposition 2" and chk.hypotheses == {"θ* is a fixed point": True}
+    assert chk.measured == max(np.linalg.norm(moved - near, axis=1))
+    assert chk.bound == 1e-4 * (1 + np.linalg.norm(near)) and chk.detail == "ig, 4 iterations from θ*"
+
+
+def test_gradient_theorems_report_unmet_conditions_without_running():
+    """λ ≥ 1: Theorems 3 and 4 are not applicable, with NaN measured, an infinite bound and the reason."""
+    c = T.TheoryConstants(alpha=0.5, gamma=2.0, beta=0.6, G=1.0, D=1.0)  # λ = 1.2
+    ig = T.imitation_gradient_theorem(None, c)
+    assert (ig.name, ig.bound, ig.hypotheses, ig.status) == \
+        ("Imitation Gradient theorem", math.inf, {"λ < 1 and 2λ < ψ": False}, "not applicable")
+    assert math.isnan(ig.measured) and ig.detail == "conditions fail: λ = 1.2, 2λ = 2.4, ψ = 0.25"
+
+
+def test_the_imitation_gradient_theorem_runs_from_the_given_first_policy(reg):
+    s, c, _ = reg
+    theta1 = s.theta_set.project(s.theta1 + 0.1)
+    chk = T.imitation_gradient_theorem(s, c, iterations=5, theta1=theta1)
+    expected = run_fn(s, ImitationGradient(T.imitation_gradient_eta(c)), 5, theta1=theta1).dynamic_regret
+    assert chk.measured == expected and chk.bound == T.imitation_gradient_bound(c, T.imitation_gradient_eta(c))
