@@ -41,12 +41,13 @@ bench: venv
 checks: venv
 	MPLBACKEND=Agg $(BIN)/python -m theory_checks
 
-# mutation testing of the core ([tool.mutmut] in pyproject.toml; resumable; ≈ 30 min on 2 busy cores), then
-# the score per module (tools/mutation_score.py; `--survivors` lists what survived, `mutmut show NAME` shows it)
+# mutation testing of the core ([tool.mutmut] in pyproject.toml; resumable: hours for the whole core on 2 busy
+# cores, `mutmut run NAME...` runs a sample), then the score per module with the equivalent survivors left out
+# (tools/mutation_survivors.py; without --summary it lists every survivor with why; docs/mutation-testing.md)
 mutants: venv
 	$(BIN)/python -m pip install --quiet -e '.[test,experiments,mutation]' $(PIN)
 	MPLBACKEND=Agg $(BIN)/mutmut run --max-children $(TEST_WORKERS); \
-	$(BIN)/python tools/mutation_score.py
+	$(BIN)/python tools/mutation_survivors.py --summary
 
 clean:
 	rm -rf $(VENV) demo-output .pytest_cache .hypothesis mutants
