@@ -139,6 +139,8 @@ def test_the_step_size_passed_to_update_overrides_the_configured_one(example_sys
     new = algorithm.update(algorithm.init_state(), theta, loss, sys.theta_set, 0.05, sys.alpha)
     assert np.allclose(new, _projected_step(sys, theta, 0.05), rtol=0, atol=1e-10)
     assert not np.allclose(new, _projected_step(sys, theta, 0.3), rtol=0, atol=1e-6)
+    configured = algorithm.update(algorithm.init_state(), theta, loss, sys.theta_set, None, sys.alpha)
+    assert np.allclose(configured, _projected_step(sys, theta, 0.3), rtol=0, atol=1e-10)
 
 
 def test_the_mirror_step_stays_in_theta_where_the_gradient_step_leaves_it(example_system):
@@ -185,6 +187,7 @@ def test_constructors_store_normalized_parameters():
     assert ig.eta == 0.25 and type(ig.eta) is float
     mig = MultipleImitationGradient(np.float32(0.5), inner_steps=3.0, divide_eta_by_K=1)
     assert (type(mig.eta), type(mig.inner_steps), mig.divide_eta_by_K) == (float, int, True)
+    assert mig.divide_eta_by_K is True
     assert type(MirrorDescentIG(1).eta) is float
 
 
@@ -199,6 +202,8 @@ def test_bad_parameters_are_refused_with_what_was_wrong():
         MultipleImitationGradient(0.1, inner_steps=2.5)
     with pytest.raises(InputError, match="give both h and grad_h"):
         MirrorDescentIG(0.1, h=lambda var: var)
+    with pytest.raises(InputError, match=r"aggregate_alpha must be one of \('current', 'each'\), got 'sometimes'"):
+        DAgger(aggregate_alpha="sometimes")
 
 
 def test_register_refuses_a_second_class_under_a_taken_name():

@@ -350,17 +350,23 @@ def test_mig_halving_tests_its_hypotheses_at_their_boundaries():
     assert hypotheses(_mig(0.5, 7))["η < 1/γ"] is False  # η = 1/γ exactly
     assert hypotheses(_mig(0.25, 7, divide=True))["a MIG run without AOR"] is False
     assert hypotheses({"name": "ig", "eta": 0.25})["a MIG run without AOR"] is False
+    assert hypotheses(_mig(0.0, 7))["K ≥ ⌈(1/η + α) log 4/(2α)⌉"] is False  # no K for η = 0
+    # Theorem 4's per-iteration factor q = ½ + βηγK/α
+    assert T.multiple_imitation_gradient_factor(c, 0.25, 7) == pytest.approx(0.5 + 0.1 * 0.25 * 2.0 * 7 / 0.5, rel=1e-15)
 
 
 def test_mig_halving_reports_the_worst_iteration_and_skips_those_already_at_the_optimum():
     c = T.TheoryConstants(alpha=0.5, gamma=2.0, beta=0.1, G=1.0, D=1.0)
-    # ‖θ_{n+1} − θ*_n‖ vs ½‖θ_n − θ*_n‖: n = 1: 0.4 vs 0.5; n = 2: 0.3 vs 0.2 (fails); n = 3: θ_3 = θ*_3, skipped
+    # ‖θ_{n+1} − θ*_n‖ vs ½‖θ_n − θ*_n‖: n = 1: 0.4 vs 0.5; n = 2: θ_2 = θ*_2, skipped; n = 3: 0.3 vs 0.2 (fails),
+    # all shifted by (2, 1) so that no optimum is 0
+    shift = np.array([2.0, 1.0])
     result = _run_record(algorithm=_mig(0.25, 7), aor=None, etas=[0.25] * 4,
-                         thetas=[[1.0, 0.0], [0.4, 0.0], [0.3, 0.0], [9.0, 0.0]],
-                         theta_stars=[[0.0, 0.0], [0.0, 0.0], [0.3, 0.0], [0.2, 0.0]])
+                         thetas=shift + [[1.0, 0.0], [0.4, 0.0], [0.7, 0.0], [0.6, 0.0]],
+                         theta_stars=shift + [[0.0, 0.0], [0.4, 0.0], [0.3, 0.0], [9.0, 9.0]])
     chk = T.mig_halving(None, result, c)
-    assert (chk.name, chk.measured, chk.bound, chk.status) == ("MIG halving", 0.3, 0.5 * 0.4, "fails")
-    assert chk.detail == "‖θ_(n+1) − θ*_n‖ ≤ ½‖θ_n − θ*_n‖, η = 0.25, K = 7, worst n; n = 2"
+    assert (chk.name, chk.status) == ("MIG halving", "fails")
+    assert (chk.measured, chk.bound) == pytest.approx((0.3, 0.5 * 0.4), rel=1e-12)
+    assert chk.detail == "‖θ_(n+1) − θ*_n‖ ≤ ½‖θ_n − θ*_n‖, η = 0.25, K = 7, worst n; n = 3"
     # within 1e-9·(1 + max|θ*|) of θ*_n (here 1e-7 from optima of size 1000) counts as at the optimum
     stars = np.array([[1000.0, 0.0], [1000.0, 5.0]])
     at = T.mig_halving(None, _run_record(algorithm=_mig(0.25, 7), aor=None, etas=[0.25] * 2, thetas=stars + 1e-7,
@@ -395,6 +401,12 @@ def test_best_iterate_and_proposition_2_on_a_run_by_hand(reg):
     chk = T.best_iterate(s, run, star, c)
     assert chk.name == "Best iterate (remark)" and chk.ratio == pytest.approx(ratio, rel=1e-12)
     assert chk.detail.endswith(f"worst N; N = {N}, θ̂_N = θ_{best + 1}")
+    # R_D(N) < 1 (regrets given as 1e-4 each): the bound uses R_D itself, √(2·1e-4·N/(Nα))/(1 − λ) for every N
+    small = _run_record(thetas=run.thetas, regrets=np.full(6, 1e-4), alphas=run.alphas, aor=None)
+    small.sampling = None
+    assert T.best_iterate(s, small, star, c).bound == pytest.approx(math.sqrt(2e-4 / c.alpha) / (1 - c.lam), rel=1e-12)
+    unstable = T.TheoryConstants(c.alpha, c.gamma, 2 * c.alpha, c.G, c.D)  # λ = 2: no bound
+    assert T.best_iterate(s, run, star, unstable).bound == math.inf
 
     near = star + 1e-6  # ‖F(θ) − θ‖ ≈ 1e-6: a fixed point at tol = 1e-4, not at the default 1e-8
     ig = ImitationGradient(0.5 / s.loss_at(star).smoothness)
@@ -412,11 +424,22 @@ def test_gradient_theorems_report_unmet_conditions_without_running():
     assert (ig.name, ig.bound, ig.hypotheses, ig.status) == \
         ("Imitation Gradient theorem", math.inf, {"λ < 1 and 2λ < ψ": False}, "not applicable")
     assert math.isnan(ig.measured) and ig.detail == "conditions fail: λ = 1.2, 2λ = 2.4, ψ = 0.25"
+    for checks, name, hypothesis in ((T.imitation_gradient_convergence(None, c, None), "Imitation Gradient convergence",
+                                      "λ < 1 and 2λ < ψ"),
+                                     (T.multiple_imitation_gradient_convergence(None, c, None),
+                                      "Multiple Imitation Gradient convergence", "λ < 1 and λ log 4 < ψ^{3/2}")):
+        [chk] = checks
+        assert (chk.name, chk.bound, chk.hypotheses, chk.status) == (name, math.inf, {hypothesis: False}, "not applicable")
+        assert math.isnan(chk.measured)
 
 
 def test_the_imitation_gradient_theorem_runs_from_the_given_first_policy(reg):
-    s, c, _ = reg
+    s, c, star = reg
     theta1 = s.theta_set.project(s.theta1 + 0.1)
     chk = T.imitation_gradient_theorem(s, c, iterations=5, theta1=theta1)
-    expected = run_fn(s, ImitationGradient(T.imitation_gradient_eta(c)), 5, theta1=theta1).dynamic_regret
-    assert chk.measured == expected and chk.bound == T.imitation_gradient_bound(c, T.imitation_gradient_eta(c))
+    own = run_fn(s, ImitationGradient(T.imitation_gradient_eta(c)), 5, theta1=theta1)
+    assert chk.measured == own.dynamic_regret and chk.bound == T.imitation_gradient_bound(c, T.imitation_gradient_eta(c))
+    regret, iterates = T.imitation_gradient_convergence(s, c, star, iterations=5, theta1=theta1)
+    assert regret.name == "Imitation Gradient convergence (regret → 0)" and regret.measured in own.regrets
+    assert iterates.name == "Imitation Gradient convergence (θ_n → θ*)"
+    assert iterates.measured in [float(np.linalg.norm(th - star)) for th in own.thetas]
