@@ -443,3 +443,24 @@ def test_the_imitation_gradient_theorem_runs_from_the_given_first_policy(reg):
     assert regret.name == "Imitation Gradient convergence (regret → 0)" and regret.measured in own.regrets
     assert iterates.name == "Imitation Gradient convergence (θ_n → θ*)"
     assert iterates.measured in [float(np.linalg.norm(th - star)) for th in own.thetas]
+
+
+def test_the_dagger_checks_on_given_regrets():
+    c = T.TheoryConstants(alpha=1.0, gamma=2.0, beta=0.8, G=1.0, D=1.0)
+    one = T.cheng_boots_theorem_2(_run_record(algorithm={"name": "dagger"}, aor=None, regrets=[3.0]), c)
+    assert (one.measured, one.bound, one.status, one.detail) == (0.0, 0.0, "not applicable", "needs N ≥ 2")
+    # the bound decreases in n, the regrets are largest at n = 2: the worst n is 2, whose regret is the second
+    run = _run_record(algorithm={"name": "dagger"}, aor=None, regrets=[5.0, 0.4, 1e-6, 1e-6])
+    chk = T.cheng_boots_theorem_2(run, c)
+    assert (chk.measured, chk.bound) == (0.4, T.cheng_boots_bound(c, 2))
+    assert chk.detail == "worst n ≥ 2, λ = 0.8; n = 2"
+    run.dynamic_regret = 5.400002
+    corollary = T.dagger_corollary(run, c)
+    assert corollary.detail == "N = 4, rate exponent of R_D/N: max(−1, 2λ − 2) = -0.4"
+
+
+def test_strong_monotonicity_says_when_it_is_only_the_inequality(reg):
+    s, c, _ = reg
+    low = T.TheoryConstants(c.alpha, c.gamma, 2 * c.alpha, c.G, c.D)
+    assert T.strong_monotonicity(s, s.theta1, s.theta1 - 0.1, c).detail == "strongly monotone (α > β)"
+    assert T.strong_monotonicity(s, s.theta1, s.theta1 - 0.1, low).detail == "α ≤ β: the inequality only"
