@@ -95,14 +95,28 @@ def classify(module: str, function: str, orig: str, mutated: str, verdicts: list
     return "gap", ""
 
 
-def survivors(root: Path = Path("mutants")) -> list[dict]:
-    """Every surviving mutant under ``root``: its module, name, function, changed line, class and reason."""
+def merged_records(roots: list[Path]) -> dict[str, dict[str, str]]:
+    """{module: {mutant: status}} over several mutmut directories of the same source (runs of samples, or
+    re-runs of survivors after new tests): a later directory's verdict on a mutant replaces an earlier one."""
     from mutation_score import records  # mutmut's status names: needs the `mutation` extra
 
+    out: dict[str, dict[str, str]] = {}
+    for root in roots:
+        for module, statuses in records(root).items():
+            merged = out.setdefault(module, {})
+            first = not merged
+            for name, status in statuses.items():  # the first directory of a module fixes its mutants
+                if first or (name in merged and status != "not checked"):
+                    merged[name] = status
+    return out
+
+
+def survivors(roots: list[Path]) -> list[dict]:
+    """Every surviving mutant: its module, name, function, changed line, class and reason."""
     verdicts = load_verdicts()
     out = []
-    for module, statuses in records(root).items():
-        sources = mutant_sources(root / module)
+    for module, statuses in merged_records(roots).items():
+        sources = mutant_sources(next(root / module for root in roots if (root / (module + ".meta")).exists()))
         for name, status in statuses.items():
             if status != "survived":
                 continue
@@ -119,11 +133,11 @@ def survivors(root: Path = Path("mutants")) -> list[dict]:
 def summary(roots: list[Path]) -> "pd.DataFrame":
     """Per module: mutants, killed, survived (equivalent / gaps), unreached, unchecked, raw and net score."""
     import pandas as pd
-    from mutation_score import KILLED, records
+    from mutation_score import KILLED
 
-    surv = Counter((s["module"], s["class"] != "gap") for root in roots for s in survivors(root))
+    surv = Counter((s["module"], s["class"] != "gap") for s in survivors(roots))
     rows = []
-    for module, statuses in sorted({m: s for root in roots for m, s in records(root).items()}.items()):
+    for module, statuses in sorted(merged_records(roots).items()):
         c = Counter("killed" if s in KILLED else s for s in statuses.values())
         equivalent = surv[(module, True)]
         real = c["killed"] + c["survived"] - equivalent
@@ -157,12 +171,11 @@ def _cell(text: str, width: int = 90) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--summary", action="store_true", help="only the per-module table")
-    parser.add_argument("--root", type=Path, action="append", help="a mutmut directory (repeatable; default mutants)")
+    parser.add_argument("--root", type=Path, action="append",
+                        help="a mutmut directory (repeatable, later ones override; default mutants)")
     args = parser.parse_args(argv)
     roots = args.root or [Path("mutants")]
-    from mutation_score import records
-
-    if not any(records(root) for root in roots):
+    if not merged_records(roots):
         print(f"no mutmut results under {', '.join(map(str, roots))}: run `make mutants` first", file=sys.stderr)
         return 2
     frame = summary(roots)
@@ -170,7 +183,7 @@ def main(argv=None) -> int:
     if args.summary:
         return 0
     print("\n| module | mutant | original | mutated | class | why it survives |\n|---|---|---|---|---|---|")
-    for s in (s for root in roots for s in survivors(root)):
+    for s in survivors(roots):
         print(f"| {s['module']} | {s['mutant'].rsplit('.', 1)[1]} | {_cell(s['original'])} | {_cell(s['mutated'])} "
               f"| {s['class']} | {s['reason']} |")
     return 0
