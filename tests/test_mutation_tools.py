@@ -20,6 +20,10 @@ import mutation_survivors as ms  # noqa: E402
     ('return f"{text if len(text) <= 60 else text[:57]} ({kind})"',
      'return f"{text if len(text) <= 61 else text[:57]} ({kind})"', "gap"),  # code inside the braces
     ('raise InputError("give both h and grad_h")', "raise InputError(None)", "gap"),  # the message is lost
+    ('checks.append(_check("AOR β̂ ≤ β", bh, c.beta, {}, f"n = {n}"))',
+     'checks.append(_check("aor β̂ ≤ β", bh, c.beta, {}, f"n = {n}"))', "gap"),  # a check's name
+    ('checks.append(_check("AOR β̂ ≤ β", bh, c.beta, {}, f"n = {n}"))',
+     'checks.append(_check("AOR β̂ ≤ β", bh, c.beta, {}, f"N = {n}"))', "message"),  # its note
     ("return np.asarray(theta, dtype=float)", "return np.asarray(theta, )", "dtype"),
     ("return np.asarray(theta, dtype=float)", "return np.asarray(theta, dtype=None)", "dtype"),
     ("return np.asarray(theta, dtype=float) + 1", "return np.asarray(theta, dtype=float) - 1", "gap"),

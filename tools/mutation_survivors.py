@@ -54,12 +54,15 @@ def _only_strings_differ(o: str, m: str) -> bool:
 
 def _is_prose(o: str, m: str) -> bool:
     """The changed literal is text for a reader (it has a space), not a key, a name or a format; in an
-    f-string only the text changed, not the expressions in braces."""
+    f-string only the text changed, not the expressions in braces; not a theorem check's name."""
     pairs = [(x, y) for x, y in zip(_tokens(o), _tokens(m)) if x != y]
     def code(text):  # the expressions in braces, their own string literals (separators) left out
         return [re.sub(r"'[^']*'", "''", e) for e in re.findall(r"{[^{}]*}", text)]
 
-    return all(" " in x and code(x) == code(y) for x, y in pairs)
+    def named(x):  # the name of a theorem check's record (theory.theorems' _check) is data, not text
+        return re.search(r"_check\(\s*" + re.escape(x), o) is not None
+
+    return all(" " in x and code(x) == code(y) and not named(x) for x, y in pairs)
 
 
 def mutant_sources(module_file: Path) -> dict[str, str]:
@@ -85,14 +88,20 @@ def load_verdicts() -> list[dict]:
 
 
 def classify(module: str, function: str, orig: str, mutated: str, verdicts: list[dict]) -> tuple[str, str]:
-    for v in verdicts:
-        if v["module"] == module and v.get("function", function) == function and v["line"] in orig \
-                and v.get("mutated", "") in mutated:
+    """(class, reason) of one survivor: a hand-written verdict (the most specific first), else a rule of
+    :data:`RULES`, else a gap (with the reason of a "gap" verdict that names what is untested, if any)."""
+    def matches(v):
+        return v["module"] == module and v.get("function", function) == function and v.get("line", "") in orig \
+            and v.get("mutated", "") in mutated
+
+    found = sorted((v for v in verdicts if matches(v)), key=lambda v: -sum(k in v for k in ("function", "line", "mutated")))
+    for v in found:
+        if v["class"] != "gap":
             return v["class"], v["reason"]
     for cls, reason, test in RULES:
         if test(orig, mutated):
             return cls, reason
-    return "gap", ""
+    return "gap", found[0]["reason"] if found else ""
 
 
 def merged_records(roots: list[Path]) -> dict[str, dict[str, str]]:
