@@ -155,7 +155,8 @@ def test_options_that_do_not_apply_are_refused(capsys, example_toml, argv, messa
 @pytest.mark.parametrize("argv", [["run", "S", "-n", "0"], ["run", "S", "-n", "2.5"], ["run", "S", "--eta", "nan"],
                                   ["run", "S", "--eta", "-1"], ["run", "S", "-a", "mig", "--K", "0"],
                                   ["run", "S", "--aor", "--aor-gate", "3:inf"], ["check", "S", "--seed", "-1"],
-                                  ["check", "S", "--budget", "nan"], ["demo", "-n", "0"]])
+                                  ["check", "S", "--budget", "nan"], ["check", "S", "--boxes", "0"],
+                                  ["demo", "-n", "0"]])
 def test_bad_option_values_exit_2_before_any_work(capsys, argv):
     with pytest.raises(SystemExit) as info:
         main(argv)

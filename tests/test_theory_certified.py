@@ -22,8 +22,8 @@ from regretlab.theory.constants import gradient_sup_at, hessian_extremes, jacobi
 from regretlab.theory.intervals import MR, einsum, norm2_upper, sym_eig_bounds
 from regretlab.theory.rollout import closed_loops, rollout_derivatives
 from reference import loss_grad, loss_hessian
+from budgets import FAST_BOXES
 
-FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
 
 
 def design_example():
@@ -251,8 +251,9 @@ def test_verifier_rejects_a_certificate_that_does_not_hold():
 def test_every_route_is_sound_on_random_systems(system):
     seen = attained(system, n=40)
     for name in ("alpha", "gamma", "beta", "G"):
-        for route in ROUTES:
-            b = certify_constant(system, name, rel_tol=0.1, time_limit=0.3, routes=(route,), witness=seen[name])
+        for route in ROUTES:  # half the shared box budget: seven routes per constant
+            b = certify_constant(system, name, rel_tol=0.1, max_boxes=FAST_BOXES[name] // 2, routes=(route,),
+                                 witness=seen[name])
             if b.certified:
                 assert b.method == route
                 assert_sound(name, b.bound, seen[name])
@@ -261,7 +262,7 @@ def test_every_route_is_sound_on_random_systems(system):
 def test_nearly_unstable_non_normal_loop_is_bounded_soundly():
     s = non_normal_system()
     seen = attained(s, n=80)
-    cert = certified_constants(s, rel_tol=0.1, budget=FAST, witnesses=seen)
+    cert = certified_constants(s, rel_tol=0.1, boxes=FAST_BOXES, witnesses=seen)
     for name, b in cert.items():
         assert b.certified, (name, b.candidates)
         assert_sound(name, b.bound, seen[name])
@@ -280,13 +281,13 @@ def test_design_example_certified_tightly():
 def test_certified_bounds_dominate_every_sampled_witness():
     """Every certified bound is on the right side of 150 sampled values; the comparisons are counted, so an
     uncertified constant cannot pass silently: each of α, γ, β, G must be certified and checked on some of
-    the drawn systems (all six certify all four on a quiet machine; the time budget is only a safety net)."""
+    the drawn systems (all six certify all four within the shared box budgets)."""
     checked = Counter()
 
     @settings(max_examples=6, deadline=None)
     @given(linear_systems(max_dim=2, max_steps=8))
     def dominate(system):
-        cert = certified_constants(system, rel_tol=0.1, budget=FAST)
+        cert = certified_constants(system, rel_tol=0.1, boxes=FAST_BOXES)
         P = sample_theta_set(system.theta_set, 150, np.random.default_rng(0))
         lmin, lmax = hessian_extremes(system, P)
         sampled = {"alpha": lambda: lmin, "gamma": lambda: lmax, "beta": lambda: jacobian_sup_at(system, P)[0],
@@ -338,7 +339,7 @@ def test_ball_theta_set_is_certified():
                      theta_set=Ball([-0.2, -0.3], 0.2), theta1=[-0.2, -0.3])
     seen = attained(s, n=60)
     for k in ("gamma", "beta", "G"):
-        b = certify_constant(s, k, rel_tol=0.2, time_limit=1.5, witness=seen[k])
+        b = certify_constant(s, k, rel_tol=0.2, max_boxes=FAST_BOXES[k], witness=seen[k])
         assert b.certified
         assert_sound(k, b.bound, seen[k])
 
@@ -394,7 +395,8 @@ def test_d4_certified_beta_within_1_5_of_witness():
 @given(linear_systems(max_dim=8, max_steps=30, kinds=("stable", "unstable", "regularized")))
 def test_every_route_is_sound_on_larger_random_systems(system):
     seen = attained(system, n=100)
-    cert = certified_constants(system, rel_tol=0.05, budget={k: 2.0 for k in FAST}, witnesses=seen)
+    cert = certified_constants(system, rel_tol=0.05, boxes=FAST_BOXES, budget={k: 2.0 for k in FAST_BOXES},
+                                witnesses=seen)
     for name, b in cert.items():
         for route, value in b.candidates.items():
             if isinstance(value, float):

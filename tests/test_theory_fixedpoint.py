@@ -17,8 +17,8 @@ from regretlab.theory.certified import certified_constants
 from regretlab.theory.fixedpoint import (anderson, banach, best_response, best_response_jacobian,
                                          contraction_modulus, describe_fixed_point, find_fixed_points,
                                          gradient_jacobian, newton, search_fixed_points)
+from budgets import FAST_BOXES
 
-FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
 
 
 def three_fixed_points():
@@ -75,7 +75,7 @@ def test_implicit_jacobian_matches_finite_differences_interior_active_and_ball()
 @settings(max_examples=6, deadline=None)
 @given(linear_systems(max_dim=2, max_steps=8, kinds=("stable", "regularized")), st.data())
 def test_F_is_a_contraction_wherever_certified_lambda_below_one(system, data):
-    cert = certified_constants(system, rel_tol=0.1, budget=FAST)
+    cert = certified_constants(system, rel_tol=0.1, boxes=FAST_BOXES)
     assume(cert["alpha"].certified and cert["beta"].certified)
     lam = cert["beta"].bound / cert["alpha"].bound
     assume(lam < 1)

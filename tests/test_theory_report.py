@@ -9,10 +9,11 @@ from regretlab.cli import main
 from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Box, Free
 from regretlab.testing.strategies import random_system
+from regretlab.theory.certified import certify_constant
 from regretlab.theory.report import analyze, check_system, format_report
 from reference import grid, loss_hessian
+from budgets import FAST_BOXES
 
-FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
 CONST_KEYS = {"alpha", "gamma", "beta", "G", "D"}
 
 
@@ -83,7 +84,7 @@ def test_check_json_on_the_design_example(example_toml, example_system, capsys):
 
 def test_certified_conditions_give_step_sizes():
     s = random_system(np.random.default_rng(7), 2, 1, kind="regularized", steps=8)
-    r = analyze(s, budget=FAST)
+    r = analyze(s, boxes=FAST_BOXES)
     doc = r.to_json()
     assert_contract(doc, 2)
     assert doc["conditions"] == {"contraction": True, "imitation_gradient": True, "multiple_imitation_gradient": True}
@@ -99,7 +100,7 @@ def test_certified_conditions_give_step_sizes():
 
 def test_free_theta_set_is_refuted_not_certified():
     s = LinearSystem([[0.9]], [[0.5]], [[-0.4]], [1.0], 5, alpha=0.3, theta_set=Free(1))
-    doc = check_system(s, budget=FAST)
+    doc = check_system(s, boxes=FAST_BOXES)
     assert_contract(doc, 1)
     assert doc["constants"]["D"] is None and doc["constants"]["beta"]["upper"] is None
     assert doc["constants"]["beta"]["certified"] is False
@@ -110,15 +111,28 @@ def test_text_report_and_symbolic_flag(tmp_path, capsys):
     path = tmp_path / "scalar.toml"
     path.write_text('[system]\nA = [[0.9]]\nB = [[0.5]]\ns1 = [1.0]\nsteps = 8\n[supervisor]\nK = [[-0.4]]\n'
                     '[learner]\nalpha = 0.5\ntheta_set = { kind = "box", lower = [-1.0], upper = [0.5] }\n')
-    assert main(["check", str(path), "--symbolic", "--budget", "1"]) == 0
+    assert main(["check", str(path), "--symbolic", "--boxes", "2"]) == 0
     out = capsys.readouterr().out
     assert "Conditions:" in out and "Fixed points" in out and "F(θ')" in out
     assert "not a proof that there are no others" in out or "the only one" in out
 
 
+def test_boxes_option_is_beta_s_box_budget(tmp_path, capsys):
+    """``--boxes N`` reaches the β search: one box gives exactly certify_constant's one-box bound, loose
+    (the default budget makes this β tight, ``test_text_report_and_symbolic_flag``'s system)."""
+    s = LinearSystem([[0.9]], [[0.5]], [[-0.4]], [1.0], 8, alpha=0.5, theta_set=Box([-1.0], [0.5]))
+    path = tmp_path / "scalar.toml"
+    path.write_text('[system]\nA = [[0.9]]\nB = [[0.5]]\ns1 = [1.0]\nsteps = 8\n[supervisor]\nK = [[-0.4]]\n'
+                    '[learner]\nalpha = 0.5\ntheta_set = { kind = "box", lower = [-1.0], upper = [0.5] }\n')
+    assert main(["check", str(path), "--json", "--boxes", "1"]) == 0
+    beta = json.loads(capsys.readouterr().out)["constants"]["beta"]
+    one = certify_constant(s, "beta", max_boxes=1, witness=beta["lower"])
+    assert beta["upper"] == one.bound and one.boxes <= 2 and not beta["tight"]
+    assert beta["upper"] > beta["lower"] * 1.05
+
 def test_symbolic_formulas_are_an_added_key_of_the_json(tmp_path, capsys):
     s = LinearSystem([[0.9]], [[0.5]], [[-0.4]], [1.0], 4, alpha=0.5, theta_set=Box([-1.0], [0.5]))
-    plain, formulas = check_system(s, budget=FAST), check_system(s, symbolic=True, budget=FAST)
+    plain, formulas = check_system(s, boxes=FAST_BOXES), check_system(s, symbolic=True, boxes=FAST_BOXES)
     assert "symbolic" not in plain and set(formulas) == set(plain) | {"symbolic"}
     assert "F(θ')" in formulas["symbolic"] and "thetap0" in formulas["symbolic"]
 
@@ -142,7 +156,7 @@ def test_alpha_interval_is_ordered_when_the_witness_rounds_below_the_ridge_weigh
     s = LinearSystem(np.eye(2), np.zeros((2, 1)), [[0.5, 0.5]], [-0.22559947, -1.57265056], 7, alpha=alpha,
                      theta_set=Box([-1.0, -1.0], [1.0, 1.0]))
     assert hessian_extremes(s, np.zeros((1, 2)))[0][0] < alpha  # the rounding this test is about
-    doc = check_system(s, budget=FAST)
+    doc = check_system(s, boxes=FAST_BOXES)
     a = doc["constants"]["alpha"]
     assert a["lower"] <= a["upper"] and a["lower"] == alpha == a["upper"]
     assert doc["psi"]["lower"] <= doc["psi"]["upper"] and doc["lambda"]["lower"] <= doc["lambda"]["upper"]
@@ -152,7 +166,7 @@ def test_ill_conditioned_theta_is_diagnosed_not_blamed_on_alpha():
     """States of ~1e12 make the Hessian numerically singular although α > 0: say so, never "alpha = 0"."""
     s = LinearSystem([[1.6, 0.0], [0.3, 0.5]], [[1.0], [0.0]], [[-1.0, 0.0]], [1.0, 1.0], 60, alpha=0.1,
                      theta_set=Box([-0.1, -0.1], [0.1, 0.1]), theta1=[0.0, 0.0])
-    doc = check_system(s, budget=FAST)
+    doc = check_system(s, boxes=FAST_BOXES)
     assert doc["dimension"] == 2 and doc["fixed_point_search"]["method"].startswith("failed")
     text = " ".join(doc["diagnosis"])
     assert "condition number" in text and "although α = 0.1 > 0" in text and "shrink Θ or N" in text

@@ -17,12 +17,12 @@ from regretlab.testing.strategies import linear_systems, points_in, random_syste
 from regretlab.theory import theorems as T
 from regretlab.theory.certified import certified_constants
 from regretlab.theory.fixedpoint import newton
+from budgets import FAST_BOXES
 
-FAST = {"alpha": 0.3, "gamma": 0.5, "beta": 1.0, "G": 0.5}
 
 
 def certified(system):
-    c = certified_constants(system, rel_tol=0.05, budget=FAST)
+    c = certified_constants(system, rel_tol=0.05, boxes=FAST_BOXES)
     if not all(b.certified for b in c.values()):
         return None
     return T.TheoryConstants(c["alpha"].bound, c["gamma"].bound, c["beta"].bound, c["G"].bound,

@@ -54,6 +54,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--budget", type=positive_float, default=None, metavar="SECONDS",
                    help="safety-net time limit of the certified β search (default 120 s): the search stops at "
                         "its box budget first; if this limit stops it, β's note says so and tight is false")
+    p.add_argument("--boxes", type=positive_int, default=None, metavar="N",
+                   help="box budget of the certified β branch and bound (default 30000 up to d = 4, ×(4/d)² "
+                        "beyond): the work limit that decides β's bound")
     p.add_argument("--rel-tol", type=positive_float, default=0.05, metavar="R",
                    help="stop refining a certified bound once within R of the best witness (default 0.05)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the sampling, an integer ≥ 0 (default 0)")
@@ -115,9 +118,10 @@ def cmd_check(args) -> int:
         if not args.budget > 0:
             raise InputError(f"--budget must be > 0 seconds, got {args.budget}")
         budget = {"beta": args.budget}
+    boxes = None if args.boxes is None else {"beta": args.boxes}
     system = load_system(args.system)
     report = analyze(system, symbolic=args.symbolic, budget=budget, rel_tol=args.rel_tol,
-                     seed=args.seed)
+                     seed=args.seed, boxes=boxes)
     if args.json:
         print_json(report.to_json(), indent=2)  # undefined numbers (∞, NaN) are null (docs/cli-json.md)
     else:

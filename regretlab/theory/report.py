@@ -181,13 +181,39 @@ def _unbounded(system: LinearSystem) -> bool:
 
 
 def analyze(system: LinearSystem, symbolic: bool = False, budget: dict | None = None, rel_tol: float = 0.05,
-            seed: int = 0, n_samples: int | None = None) -> TheoryReport:
-    """Constants (numeric witnesses + certified bounds), λ, ψ, contraction modulus, fixed points, conditions."""
+            seed: int = 0, n_samples: int | None = None, boxes: dict | None = None) -> TheoryReport:
+    """Constants (numeric witnesses + certified bounds), λ, ψ, contraction modulus, fixed points, conditions.
+
+    Parameters
+    ----------
+    system : LinearSystem
+        The system to analyze (deterministic or noisy).
+    symbolic : bool, default False
+        Also derive the exact sympy formulas (``TheoryReport.symbolic``; small systems only).
+    budget : dict, optional
+        Safety-net seconds per constant of the certified search, keyed by ``"alpha"``, ``"gamma"``,
+        ``"beta"``, ``"G"`` (default :data:`~regretlab.theory.certified.DEFAULT_BUDGET`). A search this
+        limit stops is said in the constant's note and is not a function of the inputs alone.
+    rel_tol : float, default 0.05
+        Relative gap between certified bound and witness at which the certified search stops.
+    seed : int, default 0
+        Seed of the sampled witnesses.
+    n_samples : int, optional
+        Number of sampled witnesses (default by the system's size).
+    boxes : dict, optional
+        Box budgets of the certified branch and bound per constant, same keys as ``budget`` (default
+        :func:`~regretlab.theory.certified.default_boxes`): the work limit that decides the answer.
+
+    Returns
+    -------
+    TheoryReport
+        The constants, λ, ψ, fixed points, theorem conditions and diagnosis.
+    """
     with np.errstate(all="ignore"):  # unstable closed loops overflow some samples: they become NaN, not noise
-        return _analyze(system, symbolic, budget, rel_tol, seed, n_samples)
+        return _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes)
 
 
-def _analyze(system, symbolic, budget, rel_tol, seed, n_samples) -> TheoryReport:
+def _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes) -> TheoryReport:
     secs = {}
     t = time.perf_counter()
     num = numeric_constants(system, n_samples=n_samples, seed=seed)
@@ -195,7 +221,7 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples) -> TheoryReport
     t = time.perf_counter()
     wit = {"alpha": num.alpha.value, "gamma": num.gamma.value, "beta": num.beta.value, "G": num.G.value,
            "spectral_radius": num.spectral_radius[1]}
-    cert = certified_constants(system, rel_tol=rel_tol, budget=budget, witnesses=wit)
+    cert = certified_constants(system, rel_tol=rel_tol, budget=budget, witnesses=wit, boxes=boxes)
     secs["certified"] = time.perf_counter() - t
     t = time.perf_counter()
     spectral = spectral_radius_range(system, num)
@@ -352,8 +378,9 @@ def check_system(system: LinearSystem, symbolic: bool = False, **kwargs) -> dict
         Add the exact sympy formulas of ``regretlab check --symbolic`` as the string ``doc["symbolic"]``
         (small systems; a sentence saying why not otherwise).
     **kwargs
-        Passed to :func:`analyze`: ``budget`` (safety-net seconds per constant of the certified search,
-        a dict keyed by ``"alpha"``, ``"gamma"``, ``"beta"``, ``"G"``), ``rel_tol`` (the relative gap
+        Passed to :func:`analyze`: ``boxes`` (box budgets per constant of the certified branch and
+        bound, a dict keyed by ``"alpha"``, ``"gamma"``, ``"beta"``, ``"G"``: the work limit that decides
+        the answer), ``budget`` (safety-net seconds per constant, same keys), ``rel_tol`` (the relative gap
         between certified bound and witness at which the search stops, default 0.05), ``seed`` (of the
         sampled witnesses, default 0) and ``n_samples`` (their number, default by the system's size).
 
