@@ -34,8 +34,9 @@ def systems():
 def _assert_inside_certified(system, emp):
     """Every empirical witness is attained, so it lies on the right side of the certified bound."""
     from regretlab.theory.certified import certified_constants
+    from budgets import FAST_BOXES
 
-    cert = certified_constants(system, rel_tol=0.2, budget={"alpha": 0.2, "gamma": 0.2, "beta": 0.4, "G": 0.2})
+    cert = certified_constants(system, rel_tol=0.2, boxes=FAST_BOXES)
     e = emp.constants
     slack = 1 + 1e-9
     assert cert["alpha"].certified and cert["alpha"].bound <= e["alpha"].upper * slack

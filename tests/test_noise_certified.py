@@ -121,7 +121,7 @@ def test_check_json_on_a_noisy_system(tmp_path, capsys):
 
     path = tmp_path / "noisy.toml"
     path.write_text(SCALAR_TOML + NOISE_TOML)
-    assert main(["check", str(path), "--json", "--budget", "5"]) == 0
+    assert main(["check", str(path), "--json", "--boxes", "5000"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert_contract(doc, 1)
     spec = dict(A=[[0.8]], B=[[1.0]], K=[[-0.05]], s1=[1.15], steps=6, k=[0.3], alpha=0.15,

@@ -62,11 +62,12 @@ def test_three_routes_agree_on_the_constants_of_a_scalar_system():
     from regretlab.theory.certified import certified_constants
     from regretlab.theory.constants import numeric_constants
     from regretlab.theory.symbolic import symbolic_constants
+    from budgets import FAST_BOXES
 
     s = scalar()
     exact = symbolic_constants(s)
     num = numeric_constants(s, n_samples=100)
-    cert = certified_constants(s, rel_tol=1e-3, budget={"alpha": 2, "gamma": 2, "beta": 2, "G": 2})
+    cert = certified_constants(s, rel_tol=1e-3, boxes=FAST_BOXES)
     assert cert["alpha"].bound <= exact["alpha"] * (1 + 1e-12) and exact["alpha"] <= num.alpha.value * (1 + 1e-9)
     assert num.alpha.value == pytest.approx(exact["alpha"], rel=1e-6)
     for k in ("gamma", "beta", "G"):
