@@ -90,6 +90,29 @@ def test_vertex_ascent_beyond_enumeration_reaches_an_attained_value():
     assert val[0] <= brute * (1 + 1e-10) and val[0] >= 0.9 * brute
 
 
+@pytest.mark.parametrize("shape, set_kind", [((2, 2), "ball"), ((3, 3), "box")])
+def test_batched_sup_ascent_equals_the_row_by_row_ascent(shape, set_kind):
+    """The vectorized vertex ascent of jacobian_sup_at / gradient_sup_at (all θ' and starts at once) takes
+    the steps of _vertex_ascent row by row (same starts, same draws): the same values to rounding, each
+    attained at the θ it returns."""
+    from regretlab.theory import constants as C
+
+    s = random_system(np.random.default_rng(7), *shape, kind="stable", steps=5, set_kind=set_kind)
+    P = C.sample_theta_set(s.theta_set, 12, np.random.default_rng(1))[-12:]
+    R = rollout_derivatives(s, P)
+    for which, one, batched in (("beta", C._jac_sup_one, jacobian_sup_at), ("G", C._grad_sup_one, gradient_sup_at)):
+        if which == "G" and set_kind == "ball":
+            continue  # exact there (a trust-region problem), no ascent
+        rng = np.random.default_rng(0)
+        rows = [one(s, R, i, s.theta_set, rng) for i in range(len(P))]
+        val, arg = batched(s, P)
+        np.testing.assert_allclose(val, [v for v, _ in rows], rtol=1e-12)
+        for i in range(len(P)):
+            attained = np.linalg.norm(R.jacobian(arg[i])[i], 2) if which == "beta" else np.linalg.norm(R.grad(arg[i])[i])
+            assert val[i] == pytest.approx(attained, rel=1e-12)
+            assert s.theta_set.contains(arg[i], tol=1e-12)
+
+
 def test_trust_region_max_is_exact():
     rng = np.random.default_rng(3)
     for _ in range(5):

@@ -284,12 +284,112 @@ def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None):
     if isinstance(theta_set, Free):
         return np.full(n, np.inf), args
     one = _grad_sup_one if which == "G" else _jac_sup_one
+    batched = not enumerable(theta_set) and not (which == "G" and isinstance(theta_set, Ball))
     for sl in chunks(system, n, order=1):
         R = rollout_derivatives(system, P[sl], order=1)
+        rows = np.flatnonzero(R.finite)
+        if batched:  # the same ascents as ``one`` row by row (same starts, same draws), all rows at once
+            v, a = _sup_ascent_batch(system, R, rows, which, theta_set, rng, **_ascent_effort(system))
+            vals[sl.start + rows], args[sl.start + rows] = v, a
+            continue
+        if enumerable(theta_set):  # ``one``'s enumeration of the vertices, for blocks of rows at once
+            vals[sl.start + rows], args[sl.start + rows] = _sup_vertices_batch(system, R, rows, which, theta_set)
+            continue
         for i in range(len(R.P)):
             if R.finite[i]:
                 vals[sl.start + i], args[sl.start + i] = one(system, R, i, theta_set, rng, **_ascent_effort(system))
     return vals, args
+
+
+def _linear_max_rows(theta_set: ThetaSet, g: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """:func:`_linear_max` for each row of g (and of ``fallback``)."""
+    if isinstance(theta_set, Box):
+        return np.where(g > 0, theta_set.upper, np.where(g < 0, theta_set.lower, fallback))
+    if isinstance(theta_set, Ball):
+        n = np.linalg.norm(g, axis=-1, keepdims=True)
+        return np.where(n == 0, fallback, theta_set.center + theta_set.radius * g / np.where(n == 0, 1.0, n))
+    return fallback
+
+
+def _sup_vertices_batch(system, R, rows, which: str, theta_set, block_bytes: int = 32 * 2 ** 20):
+    """The enumeration branch of :func:`_jac_sup_one` (``which`` = "beta") or :func:`_grad_sup_one` ("G") for
+    the rows ``rows`` of R: the same norms at every vertex, rows taken in blocks of ``block_bytes``."""
+    d, m, p = system.dim, system.m, system.p
+    V = theta_set.vertices()
+    vals, args = np.empty(len(rows)), np.empty((len(rows), d))
+    step = max(1, block_bytes // (8 * len(V) * d * d))
+    for start in range(0, len(rows), step):
+        blk = rows[start:start + step]
+        if which == "beta":
+            Jv = 2.0 * (np.einsum("njab,vbq->nvjaq", R.dgram[blk], V.reshape(-1, m, p)) - R.dcross[blk][:, None])
+            Jv = Jv.reshape(len(blk), len(V), d, d)  # σ_max from the top eigenvalue of JᵀJ, as top_singular
+            norms = np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(Jv, 2, 3) @ Jv)[..., -1], 0.0))
+        else:
+            H = np.stack([ridge_hessian(R.gram[i], p, system.alpha) for i in blk])
+            b = 2.0 * R.cross[blk].reshape(len(blk), 1, -1)
+            norms = np.linalg.norm(np.einsum("vj,nij->nvi", V, H) - b, axis=2)
+        j = np.argmax(norms, axis=1)
+        vals[start:start + len(blk)], args[start:start + len(blk)] = norms[np.arange(len(blk)), j], V[j]
+    return vals, args
+
+
+def _sup_ascent_batch(system, R, rows, which: str, theta_set, rng, starts: int = 4, steps: int = 50):
+    """:func:`_jac_sup_one` (``which`` = "beta") or :func:`_grad_sup_one` ("G") by their vertex ascent for the
+    rows ``rows`` of R, vectorized over rows and starts: every (row, start) pair takes the steps
+    :func:`_vertex_ascent` takes (the same starts, drawn from ``rng`` in the same order), the best start
+    per row wins (the first on ties). Returns (values, maximizing θ) per row."""
+    d, m, p = system.dim, system.m, system.p
+    k = len(rows)
+    if k == 0:
+        return np.empty(0), np.empty((0, d))
+    c = _centre(theta_set)
+    draws = rng.normal(size=(k, starts - 1, d))  # row i's starts-1 draws, as the row-by-row loop takes them
+    if which == "beta":
+        dG = np.repeat(R.dgram[rows], starts, axis=0)  # (k·starts, d, m, m)
+        dC = np.repeat(R.dcross[rows], starts, axis=0)
+
+        def vg(x, idx):
+            J = (2.0 * (dG[idx] @ x.reshape(-1, 1, m, p) - dC[idx])).reshape(len(idx), d, -1).transpose(0, 2, 1)
+            _, V = np.linalg.eigh(np.swapaxes(J, 1, 2) @ J)
+            v = V[:, :, -1]
+            Jv = np.einsum("nij,nj->ni", J, v)
+            sigma = np.linalg.norm(Jv, axis=1)
+            u = np.where(sigma[:, None] > 0, Jv / np.where(sigma > 0, sigma, 1.0)[:, None], 0.0)
+            grad = np.einsum("nj,njab,nbq->naq", v, dG[idx], u.reshape(-1, m, p), optimize=True)
+            return sigma, 2.0 * grad.reshape(len(idx), d)
+
+        first = np.broadcast_to(c, (k, d))
+    else:
+        H = np.repeat(np.stack([ridge_hessian(R.gram[i], p, system.alpha) for i in rows]), starts, axis=0)
+        b = np.repeat(2.0 * R.cross[rows].reshape(k, -1), starts, axis=0)
+
+        def vg(x, idx):
+            r = np.einsum("nij,nj->ni", H[idx], x) - b[idx]
+            nr = np.linalg.norm(r, axis=1)
+            g = np.einsum("nij,nj->ni", H[idx], r)
+            return nr, np.where(nr[:, None] > 0, g / np.where(nr > 0, nr, 1.0)[:, None], 0.0)
+
+        every = np.arange(k) * starts
+        first = _linear_max_rows(theta_set, vg(np.broadcast_to(c, (k, d)).copy(), every)[1], c)
+    x = np.concatenate([first[:, None], _linear_max_rows(theta_set, draws, c)], axis=1).reshape(-1, d)
+    idx = np.arange(len(x))
+    val, g = vg(x, idx)
+    active = idx
+    for _ in range(steps):
+        if not len(active):
+            break
+        new = _linear_max_rows(theta_set, g[active], x[active])
+        moved = ~np.all(new == x[active], axis=1)
+        active, new = active[moved], new[moved]
+        if not len(active):
+            break
+        new_val, new_g = vg(new, active)
+        up = new_val > val[active]
+        active, new, new_val, new_g = active[up], new[up], new_val[up], new_g[up]
+        x[active], val[active], g[active] = new, new_val, new_g
+    val = val.reshape(k, starts)
+    best = np.argmax(np.where(np.isnan(val), -np.inf, val), axis=1)  # argmax: the first of equal values
+    return val[np.arange(k), best], x.reshape(k, starts, d)[np.arange(k), best]
 
 
 def gradient_sup_at(system, thetas, theta_set: ThetaSet | None = None):
