@@ -245,6 +245,26 @@ def test_verifier_rejects_a_certificate_that_does_not_hold():
     assert not lmi.verify_robust_lyapunov(unc, X1, 1.0, Y, 0 * tau)  # no multipliers: the S-procedure fails
 
 
+def test_an_inaccurate_scs_answer_is_resolved_by_clarabel_at_the_same_margin(monkeypatch):
+    """Above CLARABEL_MAX_SIZE the LMI goes to SCS; when its answer fails the verification the retry goes to
+    Clarabel at the same margin (not SCS again with a larger one) and is verified."""
+    s = random_system(np.random.default_rng(5), 2, 1, steps=10)
+    unc = lmi.closed_loop_uncertainty(s)
+    X1 = np.outer(s.s1, s.s1)
+    calls, solve = [], lmi.solve_robust_lyapunov
+
+    def inaccurate_scs(unc, X1, rho=1.0, objective=("lambda_max", None, None), margin=lmi.MARGIN, solver=None):
+        calls.append((solver, margin))
+        Y, tau, status = solve(unc, X1, rho, objective, margin=margin, solver=solver)
+        return (0.5 * Y, tau, "optimal_inaccurate") if solver is None else (Y, tau, status)  # SCS: violated
+
+    monkeypatch.setattr(lmi, "CLARABEL_MAX_SIZE", 0)
+    monkeypatch.setattr(lmi, "solve_robust_lyapunov", inaccurate_scs)
+    Y, tau, status, verified = lmi.solve_and_verify(unc, X1, 1.0, ("lambda_max", None, None))
+    assert verified and lmi.verify_robust_lyapunov(unc, X1, 1.0, Y, tau)
+    assert calls == [(None, lmi.MARGIN), ("CLARABEL", lmi.MARGIN)]
+
+
 # -- every route is sound --------------------------------------------------------------------------------
 @settings(max_examples=6, deadline=None)
 @given(linear_systems(max_dim=3, max_steps=12, kinds=("stable", "unstable")))

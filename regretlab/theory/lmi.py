@@ -287,18 +287,26 @@ def solve_and_verify(unc: Uncertainty, X1, rho: float, objective, retries: int =
     """Solve the LMI, verify it; if rounding or solver tolerance broke it, re-solve with a larger margin.
 
     Returns (Y, τ, status, verified). The margin grows to 10× the measured violation (relative to the
-    scale of the problem), so a slightly inaccurate solution becomes a strictly feasible one.
+    scale of the problem), so a slightly inaccurate solution becomes a strictly feasible one. An LMI
+    above :data:`CLARABEL_MAX_SIZE` first goes to SCS; if its first-order answer fails the verification,
+    the retries go to Clarabel at the same margin first (SCS's retries with larger margins came back
+    further from feasible: on the d = 12 derivative Gramian of ``theory_checks --full``, order 42, three
+    SCS solves of 7 s CPU each were all violated, where Clarabel verifies in 1.3 s).
     """
     X1m = X1.mid if isinstance(X1, MR) else np.asarray(X1, dtype=float)
     scale = max(1.0, float(np.abs(X1m).max()))
     margin = MARGIN
+    solver = None  # solve_robust_lyapunov's choice by size
     for attempt in range(retries + 1):
-        Y, tau, status = solve_robust_lyapunov(unc, X1m, rho, objective, margin=margin)
+        Y, tau, status = solve_robust_lyapunov(unc, X1m, rho, objective, margin=margin, solver=solver)
         if Y is None:
             return None, None, status, False
         violation = lmi_violation(unc, X1, rho, Y, tau)
         if violation <= 0.0:
             return Y, tau, status, True
+        if solver is None and unc.size > CLARABEL_MAX_SIZE:
+            solver = "CLARABEL"  # an inaccurate first-order solution: the interior point method, same margin
+            continue
         margin = max(10.0 * violation / scale, 100.0 * margin)
     return Y, tau, f"{status} (violated by {violation:.2g})", False
 
