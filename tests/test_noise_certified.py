@@ -15,11 +15,11 @@ from regretlab.cli import main
 from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Box, Free
 from regretlab.testing.strategies import linear_systems
-from regretlab.theory.branch_bound import enclose_statistics
 from regretlab.theory.certified import ROUTES, certify_constant
-from regretlab.theory.constants import box_vertices, sample_theta_set
+from regretlab.theory.enclosure import enclose_statistics
 from regretlab.theory.intervals import MR
 from regretlab.theory.moments import gram_floor, moment_recursion
+from regretlab.theory.pointwise import box_vertices, sample_theta_set
 from test_theory_report import assert_contract
 
 #: α = 0 and s₁ = e₁, an eigenvector of every closed loop: the noiseless states stay on one line

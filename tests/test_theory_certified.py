@@ -16,10 +16,11 @@ from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Ball, Box, Free
 from regretlab.testing.strategies import linear_systems, random_system
 from regretlab.theory import lmi
-from regretlab.theory.branch_bound import enclose_statistics, interval_bound
+from regretlab.theory.branch_bound import interval_bound
 from regretlab.theory.certified import ROUTES, certified_constants, certify_constant
-from regretlab.theory.constants import gradient_sup_at, hessian_extremes, jacobian_sup_at, sample_theta_set
+from regretlab.theory.enclosure import enclose_statistics
 from regretlab.theory.intervals import MR, einsum, norm2_upper, sym_eig_bounds
+from regretlab.theory.pointwise import gradient_sup_at, hessian_extremes, jacobian_sup_at, sample_theta_set
 from regretlab.theory.rollout import closed_loops, rollout_derivatives
 from reference import loss_grad, loss_hessian
 from budgets import FAST_BOXES

@@ -12,8 +12,8 @@ from regretlab.errors import InputError
 from regretlab.problems.linear import LinearSystem
 from regretlab.sets import Ball, Box
 from regretlab.testing.strategies import linear_systems, random_system
-from regretlab.theory.constants import (gradient_sup_at, jacobian_sup_at, max_affine_norm_ball,
-                                        numeric_constants)
+from regretlab.theory.constants import numeric_constants
+from regretlab.theory.pointwise import gradient_sup_at, jacobian_sup_at, max_affine_norm_ball
 from regretlab.theory.rollout import (chunks, rollout_bytes, rollout_derivatives, spectral_radii,
                                       spectral_radius_gradient)
 from reference import grid, loss_grad, loss_hessian, loss_jacobian
@@ -95,7 +95,7 @@ def test_batched_sup_ascent_equals_the_row_by_row_ascent(shape, set_kind):
     """The vectorized vertex ascent of jacobian_sup_at / gradient_sup_at (all θ' and starts at once) takes
     the steps of _vertex_ascent row by row (same starts, same draws): the same values to rounding, each
     attained at the θ it returns."""
-    from regretlab.theory import constants as C
+    from regretlab.theory import pointwise as C
 
     s = random_system(np.random.default_rng(7), *shape, kind="stable", steps=5, set_kind=set_kind)
     P = C.sample_theta_set(s.theta_set, 12, np.random.default_rng(1))[-12:]

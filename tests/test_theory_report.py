@@ -150,7 +150,7 @@ def test_check_errors(tmp_path, capsys):
 def test_alpha_interval_is_ordered_when_the_witness_rounds_below_the_ridge_weight():
     """B = 0 with a rank-one Gram matrix: the attained λ_min(2G + α) comes out one ulp below α (checked
     here), while α's certified lower bound is α; the interval must not have lower > upper."""
-    from regretlab.theory.constants import hessian_extremes
+    from regretlab.theory.pointwise import hessian_extremes
 
     alpha = 0.3671164991687101
     s = LinearSystem(np.eye(2), np.zeros((2, 1)), [[0.5, 0.5]], [-0.22559947, -1.57265056], 7, alpha=alpha,

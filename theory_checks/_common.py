@@ -186,7 +186,7 @@ class Context:
 
     def points(self, n: int) -> np.ndarray:
         """n random points of Θ."""
-        from regretlab.theory.constants import sample_theta_set
+        from regretlab.theory.pointwise import sample_theta_set
 
         return sample_theta_set(self.system.theta_set, n, self.rng)[-n:]
 

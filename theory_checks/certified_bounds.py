@@ -9,7 +9,7 @@ balls of the family, both on the large systems of ``--full``), and there they ar
 import numpy as np
 
 from regretlab.sets import Ball
-from regretlab.theory.constants import enumerable, gradient_sup_at, hessian_extremes, jacobian_sup_at
+from regretlab.theory.pointwise import enumerable, gradient_sup_at, hessian_extremes, jacobian_sup_at
 from regretlab.theory.theorems import TheoremCheck
 
 from .registry import claim

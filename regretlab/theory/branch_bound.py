@@ -40,12 +40,12 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import cdf2rdf
 
 from ..sets import Ball, Box, ThetaSet
-from .constants import MAX_VERTICES, box_vertices
-from .intervals import ETA, MR, U, apply_matrix, einsum, gamma_n, norm2_upper, sym_eig_bounds, vector_norm_upper
+from .enclosure import centred_form, enclose_statistics
+from .intervals import ETA, MR, U, einsum, gamma_n, norm2_upper, sym_eig_bounds, vector_norm_upper
 from .moments import alpha_floor
+from .pointwise import MAX_VERTICES, box_vertices
 
 #: memory (bytes) one batch of boxes may take; the batch shrinks to fit (at least one box)
 BATCH_BYTES = 256 * 2 ** 20
@@ -53,244 +53,7 @@ BATCH_BYTES = 256 * 2 ** 20
 LINEARIZED_MAX_DIM = 4
 
 
-# -- the enclosures --------------------------------------------------------------------------------
-@dataclass
-class BoxEnclosure:
-    """Enclosures over each box of G, C (n,m,·), ∂G, ∂C (n,d,m,·), ∂²G, ∂²C (n,d,d,m,·) (order 2)."""
-
-    G: MR
-    C: MR
-    dG: MR
-    dC: MR
-    d2G: MR | None
-    d2C: MR | None
-
-
-def enclose_statistics(system, box: MR, order: int = 2, centres: bool = False):
-    """Interval enclosures of G, C and their θ'-derivatives over boxes ``box`` (MR of shape (n, d)).
-
-    ``centres``: also the enclosures at the box centres (same order), as a pair (boxes, centres) — one
-    rollout serves both, since the centres' rollout is run anyway for the mean-value form of the state.
-
-    With noise, the statistics of the expected loss: the sum of the enclosures of the S weighted
-    deterministic rollouts of :func:`regretlab.theory.moments.moment_sources` (exact starts, weights
-    enclosed), all n·S rollouts in one batch.
-    """
-    if not getattr(system, "noisy", False):
-        E, Ec = _enclose_rollout(system, box, order, system.s1[None], system.k[None], None)
-        return (E, Ec) if centres else E
-    from .moments import moment_sources
-
-    srcs = moment_sources(system)
-    n, S, N = box.shape[0], len(srcs), system.steps
-    starts = np.array([src.start for src in srcs])
-    offsets = np.array([system.k if src.mean else np.zeros(system.p) for src in srcs])
-    # coeff·w_t over t = 1..N (a W source's w_N = N − N = 0), one rounding: radius |value|·u
-    w = np.zeros((S, N))
-    for i, src in enumerate(srcs):
-        w[i, :len(src.time_weights)] = src.coeff * src.time_weights
-    rows = MR(np.repeat(box.mid, S, axis=0), np.repeat(box.rad, S, axis=0))  # row i·S + s: box i, source s
-    both = _enclose_rollout(system, rows, order, np.tile(starts, (n, 1)), np.tile(offsets, (n, 1)),
-                            MR(np.tile(w, (n, 1)), np.tile(np.abs(w) * U, (n, 1))))
-    ones = np.ones(S)
-
-    def total(x):
-        return None if x is None else einsum("s,ns...->n...", ones, x.reshape(n, S, *x.shape[1:]), S)
-
-    E, Ec = (BoxEnclosure(*(total(x) for x in (e.G, e.C, e.dG, e.dC, e.d2G, e.d2C))) for e in both)
-    return (E, Ec) if centres else E
-
-
-def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray, time_weights: MR | None):
-    """Enclosures of c Σ_t w_t (x_t x_tᵀ, x_t u_tᵀ) and their θ'-derivatives over each row of ``box`` and at
-    its centre, as a pair of :class:`BoxEnclosure`, for the rollout x_1 = ``s1`` (row's), x_{t+1} = M(θ')x_t,
-    u_t = Kx_t + ``k`` (row's), t = 1..N; the w_t (``time_weights``, (n, N), enclosed) default to 1.
-
-    The centres are extra rows of the same recursion; their states give the mean-value forms of the boxes'.
-    """
-    n = box.shape[0]
-    m, p, d, N = system.m, system.p, system.dim, system.steps
-    B, K = system.B, system.K
-    # M(X) = A + B Θᵀ over the boxes (rows :n) and at their centres (rows n:)
-    Mx = einsum("aq,nbq->nab", B, box.reshape(n, m, p), p) + system.A[None]
-    Mc = einsum("aq,nbq->nab", B, MR(box.mid.reshape(n, m, p)), p) + system.A[None]
-    M = MR(np.concatenate([Mx.mid, Mc.mid]), np.concatenate([Mx.rad, Mc.rad]))
-    s1 = np.concatenate([np.broadcast_to(s1, (n, m))] * 2)
-    k = np.concatenate([np.broadcast_to(k, (n, p))] * 2)
-    if time_weights is not None:
-        time_weights = MR(np.concatenate([time_weights.mid] * 2), np.concatenate([time_weights.rad] * 2))
-    nd = 1 + d + (d * d if order >= 2 else 0)
-    z0 = np.zeros((2 * n, nd, m))
-    z0[:, 0] = s1
-    ball = _BallRollout(M, z0)
-    Z = ball.componentwise()
-    # the mean-value forms of the state (and of its derivatives when the box has second ones)
-    nc = (1 + d if order >= 2 else 1) if np.any(box.rad > 0) else 0  # a point needs none
-    n_all = n
-    n = 2 * n  # the rows of the recursion (boxes, then centres)
-    k_vec = np.zeros((len(k), 1, nd, p))
-    k_vec[:, 0, 0] = k
-    mids, rads = [], []
-    for t in range(N):
-        mids.append(Z.mid)
-        rads.append(Z.rad)
-        if t + 1 == N:
-            break
-        s = Z[:, 0]
-        # forcing terms of Z_{t+1} = M Z_t + F_t: E_j x = B[:, q] x[i] for j = i·p + q
-        F = MR(np.zeros((n, nd, m)))
-        F = _set_slice(F, slice(1, 1 + d), einsum("ni,aq->niqa", s, B, 1).reshape(n, d, m))
-        if order >= 2:
-            Eds = einsum("nki,aq->nkiqa", Z[:, 1:1 + d], B, 1).reshape(n, d, d, m)  # [k, j] = E_j ds_k
-            F = _set_slice(F, slice(1 + d, None), (Eds + Eds.swapaxes(1, 2)).reshape(n, d * d, m))
-        Z_nat = apply_matrix(M, Z, m) + F  # natural extension, intersected with the ball form
-        Z = ball.step(F).intersect(Z_nat)
-        if nc:
-            # s_{t+1}(θ') ∈ s_{t+1}(c) + Σ_k ∂_k s_{t+1}(X)·[−r_k, r_k] (mean value, entrywise), and so for
-            # ∂s with the second derivatives
-            h, Zb, Zc = n_all, Z[:n_all], Z[n_all:]
-            mv = _centred(Zc[:, :1], Zb[:, 1:1 + d].reshape(h, d, 1, m), box.rad, 1)
-            if nc > 1:
-                mv_d = _centred(Zc[:, 1:1 + d], Zb[:, 1 + d:].reshape(h, d, d, m), box.rad, 2)
-                mv = MR(np.concatenate([mv.mid, mv_d.mid], axis=1), np.concatenate([mv.rad, mv_d.rad], axis=1))
-            top = Zb[:, :nc].intersect(mv)
-            mid, rad = Z.mid.copy(), Z.rad.copy()
-            mid[:h, :nc], rad[:h, :nc] = top.mid, top.rad
-            Z = MR(mid, rad)
-        ball.tighten(Z)
-    # sums over t = 1..N in one contraction each (N-term rounding bounds)
-    Zt = MR(np.stack(mids, axis=1), np.stack(rads, axis=1))  # (n, N, nd, m)
-    Zu = apply_matrix(np.broadcast_to(K, (n, p, m)), Zt.reshape(n, N * nd, m), m).reshape(n, N, nd, p) + k_vec
-    s = Zt[:, :, 0]
-    # the time weights go on one factor of each product: Ztw = w_t Z_t, Zuw = w_t u_t
-    Ztw = Zt if time_weights is None else einsum("nt,ntKa->ntKa", time_weights, Zt, 1)
-    Zuw = Zu if time_weights is None else einsum("nt,ntKq->ntKq", time_weights, Zu, 1)
-    sw = Ztw[:, :, 0]
-    acc_G = einsum("ntKa,ntb->nKab", Zt, sw, N)  # Σ_t Z_K sᵀ
-    acc_C = einsum("ntKa,ntq->nKaq", Zt, Zuw[:, :, 0], N)  # Σ_t Z_K uᵀ
-    acc_C = _set_slice(acc_C, slice(1, None), acc_C[:, 1:] + einsum("nta,ntKq->nKaq", sw, Zu[:, :, 1:], N))
-    if order >= 2:
-        ds = Zt[:, :, 1:1 + d]
-        acc_dd_G = einsum("ntja,ntkb->njkab", ds, Ztw[:, :, 1:1 + d], N)
-        acc_dd_C = einsum("ntja,ntkq->njkaq", ds, Zuw[:, :, 1:1 + d], N)
-    # G-derivatives: K-th term + its transpose (for K ≥ 1), cross terms ds_j ds_kᵀ symmetrized
-    c = MR(np.array(system.weight), np.array(abs(system.weight) * 2 * U))
-    G = acc_G[:, 0].scale(c)
-    dGr = acc_G[:, 1:1 + d]
-    dG = (dGr + dGr.swapaxes(-1, -2)).scale(c)
-    C = acc_C[:, 0].scale(c)
-    dC = acc_C[:, 1:1 + d].scale(c)
-    d2G = d2C = None
-    if order >= 2:
-        raw = acc_G[:, 1 + d:].reshape(n, d, d, m, m)
-        cross = acc_dd_G + acc_dd_G.transpose(0, 2, 1, 3, 4)  # ds_j ds_kᵀ + ds_k ds_jᵀ
-        d2G = (raw + raw.swapaxes(-1, -2) + cross).scale(c)
-        rawC = acc_C[:, 1 + d:].reshape(n, d, d, m, p)
-        crossC = acc_dd_C + acc_dd_C.transpose(0, 2, 1, 3, 4)  # ds_j du_kᵀ + ds_k du_jᵀ
-        d2C = (rawC + crossC).scale(c)
-    h = n_all
-
-    def part(sl):
-        return BoxEnclosure(*(None if x is None else x[sl] for x in (G, C, dG, dC, d2G, d2C)))
-
-    return part(slice(None, h)), part(slice(h, None))
-
-
-def _real_eigenbasis(lam: np.ndarray, V: np.ndarray) -> np.ndarray:
-    """Real bases T with M T = T·(rotation–scaling blocks) from ``np.linalg.eig`` output (``cdf2rdf``).
-
-    Where the conjugate pairs are not recognized (a defective M̂), T = I: no change of basis.
-    """
-    try:
-        return cdf2rdf(lam, V)[1]
-    except ValueError:
-        out = np.broadcast_to(np.eye(lam.shape[-1]), V.shape).copy()
-        for b in range(len(lam)):
-            try:
-                out[b] = cdf2rdf(lam[b], V[b])[1]
-            except ValueError:
-                pass
-        return out
-
-
-class _BallRollout:
-    """The recursion z_{t+1} = M z_t + f_t over a box, in norm balls that avoid the wrapping effect.
-
-    Each vector is held as z = ẑ + W⁻¹e with ‖e‖₂ ≤ ρ, where ẑ is the floating-point nominal
-    trajectory of the centre matrix M̂ and W = T⁻¹ for the real eigenvector basis T of M̂, in which
-    ‖W M̂ W⁻¹‖₂ = ρ(M̂) (rotation–scaling blocks) instead of the ρ(|M̂|) that componentwise intervals
-    pay per step. Then ρ_{t+1} ≤ ‖|W|(rad f + rad M |ẑ| + rounding)‖ + L ρ_t with
-    L ≥ ‖W M W⁻¹‖₂ over the box. W⁻¹ is only approximated by T: with E = WT − I (enclosed),
-    W⁻¹ = T(I + E)⁻¹ and ‖(I + E)⁻¹‖ ≤ 1/(1 − ‖E‖). An ill-conditioned T falls back to W = I.
-    """
-
-    def __init__(self, M: MR, z0: np.ndarray):
-        n, m, _ = M.shape
-        self.Mh, self.Mr = M.mid, M.rad
-        W = np.broadcast_to(np.eye(m), (n, m, m)).copy()
-        T = W.copy()
-        with np.errstate(all="ignore"):
-            ok = np.isfinite(self.Mh).all(axis=(1, 2))
-            lam, V = np.linalg.eig(np.where(ok[:, None, None], self.Mh, 0.0))
-            Tc = _real_eigenbasis(lam, V)
-            cond = np.linalg.cond(Tc)
-            good = ok & np.isfinite(cond) & (cond < 1e8)
-            Wc = np.linalg.inv(np.where(good[:, None, None], Tc, np.eye(m)))
-        W[good], T[good] = Wc[good], Tc[good]
-        E = einsum("nab,nbc->nac", W, T, m) - np.eye(m)
-        e = norm2_upper(E.mid, E.rad)
-        bad = ~(e < 0.25)
-        W[bad], T[bad] = np.eye(m), np.eye(m)
-        e[bad] = 0.0
-        inv_factor = 1.0 / np.nextafter(1.0 - e, 0.0) * (1 + 4 * U)
-        WMT = einsum("nab,nbc->nac", einsum("nab,nbc->nac", W, self.Mh, m), T, m)
-        absW, absT = np.abs(W), np.abs(T)
-        spread = np.einsum("nab,nbc,ncd->nad", absW, self.Mr, absT) * (1 + 4 * (2 * m + 2) * U)
-        self.L = (norm2_upper(WMT.mid, WMT.rad + spread)) * inv_factor
-        self.absW = absW
-        # componentwise: |(W⁻¹e)_i| ≤ ‖row_i T‖ ‖(I+E)⁻¹‖ ρ
-        self.rows = np.sqrt(np.sum(T * T, axis=2)) * (1 + 4 * (m + 2) * U) * inv_factor[:, None]
-        self.zh = z0.copy()
-        self.rho = np.zeros(z0.shape[:2])
-
-    def componentwise(self) -> MR:
-        """Interval enclosure of the current vectors (n, K, m)."""
-        with np.errstate(over="ignore", invalid="ignore"):
-            rad = self.rows[:, None, :] * self.rho[:, :, None] * (1 + 4 * U)
-        return MR(self.zh, rad)
-
-    def tighten(self, Z: MR) -> None:
-        """ρ ← min(ρ, ‖|W|(|mid Z − ẑ| + rad Z)‖): use a tighter componentwise enclosure Z."""
-        m = self.Mh.shape[-1]
-        with np.errstate(over="ignore", invalid="ignore"):
-            dev = (np.abs(Z.mid - self.zh) + Z.rad) * (1 + 4 * U)
-            Wd = dev @ np.swapaxes(self.absW, 1, 2)
-            alt = np.sqrt(np.sum(Wd * Wd, axis=-1)) * (1 + 4 * (2 * m + 4) * U) + ETA
-            self.rho = np.where(np.isfinite(alt), np.minimum(self.rho, alt), self.rho)
-
-    def step(self, F: MR) -> MR:
-        """Advance z ← M z + F and return the componentwise enclosure of the new vectors."""
-        m = self.Mh.shape[-1]
-        with np.errstate(over="ignore", invalid="ignore"):
-            new = self.zh @ np.swapaxes(self.Mh, 1, 2) + F.mid
-            absz = np.abs(self.zh)
-            rnd = 2 * gamma_n(m + 2) * (absz @ np.swapaxes(np.abs(self.Mh), 1, 2) + np.abs(F.mid))
-            v = (F.rad + absz @ np.swapaxes(self.Mr, 1, 2) + rnd) * (1 + 4 * (m + 3) * U)
-            Wv = v @ np.swapaxes(self.absW, 1, 2)
-            forcing = np.sqrt(np.sum(Wv * Wv, axis=-1)) * (1 + 4 * (2 * m + 4) * U)
-            self.rho = (forcing + self.L[:, None] * self.rho) * (1 + 4 * U) + ETA
-            self.zh = new
-            self.rho = np.where(np.isfinite(self.rho), self.rho, np.inf)
-        return self.componentwise()
-
-
-def _set_slice(x: MR, sl: slice, value: MR) -> MR:
-    """A copy of x with x[:, sl] replaced by ``value``."""
-    mid, rad = x.mid.copy(), x.rad.copy()
-    mid[:, sl], rad[:, sl] = value.mid, value.rad
-    return MR(mid, rad)
-
-
+# -- per-box enclosures of the Hessian, gradient and Jacobian ----------------------------------
 def _kron_eye(G: MR, p: int) -> MR:
     """G ⊗ I_p for interval G of shape (..., m, m) (exact re-indexing)."""
     eye = np.eye(p)
@@ -338,18 +101,6 @@ def _dgrad_at(system, dG: MR, dC: MR, V: np.ndarray) -> MR:
     return _jac_at(system, dG, dC, V).swapaxes(-1, -2)
 
 
-def _centred(point: MR, deriv: MR, radius: np.ndarray, axis_k: int) -> MR:
-    """q(c) + Σ_k ∂_k q(X)·[−r_k, r_k]; ``deriv`` has the k axis at ``axis_k``, radius (n, d)."""
-    mag = deriv.mag()
-    shape = [1] * mag.ndim
-    shape[0], shape[axis_k] = radius.shape
-    spread = np.sum(mag * radius.reshape(shape), axis=axis_k)
-    k = radius.shape[1]
-    with np.errstate(over="ignore", invalid="ignore"):
-        spread = spread * (1 + 2 * (k + 2) * U)
-    return MR(point.mid, point.rad + spread)
-
-
 def _boxes_mr(lo: np.ndarray, hi: np.ndarray) -> tuple[MR, MR, np.ndarray]:
     """(box as MR, its centre as a point MR, radii rounded up) for endpoint arrays (n, d)."""
     box = MR.from_bounds(lo, hi)
@@ -384,7 +135,7 @@ class _Objective:
         ts = s.theta_set
         if self.which in ("alpha", "gamma"):
             H_nat = _hessian(s, E.G)
-            H_c = _centred(_hessian(s, Ec.G), _hessian_derivs(s, E.dG), rad, 1)
+            H_c = centred_form(_hessian(s, Ec.G), _hessian_derivs(s, E.dG), rad, 1)
             H = H_nat.intersect(H_c)
             lo_ev, hi_ev = sym_eig_bounds(H.mid, H.rad)
             ev_c = np.linalg.eigvalsh(np.nan_to_num(_hessian(s, Ec.G).mid))  # centre values (witnesses)
@@ -406,14 +157,14 @@ class _Objective:
                 V = self.vertices
                 J_nat = _jac_at(s, E.dG, E.dC, V)
                 dJ = _djac_at(s, E.d2G, E.d2C, V)
-                J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, V), dJ, rad, 2)
+                J_c = centred_form(_jac_at(s, Ec.dG, Ec.dC, V), dJ, rad, 2)
                 J = J_nat.intersect(J_c)
                 ub = norm2_upper(J.mid, J.rad).max(axis=1)
                 wit = np.linalg.norm(np.nan_to_num(J_c.mid), ord=2, axis=(-2, -1)).max(axis=1)
                 return ub, wit, _smear(dJ.mag().sum(axis=(-2, -1)).max(axis=1), rad)
             c = self.centre
             J_nat = _jac_at(s, E.dG, E.dC, c[None])
-            J_c = _centred(_jac_at(s, Ec.dG, Ec.dC, c[None]), _djac_at(s, E.d2G, E.d2C, c[None]), rad, 2)
+            J_c = centred_form(_jac_at(s, Ec.dG, Ec.dC, c[None]), _djac_at(s, E.d2G, E.d2C, c[None]), rad, 2)
             J = J_nat.intersect(J_c)
             J0 = _jac_at(s, E.dG, E.dC, np.zeros((1, s.dim)))
             Jv = _jac_at(s, E.dG, E.dC, np.eye(s.dim))
@@ -435,7 +186,7 @@ class _Objective:
             V = self.vertices
             g_nat = _grad_at(s, E.G, E.C, V)
             dg = _dgrad_at(s, E.dG, E.dC, V)
-            g_c = _centred(_grad_at(s, Ec.G, Ec.C, V), dg, rad, 2)
+            g_c = centred_form(_grad_at(s, Ec.G, Ec.C, V), dg, rad, 2)
             g = g_nat.intersect(g_c)
             ub = vector_norm_upper(g.mid, g.rad).max(axis=1)
             wit = np.linalg.norm(np.nan_to_num(g_c.mid), axis=-1).max(axis=1)
@@ -443,7 +194,7 @@ class _Objective:
         c = self.centre
         r = ts.radius if self.half is None else float(np.nextafter(np.linalg.norm(self.half) * (1 + 4 * s.dim * U), np.inf))
         g_nat = _grad_at(s, E.G, E.C, c[None])
-        g_c = _centred(_grad_at(s, Ec.G, Ec.C, c[None]), _dgrad_at(s, E.dG, E.dC, c[None]), rad, 2)
+        g_c = centred_form(_grad_at(s, Ec.G, Ec.C, c[None]), _dgrad_at(s, E.dG, E.dC, c[None]), rad, 2)
         g = g_nat.intersect(g_c)
         H = _hessian(s, E.G)
         _, hmax = sym_eig_bounds(H.mid, H.rad)

@@ -33,7 +33,8 @@ import numpy as np
 from ..errors import InputError, RolloutOverflowError
 from ..problems.linear import LinearSystem
 from ..sets import Ball, Box, Free
-from .constants import extremize, sample_theta_set
+from .constants import extremize
+from .pointwise import sample_theta_set
 from .rollout import rollout_derivatives
 
 #: errors that make one F or J_F evaluation fail without making the search fail

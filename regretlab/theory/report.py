@@ -26,7 +26,8 @@ from ..problems.linear import LinearSystem
 from ..sets import Free
 from . import theorems as T
 from .certified import CertifiedBound, certified_constants
-from .constants import HEAVY_EVALUATION, NumericConstants, Witness, numeric_constants
+from .constants import NumericConstants, Witness, numeric_constants
+from .pointwise import HEAVY_EVALUATION
 from .diagnosis import Diagnosis, SpectralRange, diagnose, spectral_radius_range
 from .fixedpoint import (FixedPoint, FixedPointSearch, Modulus, contraction_modulus, default_starts,
                          search_fixed_points)

@@ -1,0 +1,356 @@
+"""Θ sampled, and the exact per-θ' functions behind the witnesses of :mod:`regretlab.theory.constants`.
+
+For fixed θ' the Hessian's extreme eigenvalues are exact, and the gradient ∇f_{θ'}(θ) and the
+Jacobian ∂_{θ'}∇f_{θ'}(θ) are affine in θ, so their norms are convex in θ: their sup over a box is at a
+vertex — all vertices when there are at most :data:`MAX_VERTICES`, otherwise the vertex reached by the
+ascent "maximize the linearization over Θ" (each step solves max_{θ∈Θ} gᵀθ exactly and never decreases
+the norm); on a ball the gradient's sup is exact (a trust-region problem) and the Jacobian's comes from
+the same ascent on the sphere. The batched functions (:func:`gradient_sup_at`, :func:`jacobian_sup_at`)
+compute for many θ' at once what the one-θ' functions compute row by row (tested equal).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..losses.ridge import ridge_hessian
+from ..sets import Ball, Box, Free, ThetaSet
+from .rollout import chunks, rollout_bytes, rollout_derivatives
+
+#: the number of vertices beyond which a box's vertices are not enumerated (ascent instead)
+MAX_VERTICES = 256
+
+# -- sampling Θ ----------------------------------------------------------------------------------
+def box_vertices(box: Box, rng=None, limit: int = MAX_VERTICES) -> np.ndarray:
+    """The vertices of a box (all of them when 2^d ≤ ``limit``, else ``limit`` random ones)."""
+    if box.dim < 63 and 2 ** box.dim <= limit:
+        return box.vertices()
+    rng = np.random.default_rng(0) if rng is None else rng
+    pick = rng.integers(0, 2, size=(limit, box.dim)).astype(bool)
+    return np.where(pick, box.upper, box.lower)
+
+
+def enumerable(theta_set: ThetaSet, limit: int = MAX_VERTICES) -> bool:
+    """Whether Θ is a box whose 2^d vertices can all be visited."""
+    return isinstance(theta_set, Box) and theta_set.dim < 63 and 2 ** theta_set.dim <= limit
+
+
+def sample_theta_set(theta_set: ThetaSet, n: int, rng, around=None) -> np.ndarray:
+    """Points of Θ: its centre, vertices (box) or axis points (ball), then uniform random points.
+
+    Θ = R^d has no uniform distribution: points are drawn from N(``around``, I).
+    """
+    d = theta_set.dim
+    if isinstance(theta_set, Box):
+        centre = (theta_set.lower + theta_set.upper) / 2
+        fixed = np.vstack([centre, box_vertices(theta_set, rng, limit=max(MAX_VERTICES, n))[:max(n, 1)]])
+        rand = theta_set.lower + rng.random((n, d)) * (theta_set.upper - theta_set.lower)
+    elif isinstance(theta_set, Ball):
+        c, r = theta_set.center, theta_set.radius
+        eye = np.eye(d)
+        fixed = np.vstack([c, c + r * eye, c - r * eye])[: 2 * n + 1]
+        u = rng.normal(size=(n, d))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        rand = c + r * u * rng.random((n, 1)) ** (1.0 / d)
+        rand[: n // 4] = c + r * u[: n // 4]  # a quarter on the sphere, where convex maxima live
+    else:
+        centre = np.zeros(d) if around is None else np.asarray(around, dtype=float)
+        fixed = centre[None]
+        rand = centre + rng.normal(size=(n, d))
+    return np.vstack([fixed, rand])
+
+
+def _linear_max(theta_set: ThetaSet, g: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """argmax_{θ∈Θ} gᵀθ (a vertex of a box, the boundary point of a ball); ``fallback`` where g = 0."""
+    if isinstance(theta_set, Box):
+        return np.where(g > 0, theta_set.upper, np.where(g < 0, theta_set.lower, fallback))
+    if isinstance(theta_set, Ball):
+        n = float(np.linalg.norm(g))
+        return fallback if n == 0 else theta_set.center + theta_set.radius * g / n
+    return fallback
+
+
+# -- the exact per-θ' functions ------------------------------------------------------------------
+def hessian_extremes(system, thetas) -> tuple[np.ndarray, np.ndarray]:
+    """(λ_min, λ_max) of ∇²f_{θ'} = 2(Γ(θ') ⊗ I) + αI for each θ'; NaN where the rollout overflows."""
+    P = np.atleast_2d(np.asarray(thetas, dtype=float))
+    lo, hi = np.empty(len(P)), np.empty(len(P))
+    for sl in chunks(system, len(P), order=0):
+        ev = rollout_derivatives(system, P[sl], order=0).hessian_eigenvalues()
+        lo[sl], hi[sl] = ev[:, 0], ev[:, -1]
+    return lo, hi
+
+
+def max_affine_norm_ball(H: np.ndarray, g: np.ndarray, radius: float) -> tuple[float, np.ndarray]:
+    """max_{‖y‖≤r} ‖Hy + g‖ for symmetric H, exactly (a trust-region problem), with the maximizer y.
+
+    With H = QΛQᵀ and ĝ = Qᵀg, stationarity gives ŷ_i = λ_i ĝ_i/(μ − λ_i²) for μ > λ_max², where
+    ‖ŷ(μ)‖ = r (the secular equation, decreasing in μ, solved by ``scipy.optimize.brentq``); in the
+    "hard case" ‖ŷ(λ_max² +)‖ ≤ r the remainder of the radius goes along a top eigenvector.
+    """
+    lam, Q = np.linalg.eigh(H)
+    gh = Q.T @ g
+    lam2 = lam ** 2
+    top = lam2.max()
+    num = lam * gh
+    in_top = np.isclose(lam2, top, rtol=1e-12, atol=0)
+
+    def excess(mu):  # ‖ŷ(μ)‖ − r
+        return float(np.linalg.norm(num / (mu - lam2))) - radius
+
+    lo = np.nextafter(top, np.inf)
+    if excess(lo) > 0:
+        hi = top + float(np.linalg.norm(num)) / radius + np.finfo(float).tiny  # ‖ŷ(μ)‖ ≤ ‖num‖/(μ − top)
+        mu = brentq(excess, lo, hi, xtol=4 * np.finfo(float).eps * hi, rtol=4 * np.finfo(float).eps) \
+            if excess(hi) < 0 else hi
+        yh = num / (mu - lam2)
+        yh *= radius / max(float(np.linalg.norm(yh)), np.finfo(float).tiny)
+        return float(np.linalg.norm(lam * yh + gh)), Q @ yh
+    # hard case: ŷ on the other eigenvectors at μ = top, the rest of the radius along the top eigenspace
+    y = np.zeros_like(gh)
+    rest = ~in_top
+    y[rest] = num[rest] / (top - lam2[rest])
+    j = int(np.flatnonzero(in_top)[0])
+    slack = max(radius ** 2 - float(y @ y), 0.0)
+    best = None
+    for sign in (1.0, -1.0):
+        yy = y.copy()
+        yy[j] = sign * np.sqrt(slack)
+        val = float(np.linalg.norm(lam * yy + gh))
+        if best is None or val > best[0]:
+            best = (val, Q @ yy)
+    return best
+
+
+def _vertex_ascent(value_grad, theta_set: ThetaSet, starts, max_steps: int = 50):
+    """Local max of a convex function over Θ by θ ← argmax_Θ ∇ᵀθ (monotone; ends at a vertex of a box)."""
+    best = (-np.inf, None)
+    for x in starts:
+        val, g = value_grad(x)
+        for _ in range(max_steps):
+            new = _linear_max(theta_set, g, x)
+            if np.array_equal(new, x):
+                break
+            new_val, new_g = value_grad(new)
+            if not new_val > val:
+                break
+            x, val, g = new, new_val, new_g
+        if val > best[0]:
+            best = (val, x)
+    return best
+
+
+def _grad_sup_one(system, R, i, theta_set, rng, starts: int = 4, steps: int = 50):
+    """sup_{θ∈Θ} ‖∇f_{θ'}(θ)‖ for row i of R: exact on an enumerable box and on a ball, ascent otherwise."""
+    d = system.dim
+    if isinstance(theta_set, Ball):
+        H = ridge_hessian(R.gram[i], system.p, system.alpha)
+        g = H @ theta_set.center - 2.0 * R.cross[i].ravel()
+        val, y = max_affine_norm_ball(H, g, theta_set.radius)
+        return val, theta_set.center + y
+    H = ridge_hessian(R.gram[i], system.p, system.alpha)
+    b = 2.0 * R.cross[i].ravel()
+    if enumerable(theta_set):
+        V = theta_set.vertices()
+        norms = np.linalg.norm(V @ H.T - b, axis=1)
+        j = int(np.argmax(norms))
+        return float(norms[j]), V[j]
+
+    def vg(x):
+        r = H @ x - b
+        n = float(np.linalg.norm(r))
+        return n, (H @ r) / n if n > 0 else np.zeros(d)
+
+    c = _centre(theta_set)
+    x0s = [_linear_max(theta_set, vg(c)[1], c)] + [_linear_max(theta_set, rng.normal(size=d), c)
+                                                    for _ in range(starts - 1)]
+    return _vertex_ascent(vg, theta_set, x0s, max_steps=steps)
+
+
+def _jac_sup_one(system, R, i, theta_set, rng, x0=None, starts: int = 4, steps: int = 50):
+    """sup_{θ∈Θ} ‖∂_{θ'}∇f_{θ'}(θ)‖₂ for row i of R (all vertices of an enumerable box; else ascent)."""
+    d, m, p = system.dim, system.m, system.p
+    dG = R.dgram[i]
+    dC = R.dcross[i]
+
+    def J_at(x):
+        X = x.reshape(m, p)
+        return (2.0 * (dG @ X - dC)).reshape(d, -1).T
+
+    if enumerable(theta_set):
+        V = theta_set.vertices()
+        Jv = (2.0 * (np.einsum("jab,vbq->vjaq", dG, V.reshape(-1, m, p)) - dC[None])).reshape(len(V), d, d)
+        norms = np.linalg.norm(Jv, ord=2, axis=(1, 2))
+        j = int(np.argmax(norms))
+        return float(norms[j]), V[j]
+
+    def vg(x):
+        sigma, u, v = top_singular(J_at(x))
+        # ∂/∂θ of uᵀJ(θ)v = 2 vec(Σ_j v_j ∂_jΓ U), U = u as an m × p matrix
+        return sigma, 2.0 * np.einsum("j,jab,bq->aq", v, dG, u.reshape(m, p)).ravel()
+
+    c = _centre(theta_set)
+    x0s = [c if x0 is None else x0] + [_linear_max(theta_set, rng.normal(size=d), c) for _ in range(starts - 1)]
+    return _vertex_ascent(vg, theta_set, x0s, max_steps=steps)
+
+
+def top_singular(J: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+    """(σ_max, u, v) of J = Σ σ u vᵀ from the top eigenpair of JᵀJ (cheaper than a full SVD)."""
+    lam, V = np.linalg.eigh(J.T @ J)
+    v = V[:, -1]
+    Jv = J @ v
+    sigma = float(np.linalg.norm(Jv))
+    u = Jv / sigma if sigma > 0 else np.zeros(J.shape[0])
+    return sigma, u, v
+
+
+def _centre(theta_set: ThetaSet) -> np.ndarray:
+    if isinstance(theta_set, Box):
+        return 0.5 * (theta_set.lower + theta_set.upper)
+    if isinstance(theta_set, Ball):
+        return theta_set.center.copy()
+    return np.zeros(theta_set.dim)
+
+
+#: one exact first derivative of the rollout beyond this many bytes makes a system "heavy": its searches shrink
+HEAVY_EVALUATION = 16 * 2 ** 20
+
+
+def _ascent_effort(system) -> dict:
+    """Starts and steps of the vertex ascent over θ: 4 × 50, one start of 4 steps on a heavy system."""
+    return {"starts": 4, "steps": 50} if rollout_bytes(system, 1, order=1) <= HEAVY_EVALUATION else \
+        {"starts": 1, "steps": 4}
+
+
+def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None):
+    theta_set = system.theta_set if theta_set is None else theta_set
+    rng = np.random.default_rng(0) if rng is None else rng
+    P = np.atleast_2d(np.asarray(thetas, dtype=float))
+    n, d = len(P), system.dim
+    vals, args = np.full(n, np.nan), np.full((n, d), np.nan)
+    if isinstance(theta_set, Free):
+        return np.full(n, np.inf), args
+    one = _grad_sup_one if which == "G" else _jac_sup_one
+    batched = not enumerable(theta_set) and not (which == "G" and isinstance(theta_set, Ball))
+    for sl in chunks(system, n, order=1):
+        R = rollout_derivatives(system, P[sl], order=1)
+        rows = np.flatnonzero(R.finite)
+        if batched:  # the same ascents as ``one`` row by row (same starts, same draws), all rows at once
+            v, a = _sup_ascent_batch(system, R, rows, which, theta_set, rng, **_ascent_effort(system))
+            vals[sl.start + rows], args[sl.start + rows] = v, a
+            continue
+        if enumerable(theta_set):  # ``one``'s enumeration of the vertices, for blocks of rows at once
+            vals[sl.start + rows], args[sl.start + rows] = _sup_vertices_batch(system, R, rows, which, theta_set)
+            continue
+        for i in range(len(R.P)):
+            if R.finite[i]:
+                vals[sl.start + i], args[sl.start + i] = one(system, R, i, theta_set, rng, **_ascent_effort(system))
+    return vals, args
+
+
+def _linear_max_rows(theta_set: ThetaSet, g: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """:func:`_linear_max` for each row of g (and of ``fallback``)."""
+    if isinstance(theta_set, Box):
+        return np.where(g > 0, theta_set.upper, np.where(g < 0, theta_set.lower, fallback))
+    if isinstance(theta_set, Ball):
+        n = np.linalg.norm(g, axis=-1, keepdims=True)
+        return np.where(n == 0, fallback, theta_set.center + theta_set.radius * g / np.where(n == 0, 1.0, n))
+    return fallback
+
+
+def _sup_vertices_batch(system, R, rows, which: str, theta_set, block_bytes: int = 32 * 2 ** 20):
+    """The enumeration branch of :func:`_jac_sup_one` (``which`` = "beta") or :func:`_grad_sup_one` ("G") for
+    the rows ``rows`` of R: the same norms at every vertex, rows taken in blocks of ``block_bytes``."""
+    d, m, p = system.dim, system.m, system.p
+    V = theta_set.vertices()
+    vals, args = np.empty(len(rows)), np.empty((len(rows), d))
+    step = max(1, block_bytes // (8 * len(V) * d * d))
+    for start in range(0, len(rows), step):
+        blk = rows[start:start + step]
+        if which == "beta":
+            Jv = 2.0 * (np.einsum("njab,vbq->nvjaq", R.dgram[blk], V.reshape(-1, m, p)) - R.dcross[blk][:, None])
+            Jv = Jv.reshape(len(blk), len(V), d, d)  # σ_max from the top eigenvalue of JᵀJ, as top_singular
+            norms = np.sqrt(np.maximum(np.linalg.eigvalsh(np.swapaxes(Jv, 2, 3) @ Jv)[..., -1], 0.0))
+        else:
+            H = np.stack([ridge_hessian(R.gram[i], p, system.alpha) for i in blk])
+            b = 2.0 * R.cross[blk].reshape(len(blk), 1, -1)
+            norms = np.linalg.norm(np.einsum("vj,nij->nvi", V, H) - b, axis=2)
+        j = np.argmax(norms, axis=1)
+        vals[start:start + len(blk)], args[start:start + len(blk)] = norms[np.arange(len(blk)), j], V[j]
+    return vals, args
+
+
+def _sup_ascent_batch(system, R, rows, which: str, theta_set, rng, starts: int = 4, steps: int = 50):
+    """:func:`_jac_sup_one` (``which`` = "beta") or :func:`_grad_sup_one` ("G") by their vertex ascent for the
+    rows ``rows`` of R, vectorized over rows and starts: every (row, start) pair takes the steps
+    :func:`_vertex_ascent` takes (the same starts, drawn from ``rng`` in the same order), the best start
+    per row wins (the first on ties). Returns (values, maximizing θ) per row."""
+    d, m, p = system.dim, system.m, system.p
+    k = len(rows)
+    if k == 0:
+        return np.empty(0), np.empty((0, d))
+    c = _centre(theta_set)
+    draws = rng.normal(size=(k, starts - 1, d))  # row i's starts-1 draws, as the row-by-row loop takes them
+    if which == "beta":
+        dG = np.repeat(R.dgram[rows], starts, axis=0)  # (k·starts, d, m, m)
+        dC = np.repeat(R.dcross[rows], starts, axis=0)
+
+        def vg(x, idx):
+            J = (2.0 * (dG[idx] @ x.reshape(-1, 1, m, p) - dC[idx])).reshape(len(idx), d, -1).transpose(0, 2, 1)
+            _, V = np.linalg.eigh(np.swapaxes(J, 1, 2) @ J)
+            v = V[:, :, -1]
+            Jv = np.einsum("nij,nj->ni", J, v)
+            sigma = np.linalg.norm(Jv, axis=1)
+            u = np.where(sigma[:, None] > 0, Jv / np.where(sigma > 0, sigma, 1.0)[:, None], 0.0)
+            grad = np.einsum("nj,njab,nbq->naq", v, dG[idx], u.reshape(-1, m, p), optimize=True)
+            return sigma, 2.0 * grad.reshape(len(idx), d)
+
+        first = np.broadcast_to(c, (k, d))
+    else:
+        H = np.repeat(np.stack([ridge_hessian(R.gram[i], p, system.alpha) for i in rows]), starts, axis=0)
+        b = np.repeat(2.0 * R.cross[rows].reshape(k, -1), starts, axis=0)
+
+        def vg(x, idx):
+            r = np.einsum("nij,nj->ni", H[idx], x) - b[idx]
+            nr = np.linalg.norm(r, axis=1)
+            g = np.einsum("nij,nj->ni", H[idx], r)
+            return nr, np.where(nr[:, None] > 0, g / np.where(nr > 0, nr, 1.0)[:, None], 0.0)
+
+        every = np.arange(k) * starts
+        first = _linear_max_rows(theta_set, vg(np.broadcast_to(c, (k, d)).copy(), every)[1], c)
+    x = np.concatenate([first[:, None], _linear_max_rows(theta_set, draws, c)], axis=1).reshape(-1, d)
+    idx = np.arange(len(x))
+    val, g = vg(x, idx)
+    active = idx
+    for _ in range(steps):
+        if not len(active):
+            break
+        new = _linear_max_rows(theta_set, g[active], x[active])
+        moved = ~np.all(new == x[active], axis=1)
+        active, new = active[moved], new[moved]
+        if not len(active):
+            break
+        new_val, new_g = vg(new, active)
+        up = new_val > val[active]
+        active, new, new_val, new_g = active[up], new[up], new_val[up], new_g[up]
+        x[active], val[active], g[active] = new, new_val, new_g
+    val = val.reshape(k, starts)
+    best = np.argmax(np.where(np.isnan(val), -np.inf, val), axis=1)  # argmax: the first of equal values
+    return val[np.arange(k), best], x.reshape(k, starts, d)[np.arange(k), best]
+
+
+def gradient_sup_at(system, thetas, theta_set: ThetaSet | None = None):
+    """sup_{θ∈Θ} ‖∇f_{θ'}(θ)‖ for each θ' (exact on a ball and on a box with ≤ MAX_VERTICES vertices).
+
+    Returns (values, maximizing θ per row); beyond MAX_VERTICES the value is a local maximum (attained).
+    """
+    return _sup_over_theta(system, thetas, "G", theta_set)
+
+
+def jacobian_sup_at(system, thetas, theta_set: ThetaSet | None = None, rng=None):
+    """sup_{θ∈Θ} ‖∂_{θ'}∇f_{θ'}(θ)‖₂ for each θ' (exact on a box with ≤ MAX_VERTICES vertices).
+
+    Returns (values, maximizing θ per row); otherwise the value is a local maximum (attained).
+    """
+    return _sup_over_theta(system, thetas, "beta", theta_set, rng)
