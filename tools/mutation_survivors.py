@@ -10,7 +10,8 @@ verdicts of ``tools/mutation_verdicts.toml`` (keyed by module, function and the 
 survivor matched by neither is a *gap* — a behaviour no selected test checks.
 
 Reads mutmut 3's ``mutants/`` directory (the mutated copies hold every mutant as a function
-``x_NAME__mutmut_K`` beside ``x_NAME__mutmut_orig``), so it runs without mutmut and in seconds.
+``x_NAME__mutmut_K`` beside ``x_NAME__mutmut_orig``) and its ``*.py.meta`` exit codes, so it runs in seconds
+without running mutmut (only mutmut's names of the exit codes are imported: the `mutation` extra).
 """
 
 from __future__ import annotations
@@ -18,15 +19,16 @@ from __future__ import annotations
 import argparse
 import ast
 import difflib
+import json
 import re
 import sys
 import tomllib
 from collections import Counter
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-
 VERDICTS = Path(__file__).with_name("mutation_verdicts.toml")
+#: mutmut's statuses that count as killed (a timeout: the mutant did not pass)
+KILLED = ("killed", "timeout", "caught by type check", "segfault")
 
 #: (class, reason, test of (original line, mutated line)): the survivors that are equivalent by their form
 RULES = (
@@ -104,11 +106,22 @@ def classify(module: str, function: str, orig: str, mutated: str, verdicts: list
     return "gap", found[0]["reason"] if found else ""
 
 
+def records(root: Path) -> dict[str, dict[str, str]]:
+    """{module path: {mutant name: status}} of one mutmut directory: its ``*.py.meta`` exit codes (mutmut 3)
+    named by mutmut's own ``status_by_exit_code``; modules without results are left out."""
+    from mutmut.stats import status_by_exit_code  # needs the `mutation` extra
+
+    out = {}
+    for meta in sorted(root.rglob("*.py.meta")):
+        codes = json.loads(meta.read_text())["exit_code_by_key"]
+        if codes:
+            out[str(meta.relative_to(root))[: -len(".meta")]] = {k: status_by_exit_code[v] for k, v in codes.items()}
+    return out
+
+
 def merged_records(roots: list[Path]) -> dict[str, dict[str, str]]:
     """{module: {mutant: status}} over several mutmut directories of the same source (runs of samples, or
     re-runs of survivors after new tests): a later directory's verdict on a mutant replaces an earlier one."""
-    from mutation_score import records  # mutmut's status names: needs the `mutation` extra
-
     out: dict[str, dict[str, str]] = {}
     for root in roots:
         for module, statuses in records(root).items():
@@ -120,11 +133,12 @@ def merged_records(roots: list[Path]) -> dict[str, dict[str, str]]:
     return out
 
 
-def survivors(roots: list[Path]) -> list[dict]:
-    """Every surviving mutant: its module, name, function, changed line, class and reason."""
+def survivors(roots: list[Path], merged: dict[str, dict[str, str]]) -> list[dict]:
+    """Every surviving mutant of ``merged`` (:func:`merged_records` of ``roots``): its module, name, function,
+    changed line, class and reason."""
     verdicts = load_verdicts()
     out = []
-    for module, statuses in merged_records(roots).items():
+    for module, statuses in merged.items():
         sources = mutant_sources(next(root / module for root in roots if (root / (module + ".meta")).exists()))
         for name, status in statuses.items():
             if status != "survived":
@@ -139,14 +153,14 @@ def survivors(roots: list[Path]) -> list[dict]:
     return out
 
 
-def summary(roots: list[Path]) -> "pd.DataFrame":
-    """Per module: mutants, killed, survived (equivalent / gaps), unreached, unchecked, raw and net score."""
+def summary(merged: dict[str, dict[str, str]], survived: list[dict]) -> "pd.DataFrame":
+    """Per module of ``merged`` (:func:`merged_records`): mutants, killed, survived (equivalent / gaps, from
+    ``survived`` = :func:`survivors`), unreached, unchecked, raw and net score."""
     import pandas as pd
-    from mutation_score import KILLED
 
-    surv = Counter((s["module"], s["class"] != "gap") for s in survivors(roots))
+    surv = Counter((s["module"], s["class"] != "gap") for s in survived)
     rows = []
-    for module, statuses in sorted(merged_records(roots).items()):
+    for module, statuses in sorted(merged.items()):
         c = Counter("killed" if s in KILLED else s for s in statuses.values())
         equivalent = surv[(module, True)]
         real = c["killed"] + c["survived"] - equivalent
@@ -184,15 +198,17 @@ def main(argv=None) -> int:
                         help="a mutmut directory (repeatable, later ones override; default mutants)")
     args = parser.parse_args(argv)
     roots = args.root or [Path("mutants")]
-    if not merged_records(roots):
+    merged = merged_records(roots)
+    if not merged:
         print(f"no mutmut results under {', '.join(map(str, roots))}: run `make mutants` first", file=sys.stderr)
         return 2
-    frame = summary(roots)
+    survived = survivors(roots, merged)
+    frame = summary(merged, survived)
     print(frame.to_markdown(index=False, floatfmt=".3f"))
     if args.summary:
         return 0
     print("\n| module | mutant | original | mutated | class | why it survives |\n|---|---|---|---|---|---|")
-    for s in survivors(roots):
+    for s in survived:
         print(f"| {s['module']} | {s['mutant'].rsplit('.', 1)[1]} | {_cell(s['original'])} | {_cell(s['mutated'])} "
               f"| {s['class']} | {s['reason']} |")
     return 0
