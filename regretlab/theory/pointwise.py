@@ -231,21 +231,18 @@ def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None):
     vals, args = np.full(n, np.nan), np.full((n, d), np.nan)
     if isinstance(theta_set, Free):
         return np.full(n, np.inf), args
-    one = _grad_sup_one if which == "G" else _jac_sup_one
-    batched = not enumerable(theta_set) and not (which == "G" and isinstance(theta_set, Ball))
     for sl in chunks(system, n, order=1):
         R = rollout_derivatives(system, P[sl], order=1)
         rows = np.flatnonzero(R.finite)
-        if batched:  # the same ascents as ``one`` row by row (same starts, same draws), all rows at once
-            v, a = _sup_ascent_batch(system, R, rows, which, theta_set, rng, **_ascent_effort(system))
-            vals[sl.start + rows], args[sl.start + rows] = v, a
+        if which == "G" and isinstance(theta_set, Ball):  # exact per row (a trust-region problem)
+            for i in rows:
+                vals[sl.start + i], args[sl.start + i] = _grad_sup_one(system, R, i, theta_set, rng)
             continue
-        if enumerable(theta_set):  # ``one``'s enumeration of the vertices, for blocks of rows at once
-            vals[sl.start + rows], args[sl.start + rows] = _sup_vertices_batch(system, R, rows, which, theta_set)
-            continue
-        for i in range(len(R.P)):
-            if R.finite[i]:
-                vals[sl.start + i], args[sl.start + i] = one(system, R, i, theta_set, rng, **_ascent_effort(system))
+        if enumerable(theta_set):  # the one-row functions' enumeration of the vertices, blocks of rows at once
+            found = _sup_vertices_batch(system, R, rows, which, theta_set)
+        else:  # the one-row functions' ascents (same starts, same draws), all rows at once
+            found = _sup_ascent_batch(system, R, rows, which, theta_set, rng, **_ascent_effort(system))
+        vals[sl.start + rows], args[sl.start + rows] = found
     return vals, args
 
 
