@@ -9,8 +9,9 @@ import pytest
 
 from regretlab.errors import ConfigError, InputError, RolloutOverflowError
 from regretlab.losses.ridge import RidgeLoss
-from regretlab.problems.linear import SAMPLED_ROOT_RCOND, LinearSystem
+from regretlab.problems.linear import LinearSystem
 from regretlab.problems.noise import GaussianNoise, moment_steps, sample_bytes
+from regretlab.problems.sampled_loss import SAMPLED_ROOT_RCOND
 from regretlab.sampling import Sampling
 from regretlab.sets import Box
 from regretlab.testing.strategies import random_system

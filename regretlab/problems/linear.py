@@ -30,7 +30,7 @@ from ..sampling import Sampling
 from ..sets import Free, ThetaSet
 from .base import STATE_LIMIT, theta_matrix
 from .noise import GaussianNoise, expected_statistics, moment_sequence, moment_sums
-from .sampled_loss import SAMPLED_ROOT_RCOND, SampledLoss  # noqa: F401 (SAMPLED_ROOT_RCOND: re-exported)
+from .sampled_loss import SampledLoss
 
 
 REDUCTIONS = ("mean", "sum")
