@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..sets import Ball, Box, ThetaSet
-from .enclosure import centred_form, enclose_statistics
+from .enclosure import centred_form, enclose_statistics, mean_value_spread
 from .intervals import ETA, MR, U, einsum, gamma_n, norm2_upper, sym_eig_bounds, vector_norm_upper
 from .moments import alpha_floor
 from .pointwise import MAX_VERTICES, box_vertices
@@ -144,7 +144,7 @@ class _Objective:
             if self.linearize:
                 # H(c + δ) = H(c) + Σ_k δ_k ∂_kH(c) + R, |R| ≤ Σ_k r_k|∂_kH(X) − ∂_kH(c)| entrywise (mean value)
                 gap = (np.abs(dH.mid - dHc.mid) + dH.rad + dHc.rad) * (1 + 4 * U)
-                tail = norm2_upper(np.zeros_like(H.rad), _spread(gap, rad, 1))
+                tail = norm2_upper(np.zeros_like(H.rad), mean_value_spread(gap, rad, 1))
                 llo, lhi = sym_eig_bounds(*_corners(_hessian(s, Ec.G), dHc, rad))
                 lo_ev = np.maximum(lo_ev, np.nextafter(llo.min(axis=1) - tail, -np.inf))
                 hi_ev = np.minimum(hi_ev, np.nextafter(lhi.max(axis=1) + tail, np.inf))
@@ -222,14 +222,6 @@ def _corners(point: MR, slope: MR, radius: np.ndarray) -> tuple[np.ndarray, np.n
         rad = (rad * (1 + 2 * U) + 2 * gamma_n(2 * d + 2) * scale) * (1 + 4 * U) + (d + 2) * ETA
     shape = (n, len(sig)) + tail
     return mid.reshape(shape), np.broadcast_to(rad, mid.shape).reshape(shape)
-
-
-def _spread(gap: np.ndarray, radius: np.ndarray, axis_k: int) -> np.ndarray:
-    """Σ_k r_k·gap_k rounded up, the k axis of ``gap`` at ``axis_k`` (a mean-value remainder's magnitude)."""
-    shape = [1] * gap.ndim
-    shape[0], shape[axis_k] = radius.shape
-    with np.errstate(over="ignore", invalid="ignore"):
-        return np.sum(gap * radius.reshape(shape), axis=axis_k) * (1 + 2 * (radius.shape[1] + 2) * U)
 
 
 def _smear(slopes: np.ndarray, radius: np.ndarray) -> np.ndarray:

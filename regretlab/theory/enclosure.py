@@ -254,11 +254,13 @@ def _set_slice(x: MR, sl: slice, value: MR) -> MR:
 
 def centred_form(point: MR, deriv: MR, radius: np.ndarray, axis_k: int) -> MR:
     """q(c) + Σ_k ∂_k q(X)·[−r_k, r_k]; ``deriv`` has the k axis at ``axis_k``, radius (n, d)."""
-    mag = deriv.mag()
-    shape = [1] * mag.ndim
+    return MR(point.mid, point.rad + mean_value_spread(deriv.mag(), radius, axis_k))
+
+
+def mean_value_spread(magnitude: np.ndarray, radius: np.ndarray, axis_k: int) -> np.ndarray:
+    """Σ_k r_k·magnitude_k rounded up, the k axis of ``magnitude`` at ``axis_k``: the half-width a mean-value
+    term Σ_k δ_k x_k (|δ_k| ≤ r_k, |x_k| ≤ magnitude_k) can add, radius (n, d)."""
+    shape = [1] * magnitude.ndim
     shape[0], shape[axis_k] = radius.shape
-    spread = np.sum(mag * radius.reshape(shape), axis=axis_k)
-    k = radius.shape[1]
     with np.errstate(over="ignore", invalid="ignore"):
-        spread = spread * (1 + 2 * (k + 2) * U)
-    return MR(point.mid, point.rad + spread)
+        return np.sum(magnitude * radius.reshape(shape), axis=axis_k) * (1 + 2 * (radius.shape[1] + 2) * U)
