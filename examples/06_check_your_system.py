@@ -148,10 +148,11 @@ def main(argv=None) -> int:
         ax.quiver(X, Y, U, V, np.hypot(U, V), angles="xy", cmap="viridis")
         for p in report["fixed_points"]:
             ax.plot(*p["theta"], "o", color="r" if p["attracting"] else "w", mec="k", ms=9,
-                    label=f"θ* ‖J_F‖ = {p['modulus']:.3g}")
+                    label=f"θ* ({'attracting' if p['attracting'] else 'repelling'}): ρ(J_F) = "
+                          f"{p['spectral_radius']:.3g}, ‖J_F‖₂ = {p['modulus']:.3g}")
         lam = report["lambda"]
         ax.set_title(f"{name}: F(θ) − θ\nλ = β/α ∈ [{lam['lower']:.3g}, {lam['upper']:.3g}], "
-                     f"modulus ≥ {report['contraction_modulus']['lower']:.3g}")
+                     f"F's Lipschitz modulus over Θ ≥ {report['contraction_modulus']['lower']:.3g}")
         ax.set_xlabel("θ[0]")
         ax.set_ylabel("θ[1]")
         ax.legend(fontsize=8)
