@@ -129,10 +129,22 @@ def extremize(fun_batch, theta_set: ThetaSet, samples: np.ndarray, maximize: boo
     if not np.isfinite(score[order[0]]):
         return float("nan"), best_x
     bounds = list(zip(theta_set.lower, theta_set.upper)) if isinstance(theta_set, Box) else None
+    known = {}  # values of the finite-difference points, evaluated as one batch (see `together`)
 
     def scalar(x):
-        v = float(fun_batch(theta_set.project(x)[None])[0])
+        key = x.tobytes()
+        v = known.pop(key) if key in known else float(fun_batch(theta_set.project(x)[None])[0])
         return -sign * v if np.isfinite(v) else 1e300
+
+    def together(f, points):
+        """L-BFGS-B's map over the d points of one finite-difference gradient: ``fun_batch`` on all of
+        them at once, then f (scipy's wrapper of ``scalar``) reads each value; same points, same values."""
+        points = [np.asarray(x, dtype=float) for x in points]
+        if points:
+            vals = fun_batch(np.array([theta_set.project(x) for x in points]))
+            known.clear()
+            known.update((x.tobytes(), float(v)) for x, v in zip(points, vals))
+        return [f(x) for x in points]
 
     gradient_free = not (bounds or isinstance(theta_set, Free))
     for idx in order[:n_local]:
@@ -141,9 +153,11 @@ def extremize(fun_batch, theta_set: ThetaSet, samples: np.ndarray, maximize: boo
         try:
             # at most EXTREMIZE_EVALUATIONS evaluations per start (finite-difference gradients cost d + 1 each):
             # work, not seconds, and bounded at large d
+            opts = {"maxiter": 60, ("maxfev" if gradient_free else "maxfun"): EXTREMIZE_EVALUATIONS}
+            if not gradient_free:
+                opts["workers"] = together
             res = minimize(scalar, samples[idx].copy(), method="Powell" if gradient_free else "L-BFGS-B",
-                           bounds=bounds, options={"maxiter": 60, ("maxfev" if gradient_free else "maxfun"):
-                                                   EXTREMIZE_EVALUATIONS})
+                           bounds=bounds, options=opts)
         except (ValueError, np.linalg.LinAlgError, FloatingPointError):
             continue
         x = theta_set.project(res.x)

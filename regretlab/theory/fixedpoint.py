@@ -101,7 +101,7 @@ def _active_box(ts: Box, x: np.ndarray, tol: float = 1e-10) -> np.ndarray:
     return (x <= ts.lower + scale) | (x >= ts.upper - scale)
 
 
-def best_response_jacobian(problem, theta_gen, theta_star=None) -> np.ndarray:
+def best_response_jacobian(problem, theta_gen, theta_star=None, gradient_jac=None) -> np.ndarray:
     """J_F(θ') = dF/dθ' by the implicit function theorem (d × d).
 
     With H = ∇²f_{θ'} and J = ∂_{θ'}∇f_{θ'}(θ*) at θ* = F(θ'): interior or Θ = R^d: −H⁻¹J; box with
@@ -109,14 +109,15 @@ def best_response_jacobian(problem, theta_gen, theta_star=None) -> np.ndarray:
     solution of [[H + μI, θ* − c], [(θ* − c)ᵀ, 0]] [dθ; dμ] = [−J; 0] with μ the KKT multiplier.
     Columns of coordinates Θ pins (lower = upper) are 0: F is only defined on Θ, so only directions
     within Θ count. At a point of non-strict complementarity F is not differentiable; this is the
-    one-sided derivative of the detected active set.
+    one-sided derivative of the detected active set. ``gradient_jac(θ*)``, when given, returns
+    :func:`gradient_jacobian` at θ' = ``theta_gen`` (e.g. from a batched rollout, :func:`moduli`).
     """
     theta_gen = np.asarray(theta_gen, dtype=float)
     ts = problem.theta_set
     loss = problem.loss_at(theta_gen)
     x = loss.argmin(ts).theta if theta_star is None else np.asarray(theta_star, dtype=float)
     H = loss.hessian(x)
-    J = gradient_jacobian(problem, theta_gen, x)
+    J = gradient_jacobian(problem, theta_gen, x) if gradient_jac is None else gradient_jac(x)
     J[:, pinned_coordinates(ts)] = 0.0
     d = problem.dim
     if isinstance(ts, Box):
@@ -145,6 +146,31 @@ def modulus_at(problem, theta_gen) -> float:
     return float(np.linalg.norm(best_response_jacobian(problem, theta_gen), 2))
 
 
+def moduli(problem, P) -> np.ndarray:
+    """‖J_F(θ')‖₂ (:func:`modulus_at`) for each row of ``P``, NaN where F or J_F cannot be evaluated.
+
+    For a :class:`LinearSystem` with the ridge loss the derivatives of all rows' rollouts come from one
+    batched :func:`~regretlab.theory.rollout.rollout_derivatives` (the per-θ' rollout is what one
+    evaluation costs at small d); each row's value is the one :func:`modulus_at` computes.
+    """
+    P = np.atleast_2d(np.asarray(P, dtype=float))
+    out = np.full(len(P), np.nan)
+    R = rollout_derivatives(problem, P) if isinstance(problem, LinearSystem) and problem.loss is None else None
+    for i, th in enumerate(P):
+        try:
+            if R is None:
+                out[i] = modulus_at(problem, th)
+                continue
+            if not R.finite[i]:
+                continue  # the rollout overflows (gradient_jacobian raises RolloutOverflowError)
+            row = R.row(i)
+            JF = best_response_jacobian(problem, th, gradient_jac=lambda x: row.jacobian(x)[0])
+            out[i] = float(np.linalg.norm(JF, 2))
+        except (*EVAL_ERRORS, ValueError):
+            continue
+    return out
+
+
 @dataclass
 class Modulus:
     """The contraction modulus sup_Θ ‖J_F‖₂: a witness ``value`` attained at ``theta``."""
@@ -158,17 +184,7 @@ def contraction_modulus(problem, n_samples: int = 64, n_local: int = 2, seed: in
     """The true contraction modulus of F over Θ, sup_{θ'∈Θ} ‖J_F(θ')‖₂ — a witness (lower bound)."""
     rng = np.random.default_rng(seed)
     samples = sample_theta_set(problem.theta_set, n_samples, rng, around=problem.theta1)
-
-    def batch(P):
-        out = np.empty(len(P))
-        for i, th in enumerate(P):
-            try:
-                out[i] = modulus_at(problem, th)
-            except (*EVAL_ERRORS, ValueError):
-                out[i] = np.nan
-        return out
-
-    val, arg = extremize(batch, problem.theta_set, samples, maximize=True, n_local=n_local)
+    val, arg = extremize(lambda P: moduli(problem, P), problem.theta_set, samples, maximize=True, n_local=n_local)
     return Modulus(val, arg, len(samples))
 
 

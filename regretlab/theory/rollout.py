@@ -160,6 +160,17 @@ class RolloutDerivatives:
         Js = cols.reshape(len(self.P), d, d, m * p).transpose(0, 1, 3, 2)
         return J0, Js
 
+    def row(self, i: int) -> "RolloutDerivatives":
+        """The derivatives of row ``i`` alone (views, as if computed for P[i:i + 1])."""
+        sl = slice(i, i + 1)
+
+        def cut(x):
+            return None if x is None else x[sl]
+
+        return RolloutDerivatives(self.system, self.P[sl], self.gram[sl], self.cross[sl], cut(self.dgram),
+                                  cut(self.dcross), self.finite[sl], self.peak[sl], cut(self.d2gram),
+                                  cut(self.d2cross))
+
     def _eval_points(self, theta) -> np.ndarray:
         x = np.asarray(theta, dtype=float)
         m, p, d = self.system.m, self.system.p, self.system.dim
