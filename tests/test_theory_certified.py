@@ -68,6 +68,34 @@ def test_interval_products_enclose_high_precision_values():
                 assert mpmath.mpf(c.lo[i, k]) <= exact[i][k] <= mpmath.mpf(c.hi[i, k])
 
 
+def test_intersection_and_magnitude_enclose_the_exact_rational_values():
+    """MR.intersect and MR.mag round outward in midpoint–radius form (no nextafter): against exact
+    rational endpoints m ± r, at ordinary, huge and subnormal magnitudes and for nested, overlapping
+    and touching intervals; the radius stays within a few ulps of the exact half-width."""
+    from fractions import Fraction
+
+    rng = np.random.default_rng(0)
+    n = 400
+    for scale in (1.0, 1e300, 1e-310, 2.0 ** -1060):
+        m1 = rng.normal(size=n) * scale
+        r1 = np.abs(rng.normal(size=n)) * scale
+        m2 = m1 + rng.uniform(-1, 1, size=n) * r1
+        r2 = np.abs(rng.normal(size=n)) * scale
+        r2[:40] = np.abs(m2 - m1)[:40] + r1[:40] * 0.5  # nested / touching cases
+        a, b = MR(m1, r1), MR(m2, r2)
+        c = a.intersect(b)
+        mag = a.mag()
+        for i in range(n):
+            F = [Fraction(float(v)) for v in (m1[i], r1[i], m2[i], r2[i], c.mid[i], c.rad[i], mag[i])]
+            lo, hi = max(F[0] - F[1], F[2] - F[3]), min(F[0] + F[1], F[2] + F[3])
+            if lo > hi:
+                continue  # disjoint: not two enclosures of one quantity
+            assert F[4] - F[5] <= lo and hi <= F[4] + F[5], (scale, i)
+            assert F[6] >= abs(F[0]) + F[1]
+            if scale >= 1.0 and hi > lo:
+                assert F[5] <= (hi - lo) / 2 * Fraction(1 + 1e-13) + Fraction(1e-14) * max(abs(lo), abs(hi))
+
+
 def test_point_enclosure_contains_mpmath_statistics():
     s = design_example()
     th = np.array([-2.0, -1.0])
@@ -179,6 +207,40 @@ def test_smear_branching_and_corners_converge_within_a_box_budget_the_widest_sid
     assert out.converged and out.boxes < 1500
     vals = [np.linalg.eigvalsh(loss_hessian(s, th))[-1] for th in s.theta_set.vertices()]
     assert max(vals) <= out.bound <= out.best * 1.05
+
+
+def test_a_round_splits_few_boxes_into_more_children_that_tile_each_parent():
+    """branch_bound._split: 2^j children per box (j sides of largest smear, never a side of width 0) that
+    tile the parent exactly (inside it, volumes summing to its volume, disjoint interiors: every sampled
+    point of the parent in exactly one child's interior); depth 1 is the classic bisection."""
+    from regretlab.theory.branch_bound import _split, split_depth
+
+    assert [split_depth(k, 96, 4) for k in (1, 12, 13, 48, 49, 96)] == [4, 4, 3, 2, 1, 1]
+    assert split_depth(1, 96, 2) == 2 and split_depth(1, 1, 4) == 1
+    rng = np.random.default_rng(0)
+    lo = rng.uniform(-1, 0, size=(5, 4))
+    hi = lo + rng.uniform(0.1, 1, size=(5, 4))
+    hi[0, 2] = lo[0, 2]  # a pinned side: only the three others can be split
+    smear = rng.uniform(size=(5, 4))
+    smear[1] = 0.0  # no smear: the widest relative sides
+    span = np.ones(4)
+    for depth in (1, 2, 3):
+        clo, chi = _split(lo, hi, smear, span, depth)
+        assert clo.shape == (5 * 2 ** depth, 4)
+        parent = np.tile(np.arange(5), 2 ** depth)
+        assert np.all(clo >= lo[parent]) and np.all(chi <= hi[parent])
+        for i in range(5):
+            kids = parent == i
+            flat = hi[i] > lo[i]
+            assert np.isclose(np.prod((chi - clo)[kids][:, flat], axis=1).sum(), np.prod((hi - lo)[i, flat]))
+            pts = lo[i] + rng.uniform(size=(50, 4)) * (hi[i] - lo[i])
+            inside = ((pts[:, None] > clo[kids]) | ~flat) & ((pts[:, None] < chi[kids]) | ~flat)
+            assert np.all(inside.all(axis=2).sum(axis=1) == 1)
+        if depth == 1:  # the lower halves of all boxes, then the upper halves, along the side of largest smear
+            ax = np.argmax(np.where(hi > lo, smear, -1.0), axis=1)
+            ax[1] = np.argmax((hi - lo)[1])
+            assert np.array_equal(chi[np.arange(5), ax], 0.5 * (lo + hi)[np.arange(5), ax])
+            assert np.array_equal(clo[5 + np.arange(5), ax], 0.5 * (lo + hi)[np.arange(5), ax])
 
 
 # -- the LMI certificates ------------------------------------------------------------------------------

@@ -259,6 +259,42 @@ class BranchAndBound:
         return self.stopped == "tolerance"
 
 
+def split_depth(k: int, batch: int, d: int) -> int:
+    """How many sides of each of the ``k`` boxes one round bisects: j with k·2^j ≤ 2·``batch`` (j ≤ d, j ≥ 1).
+
+    The cost of one round is mostly per round while few boxes are split (the N steps of the rollout
+    enclosure are run once for the whole batch), so a round that splits k < batch boxes splits each into
+    2^j instead of 2: the search zooms in j levels per round at the start (one box) and at the end
+    (few boxes left above the best value), and splits each box in two once the batch is full.
+    """
+    j = 1
+    while j < d and k * 2 ** (j + 1) <= 2 * batch:
+        j += 1
+    return j
+
+
+def _split(lo, hi, smear, span, depth: int) -> tuple[np.ndarray, np.ndarray]:
+    """Children of boxes [lo, hi]: each bisected along its ``depth`` sides of largest smear (widest relative
+    sides where the smear is zero or None), 2^depth children per box; for depth 1, the lower halves of
+    all boxes, then the upper halves."""
+    flat = hi > lo
+    psm = np.where(flat, smear, -1.0)
+    key = np.where(np.any(psm > 0, axis=1)[:, None], psm, np.where(flat, (hi - lo) / span, -1.0))
+    depth = max(1, min(depth, int(flat.sum(axis=1).min())))  # never a side of width 0 (when there is another)
+    axes = np.argsort(-key, axis=1, kind="stable")[:, :depth]
+    clo, chi = lo, hi
+    for a in range(depth):
+        axis = np.tile(axes[:, a], 2 ** a)  # row i of the children so far descends from box i mod k
+        rows = np.arange(len(axis))
+        mid = 0.5 * (clo[rows, axis] + chi[rows, axis])
+        lo_a, hi_a = clo.copy(), chi.copy()
+        hi_a[rows, axis] = mid
+        lo_b, hi_b = clo.copy(), chi.copy()
+        lo_b[rows, axis] = mid
+        clo, chi = np.vstack([lo_a, lo_b]), np.vstack([hi_a, hi_b])
+    return clo, chi
+
+
 def _misses_ball(lo, hi, ball: Ball) -> np.ndarray:
     """Boxes (rows) that certainly do not intersect the ball (with a safety margin)."""
     gap = np.maximum(0.0, np.maximum(lo - ball.center, ball.center - hi))
@@ -305,20 +341,12 @@ def branch_and_bound(objective, theta_set: ThetaSet, rel_tol: float = 0.05, max_
         if time_limit is not None and time.perf_counter() - start > time_limit:
             stopped = "time limit"
             break
-        # split the `batch` boxes with the largest bounds along their widest relative side
+        # split the `batch` boxes with the largest bounds along their sides of largest smear
         k = min(batch, len(ubs))
         idx = np.argpartition(-ubs, k - 1)[:k]
         keep = np.ones(len(ubs), dtype=bool)
         keep[idx] = False
-        plo, phi, psm = los[idx], his[idx], np.where(his[idx] > los[idx], smear[idx], -1.0)
-        axis = np.where(np.any(psm > 0, axis=1), np.argmax(psm, axis=1), np.argmax((phi - plo) / span, axis=1))
-        mid = 0.5 * (plo[np.arange(k), axis] + phi[np.arange(k), axis])
-        lo_a, hi_a = plo.copy(), phi.copy()
-        hi_a[np.arange(k), axis] = mid
-        lo_b, hi_b = plo.copy(), phi.copy()
-        lo_b[np.arange(k), axis] = mid
-        clo = np.vstack([lo_a, lo_b])
-        chi = np.vstack([hi_a, hi_b])
+        clo, chi = _split(los[idx], his[idx], smear[idx], span, split_depth(k, batch, los.shape[1]))
         if isinstance(theta_set, Ball):
             inside = ~_misses_ball(clo, chi, theta_set)
             clo, chi = clo[inside], chi[inside]

@@ -83,11 +83,13 @@ def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray,
     nd = 1 + d + (d * d if order >= 2 else 0)
     z0 = np.zeros((2 * n, nd, m))
     z0[:, 0] = s1
-    ball = _BallRollout(M, z0)
-    Z = ball.componentwise()
+    h = n  # rows :h are the boxes, h: their centres
+    # the norm-ball form only for the boxes: a centre is a point, whose componentwise enclosure carries
+    # rounding errors only (relative ~1e-16·ρ(|M|)^t) and no wrapping effect worth avoiding
+    ball = _BallRollout(M[:h], z0[:h])
+    Z = MR(z0)
     # the mean-value forms of the state (and of its derivatives when the box has second ones)
     nc = (1 + d if order >= 2 else 1) if np.any(box.rad > 0) else 0  # a point needs none
-    n_all = n
     n = 2 * n  # the rows of the recursion (boxes, then centres)
     k_vec = np.zeros((len(k), 1, nd, p))
     k_vec[:, 0, 0] = k
@@ -97,28 +99,28 @@ def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray,
         rads.append(Z.rad)
         if t + 1 == N:
             break
-        s = Z[:, 0]
         # forcing terms of Z_{t+1} = M Z_t + F_t: E_j x = B[:, q] x[i] for j = i·p + q
-        F = MR(np.zeros((n, nd, m)))
-        F = _set_slice(F, slice(1, 1 + d), einsum("ni,aq->niqa", s, B, 1).reshape(n, d, m))
+        Fm, Fr = np.zeros((n, nd, m)), np.zeros((n, nd, m))
+        Es = einsum("ni,aq->niqa", Z[:, 0], B, 1)
+        Fm[:, 1:1 + d], Fr[:, 1:1 + d] = Es.mid.reshape(n, d, m), Es.rad.reshape(n, d, m)
         if order >= 2:
             Eds = einsum("nki,aq->nkiqa", Z[:, 1:1 + d], B, 1).reshape(n, d, d, m)  # [k, j] = E_j ds_k
-            F = _set_slice(F, slice(1 + d, None), (Eds + Eds.swapaxes(1, 2)).reshape(n, d * d, m))
-        Z_nat = apply_matrix(M, Z, m) + F  # natural extension, intersected with the ball form
-        Z = ball.step(F).intersect(Z_nat)
+            Eds = Eds + Eds.swapaxes(1, 2)
+            Fm[:, 1 + d:], Fr[:, 1 + d:] = Eds.mid.reshape(n, d * d, m), Eds.rad.reshape(n, d * d, m)
+        F = MR(Fm, Fr)
+        Z_nat = apply_matrix(M, Z, m) + F  # natural extension, intersected with the ball form for the boxes
+        Zb, Zc = ball.step(F[:h]).intersect(Z_nat[:h]), Z_nat[h:]
         if nc:
             # s_{t+1}(θ') ∈ s_{t+1}(c) + Σ_k ∂_k s_{t+1}(X)·[−r_k, r_k] (mean value, entrywise), and so for
             # ∂s with the second derivatives
-            h, Zb, Zc = n_all, Z[:n_all], Z[n_all:]
             mv = centred_form(Zc[:, :1], Zb[:, 1:1 + d].reshape(h, d, 1, m), box.rad, 1)
             if nc > 1:
                 mv_d = centred_form(Zc[:, 1:1 + d], Zb[:, 1 + d:].reshape(h, d, d, m), box.rad, 2)
                 mv = MR(np.concatenate([mv.mid, mv_d.mid], axis=1), np.concatenate([mv.rad, mv_d.rad], axis=1))
             top = Zb[:, :nc].intersect(mv)
-            mid, rad = Z.mid.copy(), Z.rad.copy()
-            mid[:h, :nc], rad[:h, :nc] = top.mid, top.rad
-            Z = MR(mid, rad)
-        ball.tighten(Z)
+            Zb.mid[:, :nc], Zb.rad[:, :nc] = top.mid, top.rad
+        Z = MR(np.concatenate([Zb.mid, Zc.mid]), np.concatenate([Zb.rad, Zc.rad]))
+        ball.tighten(Zb)
     # sums over t = 1..N in one contraction each (N-term rounding bounds)
     Zt = MR(np.stack(mids, axis=1), np.stack(rads, axis=1))  # (n, N, nd, m)
     Zu = apply_matrix(np.broadcast_to(K, (n, p, m)), Zt.reshape(n, N * nd, m), m).reshape(n, N, nd, p) + k_vec
@@ -149,7 +151,6 @@ def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray,
         rawC = acc_C[:, 1 + d:].reshape(n, d, d, m, p)
         crossC = acc_dd_C + acc_dd_C.transpose(0, 2, 1, 3, 4)  # ds_j du_kᵀ + ds_k du_jᵀ
         d2C = (rawC + crossC).scale(c)
-    h = n_all
 
     def part(sl):
         return BoxEnclosure(*(None if x is None else x[sl] for x in (G, C, dG, dC, d2G, d2C)))

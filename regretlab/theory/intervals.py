@@ -69,21 +69,36 @@ class MR:
             return np.nextafter(self.mid + self.rad, np.inf)
 
     def mag(self) -> np.ndarray:
-        """An upper bound of max |x| over the interval."""
+        """An upper bound of max |x| over the interval: fl(|mid| + rad)·(1 + 4u) (the sum's relative error is
+        at most u, and exact where it is subnormal; the product's rounding loses at most another factor
+        1 + u), two multiplications instead of ``nextafter``, which costs ~15 of them."""
         with np.errstate(over="ignore", invalid="ignore"):
-            return np.nextafter(np.abs(self.mid) + self.rad, np.inf)
+            return (np.abs(self.mid) + self.rad) * (1.0 + 4 * U)
 
     def contains(self, x) -> np.ndarray:
         """Whether the float values ``x`` lie in the intervals (for testing enclosures)."""
         return (self.lo <= x) & (x <= self.hi)
 
     def intersect(self, other: "MR") -> "MR":
-        """The intersection, outward rounded (both must enclose the same quantity)."""
-        slo, shi = self.lo, self.hi
-        lo = np.maximum(slo, other.lo)
-        hi = np.minimum(shi, other.hi)
-        bad = ~(lo <= hi)  # NaN or empty (cannot happen for true enclosures): keep the first operand
-        return MR.from_bounds(np.where(bad, slo, lo), np.where(bad, shi, hi))
+        """The intersection, outward rounded (both must enclose the same quantity).
+
+        In midpoint–radius form, without ``nextafter`` (the branch and bound's inner loop calls this twice
+        per step): the endpoints l = max(fl(m₁ − r₁), fl(m₂ − r₂)) and h = min(fl(m₁ + r₁), fl(m₂ + r₂))
+        are each within u|l|, u|h| of the exact ones (the max/min picks one exact endpoint's rounding;
+        subnormal sums are exact), so with mid = fl(l/2 + h/2) the exact intersection lies within
+        max(fl(h − mid), fl(mid − l))·(1 + u) + u·max(|l|, |h|) of mid; the radius returned is that,
+        inflated by :func:`_inflate` (which adds more than these rounding terms). Where the result is
+        NaN or empty (impossible for two true enclosures) the first operand is kept.
+        """
+        with np.errstate(over="ignore", invalid="ignore"):
+            lo = np.maximum(self.mid - self.rad, other.mid - other.rad)
+            hi = np.minimum(self.mid + self.rad, other.mid + other.rad)
+            mid = 0.5 * lo + 0.5 * hi
+            rad = _inflate(np.maximum(hi - mid, mid - lo), np.maximum(np.abs(lo), np.abs(hi)), 2)
+            bad = ~(lo <= hi)
+        if bad.any():
+            mid, rad = np.where(bad, self.mid, mid), np.where(bad, self.rad, rad)
+        return MR(mid, rad)
 
     # -- arithmetic -----------------------------------------------------------------------------------
     def __add__(self, other):
