@@ -298,6 +298,43 @@ def test_gain_certificate_is_sound_and_tight_whatever_the_input_scale(scale):
     assert finite_horizon <= gain.gain <= 1.02 * lmi.nominal_gain(M, s.B, points=4096)
 
 
+@pytest.mark.parametrize("make", [non_normal_system,
+                                  lambda: LinearSystem([[1.0, 0.1], [0.0, 1.0]], [[0.0], [0.1]], [[-3.0, -2.5]], [1.0, 0.0],
+                                                       20, theta_set=Ball([-3.0, -2.5], 0.3), theta1=[-3.0, -2.5])])
+def test_direct_clarabel_lmi_agrees_with_the_cvxpy_route(make):
+    """sdp.solve_robust_lyapunov_clarabel (Clarabel's standard form, written out) against
+    lmi.solve_robust_lyapunov (cvxpy) on the contraction LMI: the same feasibility at each ρ, the same
+    optimal λ_max(Y), and every solution verified by the interval check; contraction_certificate (which
+    uses the direct route) bisects to the ρ that the cvxpy route's bisection reaches."""
+    from regretlab.theory.sdp import solve_robust_lyapunov_clarabel
+
+    s = make()
+    unc = lmi.transpose(lmi.closed_loop_uncertainty(s))
+    n = unc.n
+    rhos = np.linspace(0.5, 2.0, 5)
+    feasible = 0
+    for rho in rhos:
+        Y1, t1, _ = lmi.solve_robust_lyapunov(unc, np.eye(n), rho)
+        Y2, t2, _ = solve_robust_lyapunov_clarabel(unc, np.eye(n), rho, lmi.MARGIN)
+        assert (Y1 is None) == (Y2 is None), rho
+        if Y1 is not None:
+            feasible += 1
+            l1, l2 = np.linalg.eigvalsh(Y1)[-1], np.linalg.eigvalsh(Y2)[-1]
+            assert abs(l1 - l2) <= 1e-5 * abs(l1), (rho, l1, l2)
+            assert lmi.verify_robust_lyapunov(unc, np.zeros((n, n)), rho, Y2, t2)
+    assert 0 < feasible < len(rhos)
+    cert = lmi.contraction_certificate(unc, lower=0.0, upper=2.0, steps=6)
+    lo, hi, best = 0.0, 2.0, None
+    for _ in range(6):
+        mid = 0.5 * (lo + hi)
+        Y, tau, _ = lmi.solve_robust_lyapunov(unc, np.eye(n), mid)
+        if Y is not None and lmi.verify_robust_lyapunov(unc, np.zeros((n, n)), mid, Y, tau):
+            best, hi = mid, mid
+        else:
+            lo = mid
+    assert cert.verified and cert.rho == float(np.nextafter(best, np.inf))
+
+
 def test_verifier_rejects_a_certificate_that_does_not_hold():
     s = random_system(np.random.default_rng(5), 2, 1, steps=10)
     unc = lmi.closed_loop_uncertainty(s)

@@ -23,7 +23,8 @@ vᵀ(MYMᵀ + X₁ − ρ²Y)v ≤ −Σ τ_b(‖L_bᵀv‖² − ‖w_b‖²) �
   ‖M(θ')^t‖₂ ≤ κ(Y)^{1/2} ρ̄^t.
 
 **Soundness.** The LMI is solved numerically (cvxpy + Clarabel, in explicit standard form with a
-small margin), which proves nothing by itself; the returned Y, τ are then *verified*: S(Y, τ) is
+small margin; the contraction bisection hands its LMIs to Clarabel directly, :mod:`.sdp`), which proves
+nothing by itself; the returned Y, τ are then *verified*: S(Y, τ) is
 enclosed in interval arithmetic (:mod:`.intervals`, M_c itself enclosed) and its largest eigenvalue
 bounded above rigorously (Weyl + backward-stable ``eigvalsh``), and so is λ_min(Y) from below. A
 certificate is used only if S ⪯ 0 and Y ⪰ 0 are proved; otherwise the route reports that it failed.
@@ -405,6 +406,8 @@ def contraction_certificate(unc: Uncertainty, lower: float = 0.0, upper: float =
 
     ``lower`` may be an attained spectral radius (no certificate can beat it).
     """
+    from .sdp import solve_robust_lyapunov_clarabel
+
     t0 = time.perf_counter()
     n = unc.n
     best = None
@@ -412,7 +415,10 @@ def contraction_certificate(unc: Uncertainty, lower: float = 0.0, upper: float =
     solves = 0
     for _ in range(steps):
         mid = 0.5 * (lo + hi)
-        Y, tau, status = solve_robust_lyapunov(unc, np.eye(n), mid)
+        if unc.size <= CLARABEL_MAX_SIZE:  # straight to Clarabel: no cvxpy import or canonicalization
+            Y, tau, status = solve_robust_lyapunov_clarabel(unc, np.eye(n), mid, MARGIN)
+        else:
+            Y, tau, status = solve_robust_lyapunov(unc, np.eye(n), mid)
         solves += 1
         if Y is not None and verify_robust_lyapunov(unc, np.zeros((n, n)), mid, Y, tau):
             lo_Y, hi_Y = sym_eig_bounds(Y, np.zeros_like(Y))
