@@ -136,8 +136,9 @@ def test_box_enclosures_with_unstable_loops_contain_sampled_values():
         hi = s.theta_set.upper
         box = MR.from_bounds(lo[None], hi[None])
         E, Ec = enclose_statistics(s, box, order=2, centres=True)
-        Rc = rollout_derivatives(s, box.mid, order=2)  # the centres' statistics come from the same recursion
-        assert Ec.G.contains(Rc.gram).all() and Ec.dG.contains(Rc.dgram).all() and Ec.d2C.contains(Rc.d2cross).all()
+        Rc = rollout_derivatives(s, box.mid, order=1)  # the centres' own recursion, first derivatives only
+        assert Ec.G.contains(Rc.gram).all() and Ec.dG.contains(Rc.dgram).all() and Ec.dC.contains(Rc.dcross).all()
+        assert Ec.d2G is None and Ec.d2C is None
         assert Ec.G.rad.max() < 1e-9 * np.abs(Rc.gram).max()
         P = np.vstack([lo + rng.random((60, 4)) * (hi - lo), np.where(rng.random((8, 4)) < 0.5, lo, hi)])
         R = rollout_derivatives(s, P, order=2)

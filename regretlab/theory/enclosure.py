@@ -67,49 +67,45 @@ def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray,
     its centre, as a pair of :class:`BoxEnclosure`, for the rollout x_1 = ``s1`` (row's), x_{t+1} = M(θ')x_t,
     u_t = Kx_t + ``k`` (row's), t = 1..N; the w_t (``time_weights``, (n, N), enclosed) default to 1.
 
-    The centres are extra rows of the same recursion; their states give the mean-value forms of the boxes'.
+    The centres' states give the mean-value forms of the boxes'. They need first derivatives only (the
+    forms of s and ∂s, and the centre statistics the objectives use): with ``order`` 1 they are extra rows
+    of the boxes' recursion, with ``order`` 2 a recursion of their own with first derivatives (a quarter
+    of the work per row at d = 4; the centre enclosure then has no second derivatives).
     """
     n = box.shape[0]
     m, p, d, N = system.m, system.p, system.dim, system.steps
-    B, K = system.B, system.K
-    # M(X) = A + B Θᵀ over the boxes (rows :n) and at their centres (rows n:)
-    Mx = einsum("aq,nbq->nab", B, box.reshape(n, m, p), p) + system.A[None]
-    Mc = einsum("aq,nbq->nab", B, MR(box.mid.reshape(n, m, p)), p) + system.A[None]
-    M = MR(np.concatenate([Mx.mid, Mc.mid]), np.concatenate([Mx.rad, Mc.rad]))
-    s1 = np.concatenate([np.broadcast_to(s1, (n, m))] * 2)
-    k = np.concatenate([np.broadcast_to(k, (n, p))] * 2)
-    if time_weights is not None:
-        time_weights = MR(np.concatenate([time_weights.mid] * 2), np.concatenate([time_weights.rad] * 2))
-    nd = 1 + d + (d * d if order >= 2 else 0)
-    z0 = np.zeros((2 * n, nd, m))
-    z0[:, 0] = s1
-    h = n  # rows :h are the boxes, h: their centres
-    # the norm-ball form only for the boxes: a centre is a point, whose componentwise enclosure carries
-    # rounding errors only (relative ~1e-16·ρ(|M|)^t) and no wrapping effect worth avoiding
-    ball = _BallRollout(M[:h], z0[:h])
-    Z = MR(z0)
+    # M(X) = A + B Θᵀ over the boxes and at their centres
+    Mx = einsum("aq,nbq->nab", system.B, box.reshape(n, m, p), p) + system.A[None]
+    Mc = einsum("aq,nbq->nab", system.B, MR(box.mid.reshape(n, m, p)), p) + system.A[None]
+    s1, k = np.broadcast_to(s1, (n, m)), np.broadcast_to(k, (n, p))
     # the mean-value forms of the state (and of its derivatives when the box has second ones)
     nc = (1 + d if order >= 2 else 1) if np.any(box.rad > 0) else 0  # a point needs none
-    n = 2 * n  # the rows of the recursion (boxes, then centres)
-    k_vec = np.zeros((len(k), 1, nd, p))
-    k_vec[:, 0, 0] = k
-    mids, rads = [], []
+    h = n
+    split = order >= 2
+    if split:  # boxes (order 2) and centres (order 1), each its own recursion
+        Mb, Zb, Mcen, Zc = Mx, MR(_start(s1, d, m, order)), Mc, MR(_start(s1, d, m, 1))
+    else:  # one recursion: rows :h are the boxes, h: their centres
+        M = MR(np.concatenate([Mx.mid, Mc.mid]), np.concatenate([Mx.rad, Mc.rad]))
+        Z = MR(_start(np.concatenate([s1, s1]), d, m, order))
+    # the norm-ball form only for the boxes: a centre is a point, whose componentwise enclosure carries
+    # rounding errors only (relative ~1e-16·ρ(|M|)^t) and no wrapping effect worth avoiding
+    ball = _BallRollout(Mx, _start(s1, d, m, order))
+    traj_b, traj_c = [], []
     for t in range(N):
-        mids.append(Z.mid)
-        rads.append(Z.rad)
+        if split:
+            traj_b.append(Zb)
+            traj_c.append(Zc)
+        else:
+            traj_b.append(Z)
         if t + 1 == N:
             break
-        # forcing terms of Z_{t+1} = M Z_t + F_t: E_j x = B[:, q] x[i] for j = i·p + q
-        Fm, Fr = np.zeros((n, nd, m)), np.zeros((n, nd, m))
-        Es = einsum("ni,aq->niqa", Z[:, 0], B, 1)
-        Fm[:, 1:1 + d], Fr[:, 1:1 + d] = Es.mid.reshape(n, d, m), Es.rad.reshape(n, d, m)
-        if order >= 2:
-            Eds = einsum("nki,aq->nkiqa", Z[:, 1:1 + d], B, 1).reshape(n, d, d, m)  # [k, j] = E_j ds_k
-            Eds = Eds + Eds.swapaxes(1, 2)
-            Fm[:, 1 + d:], Fr[:, 1 + d:] = Eds.mid.reshape(n, d * d, m), Eds.rad.reshape(n, d * d, m)
-        F = MR(Fm, Fr)
-        Z_nat = apply_matrix(M, Z, m) + F  # natural extension, intersected with the ball form for the boxes
-        Zb, Zc = ball.step(F[:h]).intersect(Z_nat[:h]), Z_nat[h:]
+        if split:
+            Fb, Zb_nat = _natural_step(system, Mb, Zb, order)
+            _, Zc = _natural_step(system, Mcen, Zc, 1)
+        else:
+            F, Z_nat = _natural_step(system, M, Z, order)
+            Fb, Zb_nat, Zc = F[:h], Z_nat[:h], Z_nat[h:]
+        Zb = ball.step(Fb).intersect(Zb_nat)
         if nc:
             # s_{t+1}(θ') ∈ s_{t+1}(c) + Σ_k ∂_k s_{t+1}(X)·[−r_k, r_k] (mean value, entrywise), and so for
             # ∂s with the second derivatives
@@ -119,12 +115,53 @@ def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray,
                 mv = MR(np.concatenate([mv.mid, mv_d.mid], axis=1), np.concatenate([mv.rad, mv_d.rad], axis=1))
             top = Zb[:, :nc].intersect(mv)
             Zb.mid[:, :nc], Zb.rad[:, :nc] = top.mid, top.rad
-        Z = MR(np.concatenate([Zb.mid, Zc.mid]), np.concatenate([Zb.rad, Zc.rad]))
+        if not split:
+            Z = MR(np.concatenate([Zb.mid, Zc.mid]), np.concatenate([Zb.rad, Zc.rad]))
         ball.tighten(Zb)
-    # sums over t = 1..N in one contraction each (N-term rounding bounds)
-    Zt = MR(np.stack(mids, axis=1), np.stack(rads, axis=1))  # (n, N, nd, m)
-    Zu = apply_matrix(np.broadcast_to(K, (n, p, m)), Zt.reshape(n, N * nd, m), m).reshape(n, N, nd, p) + k_vec
-    s = Zt[:, :, 0]
+    if split:
+        return (_statistics(system, traj_b, k, time_weights, order), _statistics(system, traj_c, k, time_weights, 1))
+    both = _statistics(system, traj_b, np.concatenate([k, k]),
+                       None if time_weights is None else MR(np.concatenate([time_weights.mid] * 2),
+                                                            np.concatenate([time_weights.rad] * 2)), order)
+
+    def part(sl):
+        return BoxEnclosure(*(None if x is None else x[sl] for x in (both.G, both.C, both.dG, both.dC, both.d2G, both.d2C)))
+
+    return part(slice(None, h)), part(slice(h, None))
+
+
+def _start(s1: np.ndarray, d: int, m: int, order: int) -> np.ndarray:
+    """Z_1 = (s_1, ∂s_1 = 0, ∂²s_1 = 0) for each row of ``s1`` (n, m): shape (n, 1 + d (+ d²), m)."""
+    z0 = np.zeros((len(s1), 1 + d + (d * d if order >= 2 else 0), m))
+    z0[:, 0] = s1
+    return z0
+
+
+def _natural_step(system, M: MR, Z: MR, order: int) -> tuple[MR, MR]:
+    """(F_t, natural extension of Z_{t+1} = M Z_t + F_t) with the forcing terms F_t of the derivatives:
+    E_j x = B[:, q] x[i] for j = i·p + q (first derivatives), E_j ∂_k s + E_k ∂_j s (second)."""
+    n, nd, m = Z.shape
+    d, B = system.dim, system.B
+    Fm, Fr = np.zeros((n, nd, m)), np.zeros((n, nd, m))
+    Es = einsum("ni,aq->niqa", Z[:, 0], B, 1)
+    Fm[:, 1:1 + d], Fr[:, 1:1 + d] = Es.mid.reshape(n, d, m), Es.rad.reshape(n, d, m)
+    if order >= 2:
+        Eds = einsum("nki,aq->nkiqa", Z[:, 1:1 + d], B, 1).reshape(n, d, d, m)  # [k, j] = E_j ds_k
+        Eds = Eds + Eds.swapaxes(1, 2)
+        Fm[:, 1 + d:], Fr[:, 1 + d:] = Eds.mid.reshape(n, d * d, m), Eds.rad.reshape(n, d * d, m)
+    F = MR(Fm, Fr)
+    return F, apply_matrix(M, Z, m) + F
+
+
+def _statistics(system, traj: list, k: np.ndarray, time_weights: MR | None, order: int) -> BoxEnclosure:
+    """G, C and their derivatives from the enclosed Z_t, t = 1..N (a list of MR (n, nd, m)), one
+    contraction each (N-term rounding bounds); ``k`` (n, p) the rows' label offsets."""
+    m, p, d, N = system.m, system.p, system.dim, system.steps
+    n, nd = traj[0].shape[:2]
+    k_vec = np.zeros((n, 1, nd, p))
+    k_vec[:, 0, 0] = k
+    Zt = MR(np.stack([z.mid for z in traj], axis=1), np.stack([z.rad for z in traj], axis=1))  # (n, N, nd, m)
+    Zu = apply_matrix(np.broadcast_to(system.K, (n, p, m)), Zt.reshape(n, N * nd, m), m).reshape(n, N, nd, p) + k_vec
     # the time weights go on one factor of each product: Ztw = w_t Z_t, Zuw = w_t u_t
     Ztw = Zt if time_weights is None else einsum("nt,ntKa->ntKa", time_weights, Zt, 1)
     Zuw = Zu if time_weights is None else einsum("nt,ntKq->ntKq", time_weights, Zu, 1)
@@ -151,11 +188,7 @@ def _enclose_rollout(system, box: MR, order: int, s1: np.ndarray, k: np.ndarray,
         rawC = acc_C[:, 1 + d:].reshape(n, d, d, m, p)
         crossC = acc_dd_C + acc_dd_C.transpose(0, 2, 1, 3, 4)  # ds_j du_kᵀ + ds_k du_jᵀ
         d2C = (rawC + crossC).scale(c)
-
-    def part(sl):
-        return BoxEnclosure(*(None if x is None else x[sl] for x in (G, C, dG, dC, d2G, d2C)))
-
-    return part(slice(None, h)), part(slice(h, None))
+    return BoxEnclosure(G, C, dG, dC, d2G, d2C)
 
 
 def _real_eigenbasis(lam: np.ndarray, V: np.ndarray) -> np.ndarray:
