@@ -60,6 +60,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--rel-tol", type=positive_float, default=0.05, metavar="R",
                    help="stop refining a certified bound once within R of the best witness (default 0.05)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the sampling, an integer ≥ 0 (default 0)")
+    p.add_argument("--jobs", type=positive_int, default=2, metavar="N",
+                   help="2 (default): compute the certified bounds in a second process while this one searches "
+                        "the fixed points (POSIX, more than one core; same answer); 1: one process")
     g = p.add_argument_group("empirical check of an experiment problem (instead of SYSTEM.toml)")
     g.add_argument("--experiment", choices=EXPERIMENTS, default=None,
                    help="probe this bundled experiment problem (Section 10) empirically")
@@ -121,7 +124,7 @@ def cmd_check(args) -> int:
     boxes = None if args.boxes is None else {"beta": args.boxes}
     system = load_system(args.system)
     report = analyze(system, symbolic=args.symbolic, budget=budget, rel_tol=args.rel_tol,
-                     seed=args.seed, boxes=boxes)
+                     seed=args.seed, boxes=boxes, jobs=args.jobs)
     if args.json:
         print_json(report.to_json(), indent=2)  # undefined numbers (∞, NaN) are null (docs/cli-json.md)
     else:

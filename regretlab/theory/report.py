@@ -17,13 +17,14 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
 from ..errors import RegretlabError
 from ..problems.linear import LinearSystem
 from ..sets import Free
+from . import parallel
 from . import theorems as T
 from .certified import CertifiedBound, certified_constants
 from .constants import NumericConstants, Witness, numeric_constants
@@ -182,7 +183,7 @@ def _unbounded(system: LinearSystem) -> bool:
 
 
 def analyze(system: LinearSystem, symbolic: bool = False, budget: dict | None = None, rel_tol: float = 0.05,
-            seed: int = 0, n_samples: int | None = None, boxes: dict | None = None) -> TheoryReport:
+            seed: int = 0, n_samples: int | None = None, boxes: dict | None = None, jobs: int = 1) -> TheoryReport:
     """Constants (numeric witnesses + certified bounds), λ, ψ, contraction modulus, fixed points, conditions.
 
     Parameters
@@ -204,6 +205,10 @@ def analyze(system: LinearSystem, symbolic: bool = False, budget: dict | None = 
     boxes : dict, optional
         Box budgets of the certified branch and bound per constant, same keys as ``budget`` (default
         :func:`~regretlab.theory.certified.default_boxes`): the work limit that decides the answer.
+    jobs : int, default 1
+        With 2 (and a POSIX system with more than one core), the certified constants are computed in a
+        forked child process while this one computes the spectral-radius range, the contraction modulus
+        and the fixed points (:mod:`regretlab.theory.parallel`); the result is the same either way.
 
     Returns
     -------
@@ -211,10 +216,10 @@ def analyze(system: LinearSystem, symbolic: bool = False, budget: dict | None = 
         The constants, λ, ψ, fixed points, theorem conditions and diagnosis.
     """
     with np.errstate(all="ignore"):  # unstable closed loops overflow some samples: they become NaN, not noise
-        return _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes)
+        return _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes, jobs)
 
 
-def _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes) -> TheoryReport:
+def _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes, jobs=1) -> TheoryReport:
     secs = {}
     t = time.perf_counter()
     num = numeric_constants(system, n_samples=n_samples, seed=seed)
@@ -222,11 +227,26 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes) -> Theor
     t = time.perf_counter()
     wit = {"alpha": num.alpha.value, "gamma": num.gamma.value, "beta": num.beta.value, "G": num.G.value,
            "spectral_radius": num.spectral_radius[1]}
-    cert = certified_constants(system, rel_tol=rel_tol, budget=budget, witnesses=wit, boxes=boxes)
-    secs["certified"] = time.perf_counter() - t
-    t = time.perf_counter()
-    spectral = spectral_radius_range(system, num)
-    secs["spectral radius"] = time.perf_counter() - t
+
+    def certified():
+        return certified_constants(system, rel_tol=rel_tol, budget=budget, witnesses=wit, boxes=boxes)
+
+    child = None
+    if jobs > 1 and parallel.available():  # the certified constants in a child, the searches here
+        child = parallel.Forked(lambda: {k: asdict(v) for k, v in certified().items()})
+    else:
+        cert = certified()
+        secs["certified"] = time.perf_counter() - t
+    try:
+        spectral, modulus, search, failures = _searches(system, num, seed, secs)
+    except BaseException:
+        if child is not None:
+            child.cancel()
+        raise
+    if child is not None:
+        t = time.perf_counter()
+        cert = _collected(child, certified)
+        secs["certified (waited for, in parallel)"] = time.perf_counter() - t
 
     free = isinstance(system.theta_set, Free)
     constants = {k: _interval(system, k, getattr(num, k), cert[k], free) for k in ("alpha", "gamma", "beta", "G")}
@@ -238,24 +258,9 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes) -> Theor
     lam = Interval(_div(bl, au), _div(bu, al))
     psi = Interval(_div(al, gu), _div(au, gl))
 
-    t = time.perf_counter()
-    failures = []
-    limits, heavy_note = _search_limits(system)
-    try:
-        modulus = contraction_modulus(system, seed=seed, **limits["modulus"]) if not free else \
-            Modulus(float("nan"), system.theta1, 0)
-    except (RegretlabError, np.linalg.LinAlgError, FloatingPointError) as exc:
-        failures.append(("the contraction modulus", exc))
-        modulus = Modulus(float("nan"), system.theta1, 0)
-    try:
-        search = search_fixed_points(system, seed=seed, **limits["search"])
-    except (RegretlabError, np.linalg.LinAlgError, FloatingPointError) as exc:
-        failures.append(("the fixed-point search", exc))
-        search = FixedPointSearch([], f"failed ({type(exc).__name__})", 0, 0, 0, False)
-    secs["fixed_points"] = time.perf_counter() - t
-
     conditions, reasons = _conditions(system, constants, lam)
     diagnosis = diagnose(system, num, spectral, failures)
+    _, heavy_note = _search_limits(system)
     if heavy_note:
         diagnosis.add(heavy_note)
     elif search.budget_exhausted:
@@ -270,6 +275,36 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes) -> Theor
 
         report.symbolic = describe_symbolic(system)
     return report
+
+
+def _collected(child: parallel.Forked, certified) -> dict:
+    """The child's certified constants as :class:`CertifiedBound`; ``certified()`` here if the child failed."""
+    data = child.result()
+    return certified() if data is None else {k: CertifiedBound(**v) for k, v in data.items()}
+
+
+def _searches(system, num, seed, secs) -> tuple:
+    """The spectral-radius range, the contraction modulus and the fixed-point search (failures caught and
+    listed as (what, exception) for the diagnosis); their wall seconds go into ``secs``."""
+    t = time.perf_counter()
+    spectral = spectral_radius_range(system, num)
+    secs["spectral radius"] = time.perf_counter() - t
+    t = time.perf_counter()
+    failures = []
+    limits, _ = _search_limits(system)
+    try:
+        modulus = contraction_modulus(system, seed=seed, **limits["modulus"]) \
+            if not isinstance(system.theta_set, Free) else Modulus(float("nan"), system.theta1, 0)
+    except (RegretlabError, np.linalg.LinAlgError, FloatingPointError) as exc:
+        failures.append(("the contraction modulus", exc))
+        modulus = Modulus(float("nan"), system.theta1, 0)
+    try:
+        search = search_fixed_points(system, seed=seed, **limits["search"])
+    except (RegretlabError, np.linalg.LinAlgError, FloatingPointError) as exc:
+        failures.append(("the fixed-point search", exc))
+        search = FixedPointSearch([], f"failed ({type(exc).__name__})", 0, 0, 0, False)
+    secs["fixed_points"] = time.perf_counter() - t
+    return spectral, modulus, search, failures
 
 
 def _search_limits(system) -> tuple[dict, str]:

@@ -1,0 +1,39 @@
+"""regretlab check with --jobs 2: the certified constants in a forked child give the same answer.
+
+The child's result comes back as JSON (floats bit-identical); whatever goes wrong in the child, the
+parent computes the same thing itself.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from regretlab.testing.strategies import random_system
+from regretlab.theory import parallel
+from regretlab.theory.report import analyze
+from budgets import FAST_BOXES
+
+pytestmark = pytest.mark.skipif(not parallel.available(), reason="needs fork and two cores")
+
+
+def test_a_forked_result_comes_back_bit_identical_and_a_failure_as_none():
+    vals = {"x": [0.1 + 0.2, 1e-310, -2.5e300, math.pi], "inf": float("inf"), "n": np.float64(1 / 3),
+            "arr": np.array([1 / 7, 2 / 7])}
+    out = parallel.Forked(lambda: vals).result()
+    assert out["x"] == vals["x"] and out["inf"] == math.inf and out["n"] == 1 / 3 and out["arr"] == [1 / 7, 2 / 7]
+    assert math.isnan(parallel.Forked(lambda: float("nan")).result())
+    assert parallel.Forked(lambda: 1 / 0).result() is None  # an exception in the child
+    assert parallel.Forked(lambda: object()).result() is None  # not JSON-able
+
+
+def test_analyze_with_two_jobs_gives_the_one_job_answer():
+    s = random_system(np.random.default_rng(7), 1, 1, kind="regularized", steps=5)
+    assert json.dumps(analyze(s, boxes=FAST_BOXES, jobs=2).to_json()) == json.dumps(analyze(s, boxes=FAST_BOXES).to_json())
+
+
+def test_a_failed_child_is_computed_in_the_parent():
+    from regretlab.theory.report import _collected
+
+    assert _collected(parallel.Forked(lambda: 1 / 0), lambda: "computed here") == "computed here"
