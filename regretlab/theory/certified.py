@@ -21,6 +21,11 @@ time and memory budget and keeps the tightest, recording which route certified i
     β ≤ 2(2c(λ_max(Y_ss)λ_max(Y_zz))^{1/2}·sup‖Θ − Kᵀ‖_F + c√N (tr Y_zz)^{1/2}‖k‖),
 
   from ∂_{θ'}∇f[Δ'] = vec(2(∂_{Δ'}Γ(Θ − Kᵀ) − c(Σ_t ∂s_t)kᵀ));
+* ``"robust Gramian IQC"``, ``"robust ℓ2-gain IQC"`` (:mod:`.iqc`): the same formulas (γ, G from the
+  Gramian; β ≤ 2(2c·g·λ·sup‖Θ − Kᵀ‖_F + c√N·g·√λ·‖k‖) from the ℓ2 gain g of x⁺ = M(θ')x + Bu, since
+  ∂s_{t+1} = M∂s_t + BΔ'ᵀs_t) with λ and g certified by integral quadratic constraints with FIR
+  multipliers, which use that θ' is constant along a rollout (tighter than the LMIs above, which also
+  cover time-varying θ'); box Θ only, LMI order ≈ m + mp + (m + mp) per tap, budgeted like the LMIs;
 * ``"norm recursion"``: the same formulas with ‖s_t‖ ≤ L^{t−1}‖s_1‖, ‖∂s_t‖ ≤ (t−1)L^{t−2}‖B‖‖s_1‖
   for L ≥ sup_Θ ‖A + Bθ'ᵀ‖₂ (rigorous, O(m³), finite for every N but loose when L ≥ 1) — the
   answer of last resort, so that ``check`` always answers.
@@ -54,15 +59,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..sets import Ball, Box, Free
-from . import lmi
+from . import iqc, lmi
 from .branch_bound import BATCH_BYTES, interval_bound
 from .intervals import MR, U, einsum, norm2_upper
 from .moments import alpha_floor
 from .rollout import refuse_custom_loss
 
 #: the routes, in the order they are tried (``routes=`` of :func:`certify_constant` selects among them)
-ROUTES = ("ridge weight", "noise floor", "robust Gramian LMI", "robust ℓ2-gain LMI", "robust derivative-Gramian LMI",
-          "interval branch and bound", "norm recursion")
+ROUTES = ("ridge weight", "noise floor", "robust Gramian LMI", "robust Gramian IQC", "robust ℓ2-gain LMI",
+          "robust ℓ2-gain IQC", "robust derivative-Gramian LMI", "interval branch and bound", "norm recursion")
+#: the routes that bound γ and G (the others bound β)
+GRAMIAN_ROUTES = ("robust Gramian LMI", "robust Gramian IQC")
 #: box budgets of the branch and bound per constant at d ≤ 4 (β needs the most refinement); they shrink
 #: like (4/d)² beyond (:func:`default_boxes`). Work, not seconds: the answer depends on the inputs only.
 DEFAULT_BOXES = {"alpha": 20_000, "gamma": 20_000, "beta": 30_000, "G": 20_000}
@@ -167,7 +174,7 @@ def _lmi_seconds(unc: lmi.Uncertainty) -> float:
     return 2.5e-9 * n ** 3
 
 
-def _certificate(cache: dict, key: str, lmi_seconds: float, attempt):
+def _certificate(cache: dict, key: str, lmi_seconds: float, attempt, structures=("entries", "rows")):
     """The first verified certificate over the uncertainty structures, finest first; None if none is.
 
     ``attempt(structure)`` gives (order, bytes, estimated seconds, solve) of the LMI built on
@@ -179,7 +186,7 @@ def _certificate(cache: dict, key: str, lmi_seconds: float, attempt):
     if key in cache:
         return cache[key]
     out, why = None, []
-    for structure in ("entries", "rows"):
+    for structure in structures:
         order, nbytes, seconds, solve = attempt(structure)
         if nbytes > lmi.LMI_BYTES:
             why.append(f"{structure}: LMI of order {order} exceeds the memory budget")
@@ -231,6 +238,38 @@ def _gain(system, lmi_seconds: float, cache: dict):
     return _certificate(cache, "gain", lmi_seconds, attempt)
 
 
+def _iqc_seconds(order: int) -> float:
+    """Rough solve time of an IQC LMI of this order (as :func:`_lmi_seconds`; measured 395 s CPU at order 124)."""
+    n = order * (order + 1) / 2
+    return 2.5e-9 * n ** 3
+
+
+def _iqc_attempt(system, transposed: bool, solve):
+    """(order, bytes, seconds, solve) of an IQC LMI over the "entries" structure (:mod:`.iqc`)."""
+    unc = lmi.closed_loop_uncertainty(system, structure="entries")
+    if not iqc.scalar_channels(unc):  # a ball: one full block, which these multipliers do not cover
+        return 0, 0, 0.0, lambda: iqc.IQCCertificate(None, None, False, "needs a box Θ", 0.0, 0)
+    inputs = 0 if transposed else system.p
+    order = iqc.loop_order(unc, inputs, transposed)
+    state = order - len(unc.L) - inputs
+    unknowns = state * (state + 1) // 2 + 4 * len(unc.L) + 1
+    return order, 8 * order ** 2 * unknowns, _iqc_seconds(order), lambda: solve(unc)
+
+
+def _iqc_gramian(system, lmi_seconds: float, cache: dict):
+    """The verified IQC bound of λ_max and tr of Σ_t s_t s_tᵀ for constant θ' (cached per system)."""
+    return _certificate(cache, "iqc_gramian", lmi_seconds,
+                        lambda _: _iqc_attempt(system, True, lambda unc: iqc.gramian_certificate(
+                            unc, _initial_moment(system))), structures=("entries",))
+
+
+def _iqc_gain(system, lmi_seconds: float, cache: dict):
+    """The verified IQC ℓ2 gain of x⁺ = M(θ')x + Bu for constant θ' (cached per system)."""
+    return _certificate(cache, "iqc_gain", lmi_seconds,
+                        lambda _: _iqc_attempt(system, False, lambda unc: iqc.gain_certificate(system, unc)),
+                        structures=("entries",))
+
+
 def _block_weight(system) -> float:
     """Weight of λ_max(Y_zz) against λ_max(Y_ss) in the derivative Gramian's objective.
 
@@ -263,26 +302,25 @@ def _lmi_bounds(system, which: str, cache: dict, lmi_seconds: float = LMI_SECOND
     kn = _up(float(np.linalg.norm(system.k)) * (1 + 4 * (system.p + 2) * U))
     up = 1 + 32 * U
     out = {}
-    names = {"robust Gramian LMI", "robust ℓ2-gain LMI", "robust derivative-Gramian LMI"} & set(routes)
+    names = {"robust ℓ2-gain LMI", "robust ℓ2-gain IQC", "robust derivative-Gramian LMI",
+             *GRAMIAN_ROUTES} & set(routes)
     if not names:
         return out
     rho = cache.get("spectral_radius")
     if rho is not None and rho >= 1:
         why = f"Θ contains a closed loop with ρ(A + Bθ'ᵀ) = {rho:.4g} ≥ 1: no robust Gramian exists"
-        return {k: why for k in names if (k == "robust Gramian LMI") == (which != "beta")}
+        return {k: why for k in names if (k in GRAMIAN_ROUTES) == (which != "beta")}
     g = _gramian(system, lmi_seconds, cache)
+    wants_ig = "robust Gramian IQC" in names if which != "beta" else "robust ℓ2-gain IQC" in names
+    ig = _iqc_gramian(system, lmi_seconds, cache) if wants_ig else None
     if which in ("gamma", "G"):
-        if g is None:
-            return {"robust Gramian LMI": cache.get("gramian_why", "")}
-        lam, tr = g.lam_max[0], g.trace[0]
-        if which == "gamma":
-            return {"robust Gramian LMI": _up((2 * c * lam + system.alpha) * up)}
-        Kn = _up(float(np.linalg.norm(system.K)) * (1 + 4 * (system.dim + 2) * U))
-        supT = _sup_frobenius(system, np.zeros(system.dim))
-        a = (2 * c * lam + system.alpha) * supD + system.alpha * Kn
-        b = 2 * c * lam * supD + system.alpha * supT
-        k_term = 2 * c * math.sqrt(N) * math.sqrt(tr) * kn
-        return {"robust Gramian LMI": _up((min(a, b) + k_term) * up)}
+        if "robust Gramian LMI" in names:
+            out["robust Gramian LMI"] = cache.get("gramian_why", "") if g is None else \
+                _gramian_bound(system, which, g.lam_max[0], g.trace[0], supD, kn)
+        if "robust Gramian IQC" in names:
+            out["robust Gramian IQC"] = cache.get("iqc_gramian_why", "") if ig is None else \
+                _gramian_bound(system, which, ig.value, ig.trace, supD, kn)
+        return out
     if which != "beta":
         return {}
     gain = _gain(system, lmi_seconds, cache) if "robust ℓ2-gain LMI" in routes else None
@@ -291,9 +329,17 @@ def _lmi_bounds(system, which: str, cache: dict, lmi_seconds: float = LMI_SECOND
     elif gain is None or g is None:
         out["robust ℓ2-gain LMI"] = cache.get("gain_why", "") if gain is None else cache.get("gramian_why", "")
     else:
-        lam = g.lam_max[0]
-        out["robust ℓ2-gain LMI"] = _up(2 * (2 * c * gain.gain * lam * supD
-                                             + c * math.sqrt(N) * gain.gain * math.sqrt(lam) * kn) * up)
+        out["robust ℓ2-gain LMI"] = _gain_beta(system, gain.gain, g.lam_max[0], supD, kn)
+    if "robust ℓ2-gain IQC" in routes:
+        igain = _iqc_gain(system, lmi_seconds, cache)
+        gains = [x.value for x in (igain,) if x is not None] + [x.gain for x in (gain,) if x is not None]
+        lams = [x.value for x in (ig,) if x is not None] + [x.lam_max[0] for x in (g,) if x is not None]
+        if igain is None and ig is None:
+            out["robust ℓ2-gain IQC"] = "; ".join(cache.get(k, "") for k in ("iqc_gain_why", "iqc_gramian_why"))
+        elif not gains or not lams:
+            out["robust ℓ2-gain IQC"] = cache.get("iqc_gain_why" if not gains else "iqc_gramian_why", "")
+        else:  # the IQC's gain or λ, each with the LMI's where that is smaller (all bound the same quantities)
+            out["robust ℓ2-gain IQC"] = _gain_beta(system, min(gains), min(lams), supD, kn)
     if "robust derivative-Gramian LMI" not in routes:
         return out
     dg = _derivative_gramian(system, lmi_seconds / 4, cache)
@@ -304,6 +350,25 @@ def _lmi_bounds(system, which: str, cache: dict, lmi_seconds: float = LMI_SECOND
         out["robust derivative-Gramian LMI"] = _up(2 * (2 * c * math.sqrt(lss * lzz) * supD
                                                         + c * math.sqrt(N) * math.sqrt(dg.trace[1]) * kn) * up)
     return out
+
+
+def _gramian_bound(system, which: str, lam: float, tr: float, supD: float, kn: float) -> float:
+    """γ or G from λ ≥ λ_max(Σ_t s_t s_tᵀ), tr ≥ its trace (module docstring)."""
+    c, up = system.weight, 1 + 32 * U
+    if which == "gamma":
+        return _up((2 * c * lam + system.alpha) * up)
+    Kn = _up(float(np.linalg.norm(system.K)) * (1 + 4 * (system.dim + 2) * U))
+    supT = _sup_frobenius(system, np.zeros(system.dim))
+    a = (2 * c * lam + system.alpha) * supD + system.alpha * Kn
+    b = 2 * c * lam * supD + system.alpha * supT
+    k_term = 2 * c * math.sqrt(system.steps) * math.sqrt(tr) * kn
+    return _up((min(a, b) + k_term) * up)
+
+
+def _gain_beta(system, gain: float, lam: float, supD: float, kn: float) -> float:
+    """β ≤ 2(2c·g·λ·sup‖Θ − Kᵀ‖_F + c√N·g·√λ·‖k‖) from the gain g and λ ≥ λ_max(Σ_t s_t s_tᵀ)."""
+    c, N, up = system.weight, system.steps, 1 + 32 * U
+    return _up(2 * (2 * c * gain * lam * supD + c * math.sqrt(N) * gain * math.sqrt(lam) * kn) * up)
 
 
 def _norm_recursion_bound(system, which: str):
