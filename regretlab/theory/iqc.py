@@ -144,7 +144,8 @@ def _tap_blocks(v: np.ndarray, k: int) -> np.ndarray:
     return out
 
 
-def _solve(loop: Loop, supply: np.ndarray, kind: str, margin: float, scale: float):
+def _solve(loop: Loop, supply: np.ndarray, kind: str, margin: float, scale: float, solver: str = "CLARABEL",
+           eps: float = 1e-5):
     """Numerically: min g² (kind "gain") or min λ_max(P_xx) (kind "gramian") s.t. S ⪯ −margin·scale·I, P ⪰ 0."""
     import cvxpy as cp
 
@@ -187,7 +188,8 @@ def _solve(loop: Loop, supply: np.ndarray, kind: str, margin: float, scale: floa
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            prob.solve(solver="CLARABEL")
+            opts = {"eps_abs": eps, "eps_rel": eps, "max_iters": 20000} if solver == "SCS" else {}
+            prob.solve(solver=solver, **opts)
         except cp.error.SolverError:
             return None, "solver error"
     if P.value is None or prob.status not in ("optimal", "optimal_inaccurate"):
