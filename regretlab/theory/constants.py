@@ -11,8 +11,11 @@ This module finds *witnesses*: values attained at explicit points, so α's is an
 true α and the others lower bounds of the true sups. Θ is sampled (centre, vertices or axis points,
 random points) and the best samples are polished by gradient ascent with exact derivatives
 (:mod:`regretlab.theory.rollout`): ∂λ_max(∇²f_{θ'})/∂θ'_j = 2uᵀ(∂_jΓ)u, ∂‖J‖₂/∂θ'_k = uᵀ(∂_kJ)v, and
-the eigenvalue gradient of ρ(A + Bθ'ᵀ). The per-θ' values (the Hessian's extreme eigenvalues, the sups
-over θ of the gradient's and the Jacobian's norms) and the sampling of Θ are :mod:`regretlab.theory.pointwise`.
+the eigenvalue gradient of ρ(A + Bθ'ᵀ); β's witness then climbs from random vertices by the vertex ascent
+in θ' of :func:`~regretlab.theory.pointwise.ascend_beta` (beyond the boxes whose vertices are enumerated),
+which reaches maxima the best-valued samples miss. The per-θ' values (the Hessian's extreme eigenvalues,
+the sups over θ of the gradient's and the Jacobian's norms) and the sampling of Θ are
+:mod:`regretlab.theory.pointwise`.
 Batches are chunked (:func:`regretlab.theory.rollout.chunks`) so memory stays bounded for any d.
 Rigorous bounds on the other side come from :mod:`regretlab.theory.bounds`.
 """
@@ -26,12 +29,17 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..sets import Ball, Box, Free, ThetaSet
-from .pointwise import (HEAVY_EVALUATION, _grad_sup_one, _jac_sup_one, _sup_over_theta, hessian_extremes,
-                        sample_theta_set, top_singular)
-from .rollout import rollout_bytes, rollout_derivatives, spectral_radii, spectral_radius_gradient
+from .pointwise import (HEAVY_EVALUATION, _grad_sup_one, _jac_sup_one, _sup_over_theta, ascend_beta, enumerable,
+                        hessian_extremes, sample_theta_set, top_singular)
+from .rollout import (jacobian_form_gradient, rollout_bytes, rollout_derivatives, second_order_direct,
+                      spectral_radii, spectral_radius_gradient)
 
-#: memory (bytes) beyond which the θ'-ascent of β (second derivatives of the rollout) is skipped
+#: memory (bytes) beyond which the θ'-ascent of β is skipped (a noisy system's second-order moment recursion)
 SECOND_ORDER_BYTES = 256 * 2 ** 20
+#: work (bytes of rollout derivatives) of β's vertex ascent in θ' (:func:`~regretlab.theory.pointwise.ascend_beta`)
+BETA_ASCENT_WORK = 2 ** 28
+#: steps of each start of that ascent (it settles in 2–5 steps on the issue-8 generator's systems)
+BETA_ASCENT_STEPS = 8
 
 
 @dataclass
@@ -195,9 +203,10 @@ def _rho_value_grad(system, sign: float):
 def _beta_value_grad(system, state: dict):
     """θ' ↦ (sup_θ ‖J(θ', θ)‖₂ at the current inner maximizer, uᵀ∂_kJ v) with the inner θ re-optimized."""
     rng = np.random.default_rng(1)
+    direct = second_order_direct(system)  # one second-order rollout serves both, else the cheaper form
 
     def vg(x):
-        R = rollout_derivatives(system, x, order=2)
+        R = rollout_derivatives(system, x, order=2 if direct else 1)
         if not R.finite[0]:
             return np.nan, np.zeros(system.dim)
         val, th = _jac_sup_one(system, R, 0, system.theta_set, rng, x0=state.get("theta"))
@@ -205,8 +214,9 @@ def _beta_value_grad(system, state: dict):
         if val > state.get("best", (-np.inf,))[0]:
             state["best"] = (val, np.array(x, dtype=float), th)
         sigma, u, v = top_singular(R.jacobian(th)[0])
-        dJ = R.jacobian_derivative(th)[0]  # [k, l, j]
-        return sigma, np.einsum("l,klj,j->k", u, dJ, v)
+        if direct:
+            return sigma, np.einsum("l,klj,j->k", u, R.jacobian_derivative(th)[0], v)  # dJ[k, l, j]
+        return sigma, np.nan_to_num(jacobian_form_gradient(system, x, th, u, v)[1][0])
 
     return vg
 
@@ -245,6 +255,23 @@ def _polish(vg, samples, values, theta_set, n_local, maximize=True, max_evals: i
     return float(best_v), np.asarray(best_x, dtype=float)
 
 
+def _ascend_beta_from_samples(system, samples, current, rng):
+    """β's witness (value, θ', θ) after :func:`~regretlab.theory.pointwise.ascend_beta` from the current
+    witness's θ' and the first :func:`beta_ascent_starts` samples after the centre (random vertices of a
+    box, in the order drawn: the best-valued samples crowd into one basin, random starts reach others);
+    the current witness where the ascent does not beat it."""
+    starts = samples[1:1 + beta_ascent_starts(system)]
+    if np.isfinite(current[0]):
+        starts = np.vstack([current[1], starts])
+    vals, X, TH = ascend_beta(system, starts, rng=rng, max_steps=BETA_ASCENT_STEPS)
+    if not np.any(np.isfinite(vals)):
+        return current
+    i = int(np.nanargmax(vals))
+    if np.isfinite(current[0]) and not vals[i] > current[0]:
+        return current
+    return float(vals[i]), X[i], TH[i]
+
+
 def default_samples(system) -> int:
     """Random points of Θ for the witnesses: 200 for small systems, fewer as a rollout costs more."""
     cost = rollout_bytes(system, 1, order=1)
@@ -262,10 +289,26 @@ def _with_evaluation_point(value, theta_gen, state, samples, maximizers):
     return value, theta_gen, maximizers[rows[0]]
 
 
-def default_evaluations(system, order: int = 1) -> int:
-    """Evaluations per polishing start: 60, fewer when one evaluation (rollout derivatives of ``order``)
-    is large — at least 2. Counted in work, so the witnesses do not depend on the machine's load."""
-    return int(np.clip(60 * 2e6 / max(rollout_bytes(system, 1, order=order), 1), 2, 60))
+def default_evaluations(system, unit: int | None = None) -> int:
+    """Evaluations per polishing start: 60, fewer when one evaluation (``unit`` bytes of rollout derivatives,
+    default one first-order rollout) is large — at least 2. Counted in work, so the witnesses do not depend
+    on the machine's load."""
+    unit = rollout_bytes(system, 1, order=1) if unit is None else unit
+    return int(np.clip(60 * 2e6 / max(unit, 1), 2, 60))
+
+
+def beta_evaluation_bytes(system) -> int:
+    """Work of one value and θ'-gradient of β: a first-order rollout and
+    :func:`~regretlab.theory.rollout.jacobian_form_gradient` (two more), or the second-order recursion where
+    that function takes it (noise, small systems)."""
+    if second_order_direct(system):
+        return rollout_bytes(system, 1, order=2)
+    return 3 * rollout_bytes(system, 1, order=1)
+
+
+def beta_ascent_starts(system) -> int:
+    """Starts of β's vertex ascent in θ': :data:`BETA_ASCENT_WORK` over the work of its steps, 1 to 16."""
+    return int(np.clip(BETA_ASCENT_WORK // (max(BETA_ASCENT_STEPS, 1) * beta_evaluation_bytes(system)), 1, 16))
 
 
 def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, seed: int = 0) -> NumericConstants:
@@ -284,7 +327,7 @@ def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, se
         notes.append("Θ = R^d: the sups over Θ are infinite when N ≥ 2 and B ≠ 0 (polynomials in θ'); "
                      "witnesses are from points near θ₁ only")
     # the eigenvalue and spectral-radius ascents evaluate first derivatives, β's second derivatives
-    evals, evals2 = default_evaluations(system, 1), default_evaluations(system, 2)
+    evals, evals2 = default_evaluations(system), default_evaluations(system, beta_evaluation_bytes(system))
     lmin, lmax = hessian_extremes(system, samples)
     a_val, a_x = _polish(_eig_value_grad(system, "min"), samples, lmin, theta_set, n_local, maximize=False,
                          max_evals=evals)
@@ -308,15 +351,19 @@ def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, se
     state = {}
     b_val, b_x = (float(np.nanmax(bvals)), few[int(np.nanargmax(bvals))]) if np.any(np.isfinite(bvals)) \
         else (np.nan, few[0])
-    if rollout_bytes(system, 1, order=2) <= SECOND_ORDER_BYTES:
+    if beta_evaluation_bytes(system) <= SECOND_ORDER_BYTES:
         b_val, b_x = _polish(_beta_value_grad(system, state), few, bvals, theta_set, n_local, max_evals=evals2)
     else:
-        notes.append(f"β witness not polished in θ': second derivatives of the rollout would take "
-                     f"{rollout_bytes(system, 1, 2) / 2**30:.1f} GiB")
+        notes.append(f"β witness not polished in θ': second derivatives of the moments would take "
+                     f"{beta_evaluation_bytes(system) / 2**30:.1f} GiB")
     Gvals, Gth = _sup_over_theta(system, few, "G")
     G_state = {}
     G_val, G_x = _polish(_grad_value_grad(system, G_state), few, Gvals, theta_set, n_local, max_evals=evals)
     b_val, b_x, b_theta = _with_evaluation_point(b_val, b_x, state, few, bth)
+    # not on boxes small enough to enumerate (d ≤ 8): it found nothing more there, and they stay as they were
+    if not (isinstance(theta_set, Free) or enumerable(theta_set)) and \
+            beta_evaluation_bytes(system) <= SECOND_ORDER_BYTES:
+        b_val, b_x, b_theta = _ascend_beta_from_samples(system, few, (b_val, b_x, b_theta), rng)
     G_val, G_x, G_theta = _with_evaluation_point(G_val, G_x, G_state, few, Gth)
     lo_r = float(min(r_lo, np.nanmin(rho))) if np.any(np.isfinite(rho)) else float("nan")
     hi_r = float(max(r_hi, np.nanmax(rho))) if np.any(np.isfinite(rho)) else float("nan")

@@ -7,6 +7,9 @@ ascent "maximize the linearization over Θ" (each step solves max_{θ∈Θ} gᵀ
 the norm); on a ball the gradient's sup is exact (a trust-region problem) and the Jacobian's comes from
 the same ascent on the sphere. The batched functions (:func:`gradient_sup_at`, :func:`jacobian_sup_at`)
 compute for many θ' at once what the one-θ' functions compute row by row (tested equal).
+
+In θ' nothing is convex; :func:`ascend_beta` climbs β's sup over θ by the same kind of vertex step in θ'
+(with the θ'-gradient of ‖J‖₂ along its top singular pair), batched over its starts.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from scipy.optimize import brentq
 
 from ..losses.ridge import ridge_hessian
 from ..sets import Ball, Box, Free, ThetaSet
-from .rollout import chunks, rollout_bytes, rollout_derivatives
+from .rollout import chunks, jacobian_form_gradient, rollout_bytes, rollout_derivatives
 
 #: the number of vertices beyond which a box's vertices are not enumerated (ascent instead)
 MAX_VERTICES = 256
@@ -234,16 +237,20 @@ def _sup_over_theta(system, thetas, which: str, theta_set=None, rng=None):
     for sl in chunks(system, n, order=1):
         R = rollout_derivatives(system, P[sl], order=1)
         rows = np.flatnonzero(R.finite)
-        if which == "G" and isinstance(theta_set, Ball):  # exact per row (a trust-region problem)
-            for i in rows:
-                vals[sl.start + i], args[sl.start + i] = _grad_sup_one(system, R, i, theta_set, rng)
-            continue
-        if enumerable(theta_set):  # the one-row functions' enumeration of the vertices, blocks of rows at once
-            found = _sup_vertices_batch(system, R, rows, which, theta_set)
-        else:  # the one-row functions' ascents (same starts, same draws), all rows at once
-            found = _sup_ascent_batch(system, R, rows, which, theta_set, rng, **_ascent_effort(system))
-        vals[sl.start + rows], args[sl.start + rows] = found
+        vals[sl.start + rows], args[sl.start + rows] = _sup_rows(system, R, rows, which, theta_set, rng)
     return vals, args
+
+
+def _sup_rows(system, R, rows, which: str, theta_set, rng, first=None):
+    """(values, maximizing θ) of the sup over θ for the rows ``rows`` of R; ``first``: the first start of the
+    vertex ascent per row (default the centre) when Θ's vertices are not enumerated."""
+    if which == "G" and isinstance(theta_set, Ball):  # exact per row (a trust-region problem)
+        found = [_grad_sup_one(system, R, i, theta_set, rng) for i in rows]
+        return np.array([f[0] for f in found]), np.array([f[1] for f in found]).reshape(len(rows), system.dim)
+    if enumerable(theta_set):  # the one-row functions' enumeration of the vertices, blocks of rows at once
+        return _sup_vertices_batch(system, R, rows, which, theta_set)
+    # the one-row functions' ascents (same starts, same draws), all rows at once
+    return _sup_ascent_batch(system, R, rows, which, theta_set, rng, first=first, **_ascent_effort(system))
 
 
 def _linear_max_rows(theta_set: ThetaSet, g: np.ndarray, fallback: np.ndarray) -> np.ndarray:
@@ -278,11 +285,12 @@ def _sup_vertices_batch(system, R, rows, which: str, theta_set, block_bytes: int
     return vals, args
 
 
-def _sup_ascent_batch(system, R, rows, which: str, theta_set, rng, starts: int = 4, steps: int = 50):
+def _sup_ascent_batch(system, R, rows, which: str, theta_set, rng, starts: int = 4, steps: int = 50, first=None):
     """:func:`_jac_sup_one` (``which`` = "beta") or :func:`_grad_sup_one` ("G") by their vertex ascent for the
     rows ``rows`` of R, vectorized over rows and starts: every (row, start) pair takes the steps
     :func:`_vertex_ascent` takes (the same starts, drawn from ``rng`` in the same order), the best start
-    per row wins (the first on ties). Returns (values, maximizing θ) per row."""
+    per row wins (the first on ties). Returns (values, maximizing θ) per row. For β, ``first`` (one θ per
+    row) replaces the centre as the first start, as ``x0`` does in :func:`_jac_sup_one`."""
     d, m, p = system.dim, system.m, system.p
     k = len(rows)
     if k == 0:
@@ -303,7 +311,7 @@ def _sup_ascent_batch(system, R, rows, which: str, theta_set, rng, starts: int =
             grad = np.einsum("nj,njab,nbq->naq", v, dG[idx], u.reshape(-1, m, p), optimize=True)
             return sigma, 2.0 * grad.reshape(len(idx), d)
 
-        first = np.broadcast_to(c, (k, d))
+        first = np.broadcast_to(c, (k, d)) if first is None else np.asarray(first, dtype=float).reshape(k, d)
     else:
         H = np.repeat(np.stack([ridge_hessian(R.gram[i], p, system.alpha) for i in rows]), starts, axis=0)
         b = np.repeat(2.0 * R.cross[rows].reshape(k, -1), starts, axis=0)
@@ -335,6 +343,58 @@ def _sup_ascent_batch(system, R, rows, which: str, theta_set, rng, starts: int =
     val = val.reshape(k, starts)
     best = np.argmax(np.where(np.isnan(val), -np.inf, val), axis=1)  # argmax: the first of equal values
     return val[np.arange(k), best], x.reshape(k, starts, d)[np.arange(k), best]
+
+
+def ascend_beta(system, starts, theta_set: ThetaSet | None = None, rng=None, max_steps: int = 8):
+    """Vertex ascent in θ' of β(θ') = sup_{θ∈Θ} ‖∂_{θ'}∇f_{θ'}(θ)‖₂ (Assumption 4) from each row of ``starts``.
+
+    A step moves every start to θ' ← argmax_{θ'∈Θ} gᵀθ' (a vertex of a box), g = ∂_{θ'}(uᵀJ(θ', θ)v) at
+    the current inner maximizer θ and top singular pair (u, v) of J
+    (:func:`~regretlab.theory.rollout.jacobian_form_gradient`), re-ascends the inner sup from that θ
+    (:func:`_sup_rows`) and keeps the move only where the value rises; at most ``max_steps`` steps, all
+    starts in one batch per step. Monotone, and every value returned is ‖J(θ', θ)‖₂ at the (θ', θ) returned
+    (attained). Returns (values, θ', θ) per start; NaN where a start's rollout passes the state limit.
+    """
+    theta_set = system.theta_set if theta_set is None else theta_set
+    rng = np.random.default_rng(0) if rng is None else rng
+    X = np.array(np.atleast_2d(starts), dtype=float)
+    val, TH, g = _beta_value_gradient(system, X, None, theta_set, rng)
+    active = np.flatnonzero(np.isfinite(val))
+    for _ in range(max_steps):
+        new = _linear_max_rows(theta_set, g[active], X[active])
+        moved = ~np.all(new == X[active], axis=1)
+        active, new = active[moved], new[moved]
+        if not len(active):
+            break
+        nv, nth, ng = _beta_value_gradient(system, new, TH[active], theta_set, rng)
+        up = nv > val[active]  # False on NaN: an overflowing θ' is never taken
+        active = active[up]
+        X[active], val[active], TH[active], g[active] = new[up], nv[up], nth[up], ng[up]
+    return val, X, TH
+
+
+def _beta_value_gradient(system, P, warm, theta_set, rng):
+    """(β(θ'), the inner maximizer θ, the θ'-gradient of uᵀJv there) for each row of P; NaN rows overflow."""
+    n, d = P.shape
+    vals, args, grads = np.full(n, np.nan), np.full((n, d), np.nan), np.full((n, d), np.nan)
+    for sl in chunks(system, n, order=1):
+        R = rollout_derivatives(system, P[sl], order=1)
+        rows = np.flatnonzero(R.finite)
+        if not len(rows):
+            continue
+        v, th = _sup_rows(system, R, rows, "beta", theta_set, rng, first=None if warm is None else warm[sl][rows])
+        full = np.zeros((len(R.P), d))
+        full[rows] = th
+        J = R.jacobian(full)[rows]
+        _, W = np.linalg.eigh(np.swapaxes(J, 1, 2) @ J)  # the top singular pair, as top_singular
+        right = W[:, :, -1]
+        Jv = np.einsum("nij,nj->ni", J, right)
+        sigma = np.linalg.norm(Jv, axis=1)
+        left = np.where(sigma[:, None] > 0, Jv / np.where(sigma > 0, sigma, 1.0)[:, None], 0.0)
+        i = sl.start + rows
+        vals[i], args[i] = v, th
+        grads[i] = jacobian_form_gradient(system, P[sl][rows], th, left, right)[1]
+    return vals, args, grads
 
 
 def gradient_sup_at(system, thetas, theta_set: ThetaSet | None = None):

@@ -36,6 +36,9 @@ from ..problems.linear import STATE_LIMIT
 
 #: default memory (bytes) one batch of rollout derivatives may take; larger batches are chunked
 CHUNK_BYTES = 64 * 2 ** 20
+#: below this many bytes per row, :func:`jacobian_form_gradient` takes the full second-order recursion
+#: (its d² directions in a few large products beat the 2d + 1 directions in many small ones at small d)
+SECOND_ORDER_DIRECT_BYTES = 2 ** 20
 
 
 def refuse_custom_loss(system) -> None:
@@ -197,6 +200,64 @@ def rollout_derivatives(system, thetas, order: int = 1) -> RolloutDerivatives:
         return RolloutDerivatives(system, P, *moment_recursion(system, P, order))
     with np.errstate(over="ignore", invalid="ignore"):
         return _state_recursion(system, P, order)
+
+
+def second_order_direct(system) -> bool:
+    """Whether :func:`jacobian_form_gradient` takes ``order=2`` (noise, or :data:`SECOND_ORDER_DIRECT_BYTES`)."""
+    return getattr(system, "noisy", False) or rollout_bytes(system, 1, order=2) <= SECOND_ORDER_DIRECT_BYTES
+
+
+def jacobian_form_gradient(system, thetas, theta, u, v) -> tuple[np.ndarray, np.ndarray]:
+    """φ = uᵀJ(θ', θ)v and its gradient ∂φ/∂θ'_k = uᵀ(∂_kJ)v for each θ' (rows; θ, u, v one per row or shared).
+
+    J = ∂_{θ'}∇f_{θ'}(θ) (:meth:`RolloutDerivatives.jacobian`) and uᵀJv = 2 tr(Uᵀ(∂_vΓ θ − ∂_vC)) with
+    ∂_v = Σ_j v_j ∂_j, so only the derivatives along v and their first derivatives are needed: forward mode
+    with the 2d + 1 directions ∂_k s, w = ∂_v s and ∂_k w (w_{t+1} = M w_t + E_v s_t, E_v = BVᵀ;
+    ∂_k w_{t+1} = M ∂_k w_t + E_k w_t + E_v ∂_k s_t) instead of the d² of ``order=2`` — the θ'-gradient of
+    ‖J‖₂ = uᵀJv (top singular pair) at the cost of two first-order rollouts, in O(d·m) memory per row.
+    A system with noise (the moment recursion) and a small one (:data:`SECOND_ORDER_DIRECT_BYTES`) take
+    ``order=2`` and contract ∂_kJ instead (tested equal). Rows that pass the state limit are NaN.
+    """
+    P = check_batch(system, thetas)
+    n, m, p, d = len(P), system.m, system.p, system.dim
+    X, Uf, Vf = (np.broadcast_to(np.asarray(a, dtype=float).reshape(-1, d), (n, d)) for a in (theta, u, v))
+    if second_order_direct(system):
+        R = rollout_derivatives(system, P, order=2)
+        return (np.einsum("nl,nlj,nj->n", Uf, R.jacobian(X), Vf),
+                np.einsum("nl,nklj,nj->nk", Uf, R.jacobian_derivative(X), Vf))
+    U, V = Uf.reshape(n, m, p), Vf.reshape(n, m, p)
+    M = closed_loops(system, P)
+    MT = M.transpose(0, 2, 1)
+    B, K = system.B, system.K
+    Q = X.reshape(n, m, p) @ U.transpose(0, 2, 1)
+    Qs = Q + Q.transpose(0, 2, 1)  # the Γ terms: yᵀ(θUᵀ)x + xᵀ(θUᵀ)y for the pairs (x, y) of Σ x yᵀ
+    UK = U @ K  # the C terms: xᵀU(Kz) for the pairs (x, z) of Σ x (Kz)ᵀ
+    s = np.broadcast_to(system.s1, (n, m)).copy()
+    ds, w, dw = np.zeros((n, d, m)), np.zeros((n, m)), np.zeros((n, d, m))
+    phi, grad = np.zeros(n), np.zeros((n, d))
+    finite = np.ones(n, dtype=bool)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for t in range(system.steps):
+            ustar = s @ K.T + system.k
+            a_s = np.einsum("nab,nb->na", Qs, s) - np.einsum("naq,nq->na", U, ustar) \
+                - np.einsum("nba,nb->na", UK, s)  # multiplies w and ∂_k w
+            a_w = np.einsum("nab,nb->na", Qs, w) - np.einsum("nba,nb->na", UK, w) \
+                - np.einsum("nab,nb->na", UK, w)  # multiplies ∂_k s
+            phi += np.einsum("na,na->n", w, a_s)
+            grad += np.einsum("nka,na->nk", dw, a_s) + np.einsum("nka,na->nk", ds, a_w)
+            finite &= np.all(np.abs(s) < STATE_LIMIT, axis=1) & np.all(np.abs(w) < STATE_LIMIT, axis=1)
+            if t + 1 == system.steps:
+                break
+            Ev_ds = np.einsum("nki,niq->nkq", ds, V) @ B.T  # E_v ∂_k s = B Vᵀ ∂_k s
+            dw = dw @ MT + np.einsum("ni,aq->niqa", w, B).reshape(n, d, m) + Ev_ds
+            w = np.einsum("nab,nb->na", M, w) + np.einsum("ni,niq->nq", s, V) @ B.T
+            ds = ds @ MT + np.einsum("ni,aq->niqa", s, B).reshape(n, d, m)
+            s = np.einsum("nab,nb->na", M, s)
+    c = 2.0 * system.weight
+    phi, grad = c * phi, c * grad
+    finite &= np.isfinite(phi) & np.all(np.isfinite(grad), axis=1)
+    phi[~finite], grad[~finite] = np.nan, np.nan
+    return phi, grad
 
 
 def _finite_rows(*arrays) -> np.ndarray:
