@@ -538,7 +538,8 @@ def _tight(which: str, bound: float | None, witness: float | None, rel_tol: floa
 
 def certified_constants(system, rel_tol: float = 0.05, budget: dict | None = None,
                         witnesses: dict | None = None, boxes: dict | None = None,
-                        routes: tuple | None = None) -> dict[str, CertifiedBound]:
+                        routes: tuple | None = None,
+                        names: tuple = ("alpha", "gamma", "beta", "G")) -> dict[str, CertifiedBound]:
     """Certified bounds of α (lower) and γ, β, G (upper) over Θ, as {name: :class:`CertifiedBound`}.
 
     ``boxes`` (box budgets, default :func:`default_boxes`) and ``budget`` (safety-net seconds, default
@@ -546,7 +547,8 @@ def certified_constants(system, rel_tol: float = 0.05, budget: dict | None = Non
     restricts the routes of every constant (default all).
 
     ``witnesses`` maps constant names to attained values; its optional ``spectral_radius`` entry (an
-    attained ρ(A + Bθ'ᵀ)) lets the routes skip LMIs that cannot be feasible.
+    attained ρ(A + Bθ'ᵀ)) lets the routes skip LMIs that cannot be feasible. ``names`` chooses the
+    constants (default all four; they share the LMI certificates).
     """
     budget = {**DEFAULT_BUDGET, **(budget or {})}
     witnesses = witnesses or {}
@@ -556,4 +558,4 @@ def certified_constants(system, rel_tol: float = 0.05, budget: dict | None = Non
     boxes = boxes or {}
     return {k: certify_constant(system, k, rel_tol=rel_tol, time_limit=budget[k], max_boxes=boxes.get(k),
                                 witness=witnesses.get(k), cache=cache, routes=routes)
-            for k in ("alpha", "gamma", "beta", "G")}
+            for k in names}

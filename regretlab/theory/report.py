@@ -34,6 +34,8 @@ from .fixedpoint import (FixedPoint, FixedPointSearch, Modulus, contraction_modu
                          search_fixed_points)
 from .rollout import rollout_bytes
 
+#: the constants of Assumptions 1–4, in the order of the report
+NAMES = ("alpha", "gamma", "beta", "G")
 #: a witness must exceed a threshold by this relative margin to refute a condition
 REFUTE_MARGIN = 1e-9
 #: work (bytes of exact first derivatives of the rollout) the contraction modulus and the fixed-point search
@@ -228,25 +230,36 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes, jobs=1) 
     wit = {"alpha": num.alpha.value, "gamma": num.gamma.value, "beta": num.beta.value, "G": num.G.value,
            "spectral_radius": num.spectral_radius[1]}
 
-    def certified():
-        return certified_constants(system, rel_tol=rel_tol, budget=budget, witnesses=wit, boxes=boxes)
+    def certified(names=NAMES):
+        return certified_constants(system, rel_tol=rel_tol, budget=budget, witnesses=wit, boxes=boxes, names=names)
 
     child = None
-    if jobs > 1 and parallel.available():  # the certified constants in a child, the searches here
-        child = parallel.Forked(lambda: {k: asdict(v) for k, v in certified().items()})
+    if jobs > 1 and parallel.available():
+        # the certified constants in a child, the searches here; when Θ holds a loop with ρ ≥ 1 no robust
+        # LMI exists, the constants share nothing, and α, γ (the cheaper ones) are computed here too
+        rho = num.spectral_radius[1]
+        here = ("alpha", "gamma") if np.isfinite(rho) and rho >= 1 else ()
+        there = tuple(k for k in NAMES if k not in here)
+        child = parallel.Forked(lambda: {k: asdict(v) for k, v in certified(there).items()})
     else:
         cert = certified()
         secs["certified"] = time.perf_counter() - t
     try:
         spectral, modulus, search, failures = _searches(system, num, seed, secs)
+        if child is not None and here:
+            t = time.perf_counter()
+            mine = certified(here)
+            secs["certified " + ", ".join(here)] = time.perf_counter() - t
     except BaseException:
         if child is not None:
             child.cancel()
         raise
     if child is not None:
         t = time.perf_counter()
-        cert = _collected(child, certified)
+        theirs = _collected(child, lambda: certified(there))
         secs["certified (waited for, in parallel)"] = time.perf_counter() - t
+        both = {**(mine if here else {}), **theirs}
+        cert = {k: both[k] for k in NAMES}
 
     free = isinstance(system.theta_set, Free)
     constants = {k: _interval(system, k, getattr(num, k), cert[k], free) for k in ("alpha", "gamma", "beta", "G")}
