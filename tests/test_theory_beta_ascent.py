@@ -83,3 +83,19 @@ def test_numeric_constants_keep_the_ascended_beta_witness(monkeypatch):
     monkeypatch.setattr(constants, "BETA_ASCENT_STEPS", 0)  # the starts are evaluated, none moves
     without = constants.numeric_constants(s, n_samples=8, n_local=1).beta.value
     assert a.beta.value > 2 * without
+
+
+def test_spectral_radius_witness_is_attained_and_beats_the_samples():
+    """The largest ρ(A + Bθ'ᵀ) reported (after its vertex ascent from random vertices) is the spectral radius
+    of the closed loop at the θ' reported, computed here from the matrix itself, and at least every sample's."""
+    from regretlab.theory.pointwise import sample_theta_set
+    from regretlab.theory.rollout import spectral_radii
+
+    s = _ascent_case()
+    nc = constants.numeric_constants(s, n_samples=8, n_local=1)
+    x = nc.spectral_radius_at[1]
+    M = s.A + s.B @ x.reshape(s.m, s.p).T
+    assert nc.spectral_radius[1] == pytest.approx(np.max(np.abs(np.linalg.eigvals(M))), rel=1e-12)
+    assert s.theta_set.contains(x, tol=1e-12)
+    samples = sample_theta_set(s.theta_set, 8, np.random.default_rng(0), around=s.theta1)
+    assert nc.spectral_radius[1] >= np.max(spectral_radii(s, samples))

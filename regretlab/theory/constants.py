@@ -29,8 +29,8 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..sets import Ball, Box, Free, ThetaSet
-from .pointwise import (HEAVY_EVALUATION, _grad_sup_one, _jac_sup_one, _sup_over_theta, ascend_beta, enumerable,
-                        hessian_extremes, sample_theta_set, top_singular)
+from .pointwise import (HEAVY_EVALUATION, _grad_sup_one, _jac_sup_one, _sup_over_theta, _vertex_ascent,
+                        ascend_beta, enumerable, hessian_extremes, sample_theta_set, top_singular)
 from .rollout import (jacobian_form_gradient, rollout_bytes, rollout_derivatives, second_order_direct,
                       spectral_radii, spectral_radius_gradient)
 
@@ -40,6 +40,8 @@ SECOND_ORDER_BYTES = 256 * 2 ** 20
 BETA_ASCENT_WORK = 2 ** 28
 #: steps of each start of that ascent (it settles in 2–5 steps on the issue-8 generator's systems)
 BETA_ASCENT_STEPS = 8
+#: work (≈ flops of m × m eigendecompositions) of the vertex ascent of ρ(A + Bθ'ᵀ) from random vertices
+RHO_ASCENT_WORK = 2e7
 
 
 @dataclass
@@ -272,6 +274,15 @@ def _ascend_beta_from_samples(system, samples, current, rng):
     return float(vals[i]), X[i], TH[i]
 
 
+def _ascend_rho_from_samples(system, samples, current):
+    """The largest ρ(A + Bθ'ᵀ) found and its θ' after the vertex ascent θ' ← argmax_Θ ∇ρᵀθ' from the first
+    samples after the centre (as many as :data:`RHO_ASCENT_WORK` allows at 20 steps of 2 eigendecompositions
+    of m × m each, 1 to 64); ``current`` where none beats it."""
+    starts = samples[1:1 + int(np.clip(RHO_ASCENT_WORK // (40 * system.m ** 3), 1, 64))]
+    val, x = _vertex_ascent(_rho_value_grad(system, 1.0), system.theta_set, starts, max_steps=20)
+    return (float(val), np.asarray(x, dtype=float)) if np.isfinite(val) and val > current[0] else current
+
+
 def default_samples(system) -> int:
     """Random points of Θ for the witnesses: 200 for small systems, fewer as a rollout costs more."""
     cost = rollout_bytes(system, 1, order=1)
@@ -342,6 +353,8 @@ def numeric_constants(system, n_samples: int | None = None, n_local: int = 3, se
     r_lo, r_lo_x = _polish(_rho_value_grad(system, -1.0), samples, rho, theta_set, 1, maximize=False,
                            max_evals=evals)
     r_hi, r_hi_x = _polish(_rho_value_grad(system, 1.0), samples, rho, theta_set, n_local, max_evals=evals)
+    if not (isinstance(theta_set, Free) or enumerable(theta_set)):  # as β's below: random vertices, other basins
+        r_hi, r_hi_x = _ascend_rho_from_samples(system, samples, (r_hi, r_hi_x))
     # β and G need a sup over θ per sample: fewer samples (the centre, vertices first, then random)
     few = samples[: max(8, min(len(samples), int(np.ceil(len(samples) / 4))))]
     if rollout_bytes(system, 1, order=1) > HEAVY_EVALUATION:
