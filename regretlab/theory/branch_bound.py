@@ -25,7 +25,8 @@ exactly instead of entrywise.
 
 The branch and bound refines the boxes with the largest upper bounds (in batches), bisecting each
 along the side of largest smear r_k·|∂_k q(X)| (the side that accounts for most of its centred form's
-spread), until the certified bound is within ``rel_tol`` of the best value attained at a box centre,
+spread) — along its j sides of largest smear at once while fewer boxes than a batch are split
+(:func:`split_depth`: a round costs about the same for one box as for a batch) — until the certified bound is within ``rel_tol`` of the best value attained at a box centre,
 or the box budget runs out (work, not seconds: the result depends on the inputs only) — the bound is
 valid at every stage, only its tightness improves.
 A ball Θ is covered by its bounding box, dropping boxes that miss the ball. The cost of a box grows
