@@ -193,3 +193,21 @@ def test_boundary_fixed_point_of_the_projected_map():
     assert p.theta[0] == -1.7 and p.residual < 1e-12 and p.merit < 1e-12
     run = banach(s, tol=1e-12)
     np.testing.assert_allclose(run.theta, p.theta, atol=1e-9)
+
+
+def test_batched_moduli_are_the_one_point_values_in_one_batch_and_in_chunks(monkeypatch):
+    """fixedpoint.moduli (one batched rollout per memory-sized chunk, what contraction_modulus and its
+    finite differences evaluate) gives exactly modulus_at's value at every point,
+    whether the batch is one chunk or chunks of 3 rows; with unstable loops in Θ and active constraints."""
+    import regretlab.theory.fixedpoint as fp
+    from regretlab.theory import rollout
+    from regretlab.theory.pointwise import sample_theta_set
+
+    s = LinearSystem([[1.05, 0.2], [0.0, 0.7]], [[0.4], [0.3]], [[-0.5, 0.1]], [1.0, -0.5], 12, alpha=0.05,
+                     theta_set=Box([-1.5, -1.0], [0.5, 1.0]), theta1=[-0.5, 0.1])
+    P = np.vstack([sample_theta_set(s.theta_set, 20, np.random.default_rng(0)), s.theta_set.vertices()])
+    one = np.array([fp.modulus_at(s, th) for th in P])
+    assert np.array_equal(fp.moduli(s, P), one)
+    monkeypatch.setattr(fp, "chunks", lambda system, n, order=1: rollout.chunks(
+        system, n, order, budget=3 * rollout.rollout_bytes(system, 1, order)))
+    assert np.array_equal(fp.moduli(s, P), one)

@@ -35,7 +35,7 @@ from ..problems.linear import LinearSystem
 from ..sets import Ball, Box, Free
 from .constants import extremize
 from .pointwise import sample_theta_set
-from .rollout import rollout_derivatives
+from .rollout import chunks, rollout_derivatives
 
 #: errors that make one F or J_F evaluation fail without making the search fail
 EVAL_ERRORS = (RolloutOverflowError, np.linalg.LinAlgError, FloatingPointError)
@@ -149,25 +149,31 @@ def modulus_at(problem, theta_gen) -> float:
 def moduli(problem, P) -> np.ndarray:
     """‖J_F(θ')‖₂ (:func:`modulus_at`) for each row of ``P``, NaN where F or J_F cannot be evaluated.
 
-    For a :class:`LinearSystem` with the ridge loss the derivatives of all rows' rollouts come from one
-    batched :func:`~regretlab.theory.rollout.rollout_derivatives` (the per-θ' rollout is what one
-    evaluation costs at small d); each row's value is the one :func:`modulus_at` computes.
+    For a :class:`LinearSystem` with the ridge loss the derivatives of the rows' rollouts come from
+    batched :func:`~regretlab.theory.rollout.rollout_derivatives` calls (chunks of bounded memory,
+    :func:`~regretlab.theory.rollout.chunks`; the per-θ' rollout is what one evaluation costs at small d);
+    each row's value is the one :func:`modulus_at` computes.
     """
     P = np.atleast_2d(np.asarray(P, dtype=float))
     out = np.full(len(P), np.nan)
-    R = rollout_derivatives(problem, P) if isinstance(problem, LinearSystem) and problem.loss is None else None
-    for i, th in enumerate(P):
-        try:
-            if R is None:
+    if not (isinstance(problem, LinearSystem) and problem.loss is None):
+        for i, th in enumerate(P):
+            try:
                 out[i] = modulus_at(problem, th)
+            except (*EVAL_ERRORS, ValueError):
                 continue
-            if not R.finite[i]:
+        return out
+    for part in chunks(problem, len(P), order=1):
+        R = rollout_derivatives(problem, P[part])
+        for j, i in enumerate(range(len(P))[part]):
+            if not R.finite[j]:
                 continue  # the rollout overflows (gradient_jacobian raises RolloutOverflowError)
-            row = R.row(i)
-            JF = best_response_jacobian(problem, th, gradient_jac=lambda x: row.jacobian(x)[0])
-            out[i] = float(np.linalg.norm(JF, 2))
-        except (*EVAL_ERRORS, ValueError):
-            continue
+            row = R.row(j)
+            try:
+                JF = best_response_jacobian(problem, P[i], gradient_jac=lambda x: row.jacobian(x)[0])
+                out[i] = float(np.linalg.norm(JF, 2))
+            except (*EVAL_ERRORS, ValueError):
+                continue
     return out
 
 
