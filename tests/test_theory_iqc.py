@@ -134,3 +134,28 @@ def test_noisy_gramian_bounds_the_expected_statistics():
             total += Pt
             Pt = M @ Pt @ M.T + s.noise.W
         assert np.linalg.eigvalsh(total)[-1] <= cert.value and np.trace(total) <= cert.trace
+
+
+def test_first_order_solver_path_gives_verified_sound_gramians(monkeypatch):
+    """Large Gramian LMIs go to SCS with margins on S, P and X_b; forced here on a small random system."""
+    monkeypatch.setattr(iqc, "CLARABEL_MAX_ORDER", 0)
+    s = random_system(np.random.default_rng(3), 2, 1, steps=15, width=0.03)
+    unc = lmi.closed_loop_uncertainty(s, structure="entries")
+    X1 = np.outer(s.s1, s.s1)
+    assert iqc.solver_for(iqc.transposed_loop(unc).sizes[-1], "gramian") == "SCS"
+    cert = iqc.gramian_certificate(unc, X1)
+    assert cert.verified, cert.status
+    attained = max(np.linalg.eigvalsh(_gramian(M, X1, 400))[-1] for M in closed_loops(s, _vertices_and_points(s, 20)))
+    assert attained <= cert.value <= 1.01 * lmi.gramian_certificate(unc, X1).lam_max[0]
+
+
+@pytest.mark.slow
+def test_d48_gramian_by_scs_is_verified_and_tighter_than_the_lmi():
+    """d = 48 (order 112, SCS): λ 28.76 verified vs the LMI's 39.7 and the attained 19.57 (sign ascent over vertices)."""
+    from theory_checks._common import scaling_system
+
+    s = scaling_system(12, 4)
+    unc = lmi.closed_loop_uncertainty(s, structure="entries")
+    cert = iqc.gramian_certificate(unc, np.outer(s.s1, s.s1))
+    assert cert.verified, cert.status
+    assert 19.56 <= cert.value <= 30.0

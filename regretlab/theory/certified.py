@@ -238,12 +238,6 @@ def _gain(system, lmi_seconds: float, cache: dict):
     return _certificate(cache, "gain", lmi_seconds, attempt)
 
 
-def _iqc_seconds(order: int) -> float:
-    """Rough solve time of an IQC LMI of this order (as :func:`_lmi_seconds`; measured 395 s CPU at order 124)."""
-    n = order * (order + 1) / 2
-    return 2.5e-9 * n ** 3
-
-
 def _iqc_attempt(system, transposed: bool, solve):
     """(order, bytes, seconds, solve) of an IQC LMI over the "entries" structure (:mod:`.iqc`)."""
     unc = lmi.closed_loop_uncertainty(system, structure="entries")
@@ -253,7 +247,8 @@ def _iqc_attempt(system, transposed: bool, solve):
     order = iqc.loop_order(unc, inputs, transposed)
     state = order - len(unc.L) - inputs
     unknowns = state * (state + 1) // 2 + 4 * len(unc.L) + 1
-    return order, 8 * order ** 2 * unknowns, _iqc_seconds(order), lambda: solve(unc)
+    return order, 8 * order ** 2 * unknowns, iqc.solve_seconds(order, "gramian" if transposed else "gain"), \
+        lambda: solve(unc)
 
 
 def _iqc_gramian(system, lmi_seconds: float, cache: dict):

@@ -55,6 +55,26 @@ from .intervals import MR, U, einsum, sym_eig_bounds
 
 #: the number of taps k of the FIR multipliers (k = 1 halves the d = 48 gain's overestimate; k = 2 adds little)
 TAPS = 1
+#: LMIs up to this order go to Clarabel (interior point: its cost grows like order⁶, 395 s CPU at order 124);
+#: larger Gramians go to SCS (first order: 26 s CPU at order 112, eps 1e-5), made verifiable by margins. The
+#: gain's larger LMIs stay with Clarabel (so, by the time budget, unsolved): SCS came back violated there
+#: (d48, order 124: 44 s, violated by 0.17 with the input scaled near the nominal gain; 109 s, by 0.004 near the
+#: robust gain).
+CLARABEL_MAX_ORDER = 64
+#: SCS's tolerance and its relative margin on S, P and X_b (its residuals are ~eps in every cone)
+SCS_EPS, SCS_MARGIN = 1e-5, 1e-3
+
+
+def solver_for(order: int, kind: str) -> str:
+    """The solver an IQC LMI of this order and kind ("gain" or "gramian") goes to."""
+    return "CLARABEL" if order <= CLARABEL_MAX_ORDER or kind == "gain" else "SCS"
+
+
+def solve_seconds(order: int, kind: str) -> float:
+    """A rough solve time (CPU s) of an IQC LMI of this order, by its solver (measured at d = 8 … 48)."""
+    if solver_for(order, kind) == "CLARABEL":
+        return 2.5e-9 * (order * (order + 1) / 2) ** 3
+    return 1.65e-7 * order ** 4
 
 
 @dataclass
@@ -164,9 +184,11 @@ def _solve(loop: Loop, supply: np.ndarray, kind: str, margin: float, scale: floa
     Xr = cp.bmat([[block(i, j, r2) for j in range(k + 1)] for i in range(k + 1)])
     Xp = cp.bmat([[block(i, j) for j in range(k + 1)] for i in range(k + 1)])
     S = F.T @ P @ F - E.T @ P @ E + Z.T @ Xr @ Z - W.T @ Xp @ W
-    cons = [P >> 0]
+    inner = margin * scale if solver == "SCS" else 0.0  # a first-order solution violates every cone a little
+    cons = [P >> inner * np.eye(nxi)]
     for b in range(nb):
-        cons.append(cp.bmat([[xs[min(i, j), max(i, j)][b] for j in range(k + 1)] for i in range(k + 1)]) >> 0)
+        cons.append(cp.bmat([[xs[min(i, j), max(i, j)][b] for j in range(k + 1)] for i in range(k + 1)])
+                    >> inner * np.eye(k + 1))
     if k:
         zero = np.zeros((nb, nb))
         G = cp.bmat([[zero if i == j else (cp.diag(gs[i, j]) if i < j else -cp.diag(gs[j, i]))
@@ -244,10 +266,11 @@ def _solve_and_verify(loop: Loop, supply, kind: str, retries: int = 2):
     """Solve, repair tiny negative eigenvalues of P and X_b, verify; retry with a larger margin if violated."""
     sup_mid = supply.mid if isinstance(supply, MR) else np.asarray(supply, dtype=float)
     scale = max(1.0, float(np.abs(sup_mid).max()))
-    margin = lmi.MARGIN
+    solver = solver_for(loop.sizes[-1], kind)
+    margin = lmi.MARGIN if solver == "CLARABEL" else SCS_MARGIN
     status, v = "not solved", float("inf")
     for _ in range(retries + 1):
-        sol, status = _solve(loop, sup_mid, kind, margin, scale)
+        sol, status = _solve(loop, sup_mid, kind, margin, scale, solver, SCS_EPS)
         if sol is None:
             return None, status
         P, X, G, obj = sol
@@ -261,6 +284,8 @@ def _solve_and_verify(loop: Loop, supply, kind: str, retries: int = 2):
         v = violation(loop, supply, P, X, G, g2)
         if v <= 0.0:
             return (P, X, G, g2), status
+        if solver == "SCS":
+            break  # another first-order solve costs as much again; the route reports the failure
         margin = max(10.0 * v / scale, 100.0 * margin)
     return None, f"{status} (violated by {v:.2g})"
 
