@@ -105,11 +105,10 @@ def test_one_tap_is_strictly_tighter_than_the_constant_multipliers():
 def test_verification_rejects_perturbed_certificates():
     s = _non_normal()
     unc = lmi.closed_loop_uncertainty(s, structure="entries")
-    loop = iqc.primal_loop(unc, s.B, 1)
-    sol, status = iqc._solve_and_verify(loop, np.eye(s.m), "gain")
+    loop, supply, _ = iqc.gain_loop(s, unc, 1)
+    sol, status = iqc._solve_and_verify(loop, supply, "gain")
     assert sol is not None, status
     P, X, G, g2 = sol
-    supply = np.eye(s.m)
     assert iqc.violation(loop, supply, P, X, G, g2) <= 0
     assert iqc.violation(loop, supply, P, X, G, 0.9 * g2) > 0          # a smaller gain does not hold
     assert iqc.violation(loop, supply, P, 0 * X, 0 * G, g2) > 0        # nor without the multipliers
@@ -118,7 +117,7 @@ def test_verification_rejects_perturbed_certificates():
     bad_X[0] -= (np.linalg.eigvalsh(X[0])[-1] + 1.0) * np.eye(2)
     assert iqc.violation(loop, supply, P, bad_X, G, g2) > 0            # X_b not PSD
     wider = lmi.closed_loop_uncertainty(_non_normal(3.0), structure="entries")
-    assert iqc.violation(iqc.primal_loop(wider, s.B, 1), supply, P, X, G, g2) > 0  # a larger box
+    assert iqc.violation(iqc.gain_loop(s, wider, 1)[0], supply, P, X, G, g2) > 0  # a larger box
 
 
 def test_noisy_gramian_bounds_the_expected_statistics():
@@ -136,22 +135,26 @@ def test_noisy_gramian_bounds_the_expected_statistics():
         assert np.linalg.eigvalsh(total)[-1] <= cert.value and np.trace(total) <= cert.trace
 
 
-def test_first_order_solver_path_gives_verified_sound_gramians(monkeypatch):
-    """Large Gramian LMIs go to SCS with margins on S, P and X_b; forced here on a small random system."""
+def test_first_order_solver_path_gives_verified_sound_certificates(monkeypatch):
+    """Large LMIs go to SCS with margins on S, P and X_b; forced here on a small random system."""
     monkeypatch.setattr(iqc, "CLARABEL_MAX_ORDER", 0)
     s = random_system(np.random.default_rng(3), 2, 1, steps=15, width=0.03)
     unc = lmi.closed_loop_uncertainty(s, structure="entries")
     X1 = np.outer(s.s1, s.s1)
-    assert iqc.solver_for(iqc.transposed_loop(unc).sizes[-1], "gramian") == "SCS"
+    assert iqc.solver_for(iqc.transposed_loop(unc).sizes[-1]) == "SCS"
     cert = iqc.gramian_certificate(unc, X1)
     assert cert.verified, cert.status
     attained = max(np.linalg.eigvalsh(_gramian(M, X1, 400))[-1] for M in closed_loops(s, _vertices_and_points(s, 20)))
     assert attained <= cert.value <= 1.01 * lmi.gramian_certificate(unc, X1).lam_max[0]
+    gain = iqc.gain_certificate(s, unc)
+    assert gain.verified, gain.status
+    assert max(_finite_gain(M, s.B, 20) for M in closed_loops(s, _vertices_and_points(s, 20))) <= gain.value
 
 
 @pytest.mark.slow
-def test_d48_gramian_by_scs_is_verified_and_tighter_than_the_lmi():
-    """d = 48 (order 112, SCS): λ 28.76 verified vs the LMI's 39.7 and the attained 19.57 (sign ascent over vertices)."""
+def test_d48_certificates_by_scs_are_verified_and_tighter_than_the_lmis():
+    """d = 48 (orders 112/124, SCS): λ 28.76 and gain 36.6 verified vs the LMIs' 39.7 / 56.9 and the attained
+    19.57 / 26.04 (the witness helper's sign ascent over Θ's vertices)."""
     from theory_checks._common import scaling_system
 
     s = scaling_system(12, 4)
@@ -159,3 +162,6 @@ def test_d48_gramian_by_scs_is_verified_and_tighter_than_the_lmi():
     cert = iqc.gramian_certificate(unc, np.outer(s.s1, s.s1))
     assert cert.verified, cert.status
     assert 19.56 <= cert.value <= 30.0
+    gain = iqc.gain_certificate(s, unc)
+    assert gain.verified, gain.status
+    assert 26.0 <= gain.value <= 40.0

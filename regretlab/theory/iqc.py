@@ -25,8 +25,10 @@ with η_t = (ξ_t, w_t, u_t), and the single LMI in (P, X_b, G_b)
 for V(ξ) = ξᵀPξ ≥ 0. Along a true rollout the multiplier terms are ≥ 0 and = 0, so summing over
 t = 1..N gives Σ_t η_tᵀQη_t ≤ V(ξ_1) − V(ξ_{N+1}) ≤ V(ξ_1), with ξ_1 = (x_1, 0, …, 0). Two uses:
 
-* :func:`gain_certificate`: Q = ‖x‖² − g²‖u‖², x_1 = 0: Σ_t ‖x_t‖² ≤ g² Σ_t ‖u_t‖² for x⁺ = M(θ')x + Bu,
-  every N and every constant θ' in the box (the gain of :func:`regretlab.theory.lmi.gain_certificate`);
+* :func:`gain_certificate`: on the transposed loop u⁺ = M(θ')ᵀu + v (channels as below), Q = ‖Bᵀu‖² − g²‖v‖²,
+  u_1 = 0: Σ_t ‖Bᵀu_t‖² ≤ g² Σ_t ‖v_t‖² for every N. Its N-step input–output matrix is J T_Nᵀ J (J reverses
+  time) for T_N that of x⁺ = M(θ')x + Bu, x_1 = 0, y = x, so both have the same norm: Σ_t ‖x_t‖² ≤ g² Σ_t ‖u_t‖²
+  for every N and every constant θ' in the box (the gain of :func:`regretlab.theory.lmi.gain_certificate`);
 * :func:`gramian_certificate`: the transposed loop u_{t+1} = M(θ')ᵀu_t (channels z^b = L_bᵀu, entering
   through R_bᵀ), Q = uᵀX₁u, u_1 = v: vᵀ(Σ_{t≤N} Φ_t X₁ Φ_tᵀ)v ≤ vᵀP_xx v with Φ_t = M(θ')^{t−1}, so
   Σ_t s_t s_tᵀ ⪯ P_xx (X₁ = s_1s_1ᵀ, or P_1 + (N − 1)W with noise, as in :mod:`.lmi`).
@@ -55,24 +57,23 @@ from .intervals import MR, U, einsum, sym_eig_bounds
 
 #: the number of taps k of the FIR multipliers (k = 1 halves the d = 48 gain's overestimate; k = 2 adds little)
 TAPS = 1
-#: LMIs up to this order go to Clarabel (interior point: its cost grows like order⁶, 395 s CPU at order 124);
-#: larger Gramians go to SCS (first order: 26 s CPU at order 112, eps 1e-5), made verifiable by margins. The
-#: gain's larger LMIs stay with Clarabel (so, by the time budget, unsolved): SCS came back violated there
-#: (d48, order 124: 44 s, violated by 0.17 with the input scaled near the nominal gain; 109 s, by 0.004 near the
-#: robust gain).
+#: LMIs up to this order go to Clarabel (interior point: its cost grows like order⁶, 395 s CPU at d48's order
+#: 124), larger ones to SCS (first order, eps 1e-5: 26 s CPU for d48's Gramian, 12 s for its gain), made
+#: verifiable by margins
 CLARABEL_MAX_ORDER = 64
-#: SCS's tolerance and its relative margin on S, P and X_b (its residuals are ~eps in every cone)
-SCS_EPS, SCS_MARGIN = 1e-5, 1e-3
+#: SCS's tolerance and its relative margin on S, P and X_b (its residuals are ~eps in every cone; d48's gain
+#: was violated by 0.0053 at margin 1e-3·7.26, verified at 3e-3)
+SCS_EPS, SCS_MARGIN = 1e-5, 3e-3
 
 
-def solver_for(order: int, kind: str) -> str:
-    """The solver an IQC LMI of this order and kind ("gain" or "gramian") goes to."""
-    return "CLARABEL" if order <= CLARABEL_MAX_ORDER or kind == "gain" else "SCS"
+def solver_for(order: int) -> str:
+    """The solver an IQC LMI of this order goes to."""
+    return "CLARABEL" if order <= CLARABEL_MAX_ORDER else "SCS"
 
 
-def solve_seconds(order: int, kind: str) -> float:
+def solve_seconds(order: int) -> float:
     """A rough solve time (CPU s) of an IQC LMI of this order, by its solver (measured at d = 8 … 48)."""
-    if solver_for(order, kind) == "CLARABEL":
+    if solver_for(order) == "CLARABEL":
         return 2.5e-9 * (order * (order + 1) / 2) ** 3
     return 1.65e-7 * order ** 4
 
@@ -113,15 +114,19 @@ def scalar_channels(unc: lmi.Uncertainty) -> bool:
     return all(L.shape[1] == 1 and R.shape[0] == 1 for L, R in zip(unc.L, unc.R))
 
 
-def primal_loop(unc: lmi.Uncertainty, Bu: np.ndarray, taps: int = TAPS) -> Loop:
-    """The loop of M(θ') with input matrix ``Bu``."""
-    return Loop(unc.Ac, np.hstack(unc.L), np.vstack(unc.R), np.asarray(unc.r, dtype=float), Bu, taps)
-
-
-def transposed_loop(unc: lmi.Uncertainty, taps: int = TAPS) -> Loop:
-    """The loop of M(θ')ᵀ = M_cᵀ + Σ_b R_bᵀ δ_b L_bᵀ, without input."""
+def transposed_loop(unc: lmi.Uncertainty, taps: int = TAPS, Bu: np.ndarray | None = None) -> Loop:
+    """The loop of M(θ')ᵀ = M_cᵀ + Σ_b R_bᵀ δ_b L_bᵀ, with input matrix ``Bu`` (default none)."""
+    Bu = np.zeros((unc.n, 0)) if Bu is None else Bu
     return Loop(MR(unc.Ac.mid.T, unc.Ac.rad.T), np.hstack([R.T for R in unc.R]), np.vstack([L.T for L in unc.L]),
-                np.asarray(unc.r, dtype=float), np.zeros((unc.n, 0)), taps)
+                np.asarray(unc.r, dtype=float), Bu, taps)
+
+
+def gain_loop(system, unc: lmi.Uncertainty, taps: int = TAPS):
+    """(loop, supply's x-block BBᵀ enclosed, σ) of the gain's LMI: u⁺ = Mᵀu + v/σ, σ a power of 2 near the
+    nominal gain (so that g²/σ² is of order one and 1/σ, σ·g exact)."""
+    sigma = float(2.0 ** np.round(np.log2(max(lmi.nominal_gain(unc.Ac.mid, system.B), 1e-12))))
+    loop = transposed_loop(unc, taps, np.eye(unc.n) / sigma)
+    return loop, einsum("aq,bq->ab", system.B, system.B, system.p), sigma
 
 
 def _matrices(loop: Loop, mid: bool = True):
@@ -263,13 +268,14 @@ def violation(loop: Loop, supply, P: np.ndarray, X: np.ndarray, G: np.ndarray, g
 
 
 def _solve_and_verify(loop: Loop, supply, kind: str, retries: int = 2):
-    """Solve, repair tiny negative eigenvalues of P and X_b, verify; retry with a larger margin if violated."""
+    """Solve, repair tiny negative eigenvalues of P and X_b, verify; retry with a larger margin if violated
+    (SCS: once, its solves are the expensive ones)."""
     sup_mid = supply.mid if isinstance(supply, MR) else np.asarray(supply, dtype=float)
     scale = max(1.0, float(np.abs(sup_mid).max()))
-    solver = solver_for(loop.sizes[-1], kind)
+    solver = solver_for(loop.sizes[-1])
     margin = lmi.MARGIN if solver == "CLARABEL" else SCS_MARGIN
     status, v = "not solved", float("inf")
-    for _ in range(retries + 1):
+    for attempt in range(retries + 1):
         sol, status = _solve(loop, sup_mid, kind, margin, scale, solver, SCS_EPS)
         if sol is None:
             return None, status
@@ -284,9 +290,9 @@ def _solve_and_verify(loop: Loop, supply, kind: str, retries: int = 2):
         v = violation(loop, supply, P, X, G, g2)
         if v <= 0.0:
             return (P, X, G, g2), status
-        if solver == "SCS":
-            break  # another first-order solve costs as much again; the route reports the failure
-        margin = max(10.0 * v / scale, 100.0 * margin)
+        if solver == "SCS" and attempt == retries - 1:
+            break  # a third first-order solve would cost as much again: the route reports the failure
+        margin = max(10.0 * v / scale, (3.0 if solver == "SCS" else 100.0) * margin)
     return None, f"{status} (violated by {v:.2g})"
 
 
@@ -306,11 +312,9 @@ class IQCCertificate:
 def gain_certificate(system, unc: lmi.Uncertainty, taps: int = TAPS) -> IQCCertificate:
     """The robust ℓ2 gain from u to x of x⁺ = M(θ')x + Bu, θ' constant in the box (module docstring)."""
     t0 = time.perf_counter()
-    # the input scaled by σ ≈ the nominal gain (a power of 2: exact), so that g²/σ² is of order one
-    sigma = float(2.0 ** np.round(np.log2(max(lmi.nominal_gain(unc.Ac.mid, system.B), 1e-12))))
-    loop = primal_loop(unc, system.B / sigma, taps)
+    loop, supply, sigma = gain_loop(system, unc, taps)
     order = loop.sizes[-1]
-    sol, status = _solve_and_verify(loop, np.eye(unc.n), "gain")
+    sol, status = _solve_and_verify(loop, supply, "gain")
     if sol is None:
         return IQCCertificate(None, None, False, f"{status}, not verified", time.perf_counter() - t0, order)
     g = float(np.nextafter(np.sqrt(sol[3]) * (1 + 4 * U), np.inf)) * sigma
