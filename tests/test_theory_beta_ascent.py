@@ -69,12 +69,23 @@ def test_ascent_finds_the_enumerated_maximum_over_vertices():
     assert np.max(vals) == pytest.approx(best, rel=1e-12)
 
 
-def test_numeric_constants_keep_the_ascended_beta_witness(monkeypatch):
+def test_numeric_constants_keep_the_ascended_witnesses(monkeypatch):
     """Beyond enumeration the β witness comes out of the θ'-ascent when it beats the sampling and the local
     polish (here 8 samples: 18.6 without the ascent, 544 with it — what 200 samples find): attained at the
-    (θ', θ) reported and identical in two runs."""
+    (θ', θ) reported and identical in two runs. The largest ρ(A + Bθ'ᵀ) reported (after its own vertex
+    ascent) is the spectral radius of the closed loop at the θ' reported, computed here from the matrix
+    itself, and at least every sample's."""
+    from regretlab.theory.pointwise import sample_theta_set
+    from regretlab.theory.rollout import spectral_radii
+
     s = _ascent_case()
     a, b = (constants.numeric_constants(s, n_samples=8, n_local=1) for _ in range(2))
+    x = a.spectral_radius_at[1]
+    M = s.A + s.B @ x.reshape(s.m, s.p).T
+    assert a.spectral_radius[1] == pytest.approx(np.max(np.abs(np.linalg.eigvals(M))), rel=1e-12)
+    assert s.theta_set.contains(x, tol=1e-12)
+    samples = sample_theta_set(s.theta_set, 8, np.random.default_rng(0), around=s.theta1)
+    assert a.spectral_radius[1] >= np.max(spectral_radii(s, samples))
     assert a.beta.value == b.beta.value
     np.testing.assert_array_equal(a.beta.theta_gen, b.beta.theta_gen)
     np.testing.assert_array_equal(a.beta.theta, b.beta.theta)
@@ -84,18 +95,3 @@ def test_numeric_constants_keep_the_ascended_beta_witness(monkeypatch):
     without = constants.numeric_constants(s, n_samples=8, n_local=1).beta.value
     assert a.beta.value > 2 * without
 
-
-def test_spectral_radius_witness_is_attained_and_beats_the_samples():
-    """The largest ρ(A + Bθ'ᵀ) reported (after its vertex ascent from random vertices) is the spectral radius
-    of the closed loop at the θ' reported, computed here from the matrix itself, and at least every sample's."""
-    from regretlab.theory.pointwise import sample_theta_set
-    from regretlab.theory.rollout import spectral_radii
-
-    s = _ascent_case()
-    nc = constants.numeric_constants(s, n_samples=8, n_local=1)
-    x = nc.spectral_radius_at[1]
-    M = s.A + s.B @ x.reshape(s.m, s.p).T
-    assert nc.spectral_radius[1] == pytest.approx(np.max(np.abs(np.linalg.eigvals(M))), rel=1e-12)
-    assert s.theta_set.contains(x, tol=1e-12)
-    samples = sample_theta_set(s.theta_set, 8, np.random.default_rng(0), around=s.theta1)
-    assert nc.spectral_radius[1] >= np.max(spectral_radii(s, samples))
