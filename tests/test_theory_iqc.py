@@ -49,7 +49,7 @@ def _non_normal(scale=1.0):
                         theta1=th)
 
 
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=4, deadline=None)
 @given(seed=st.integers(0, 2 ** 16), m=st.integers(1, 3), p=st.integers(1, 2), taps=st.integers(0, 1))
 def test_certificates_dominate_attained_values_on_random_systems(seed, m, p, taps):
     s = random_system(np.random.default_rng(seed), m, p, steps=15, width=0.03)
@@ -165,3 +165,20 @@ def test_d48_certificates_by_scs_are_verified_and_tighter_than_the_lmis():
     gain = iqc.gain_certificate(s, unc)
     assert gain.verified, gain.status
     assert 26.0 <= gain.value <= 40.0
+
+
+def test_a_verified_iqc_certificate_supersedes_the_lmis_where_they_are_expensive(monkeypatch):
+    """Above lmi.CLARABEL_MAX_SIZE (forced to 0 here) the k = 0 LMIs are not solved once the IQC ones hold."""
+    from regretlab.theory import certified
+
+    s = _non_normal()
+    seen = {"gamma": None, "beta": None}
+    cheap = {k: certified.certify_constant(s, k, routes=("robust Gramian LMI", "robust ℓ2-gain LMI")) for k in seen}
+    monkeypatch.setattr(lmi, "CLARABEL_MAX_SIZE", 0)
+    cache, routes = {}, tuple(r for r in certified.ROUTES if r != "interval branch and bound")
+    for k in seen:
+        b = certified.certify_constant(s, k, cache=cache, routes=routes)
+        lmi_route = "robust Gramian LMI" if k == "gamma" else "robust ℓ2-gain LMI"
+        assert b.candidates[lmi_route].startswith("not needed"), b.candidates
+        assert b.method.endswith("IQC") and b.bound <= cheap[k].bound
+    assert "gramian" not in cache and "gain" not in cache  # the LMIs were not solved

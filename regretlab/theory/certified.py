@@ -304,12 +304,17 @@ def _lmi_bounds(system, which: str, cache: dict, lmi_seconds: float = LMI_SECOND
     if rho is not None and rho >= 1:
         why = f"Θ contains a closed loop with ρ(A + Bθ'ᵀ) = {rho:.4g} ≥ 1: no robust Gramian exists"
         return {k: why for k in names if (k in GRAMIAN_ROUTES) == (which != "beta")}
-    g = _gramian(system, lmi_seconds, cache)
     wants_ig = "robust Gramian IQC" in names if which != "beta" else "robust ℓ2-gain IQC" in names
     ig = _iqc_gramian(system, lmi_seconds, cache) if wants_ig else None
+    # where the LMIs go to SCS (order > lmi.CLARABEL_MAX_SIZE), a verified IQC certificate supersedes them:
+    # its multipliers include theirs (k = 0), and at d48 they cost 34 s CPU for bounds 1.4–1.6× the IQC's
+    large = lmi.closed_loop_uncertainty(system).size > lmi.CLARABEL_MAX_SIZE
+    superseded = "not needed: the IQC certificate (whose multipliers include this LMI's) holds"
+    g = None if (ig is not None and large) else _gramian(system, lmi_seconds, cache)
+    gramian_why = superseded if (ig is not None and large) else cache.get("gramian_why", "")
     if which in ("gamma", "G"):
         if "robust Gramian LMI" in names:
-            out["robust Gramian LMI"] = cache.get("gramian_why", "") if g is None else \
+            out["robust Gramian LMI"] = gramian_why if g is None else \
                 _gramian_bound(system, which, g.lam_max[0], g.trace[0], supD, kn)
         if "robust Gramian IQC" in names:
             out["robust Gramian IQC"] = cache.get("iqc_gramian_why", "") if ig is None else \
@@ -317,15 +322,17 @@ def _lmi_bounds(system, which: str, cache: dict, lmi_seconds: float = LMI_SECOND
         return out
     if which != "beta":
         return {}
-    gain = _gain(system, lmi_seconds, cache) if "robust ℓ2-gain LMI" in routes else None
+    igain = _iqc_gain(system, lmi_seconds, cache) if "robust ℓ2-gain IQC" in routes else None
+    skip_gain = igain is not None and large
+    gain = _gain(system, lmi_seconds, cache) if "robust ℓ2-gain LMI" in routes and not skip_gain else None
     if "robust ℓ2-gain LMI" not in routes:
         pass
     elif gain is None or g is None:
-        out["robust ℓ2-gain LMI"] = cache.get("gain_why", "") if gain is None else cache.get("gramian_why", "")
+        out["robust ℓ2-gain LMI"] = (superseded if skip_gain else cache.get("gain_why", "")) if gain is None \
+            else gramian_why
     else:
         out["robust ℓ2-gain LMI"] = _gain_beta(system, gain.gain, g.lam_max[0], supD, kn)
     if "robust ℓ2-gain IQC" in routes:
-        igain = _iqc_gain(system, lmi_seconds, cache)
         gains = [x.value for x in (igain,) if x is not None] + [x.gain for x in (gain,) if x is not None]
         lams = [x.value for x in (ig,) if x is not None] + [x.lam_max[0] for x in (g,) if x is not None]
         if igain is None and ig is None:
