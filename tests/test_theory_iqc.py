@@ -153,7 +153,7 @@ def test_first_order_solver_path_gives_verified_sound_certificates(monkeypatch):
 
 @pytest.mark.slow
 def test_d48_certificates_by_scs_are_verified_and_tighter_than_the_lmis():
-    """d = 48 (orders 112/124, SCS): λ 28.76 and gain 36.6 verified vs the LMIs' 39.7 / 56.9 and the attained
+    """d = 48 (orders 112/124, SCS): λ 29.1 and gain 36.6 verified vs the LMIs' 39.7 / 56.9 and the attained
     19.57 / 26.04 (the witness helper's sign ascent over Θ's vertices)."""
     from theory_checks._common import scaling_system
 
