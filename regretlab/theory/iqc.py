@@ -37,7 +37,8 @@ These certificates hold for constant θ' only — *not* for products of differen
 :mod:`.lmi`'s Gramian and contraction certificates cover); the bounds of γ, G, β that use them need
 only a fixed θ' per rollout (Section 8.1: Γ(θ'), its derivatives, all along one θ').
 
-**Soundness.** As in :mod:`.lmi`, the numerical solution (cvxpy + Clarabel) proves nothing; S is
+**Soundness.** As in :mod:`.lmi`, the numerical solution (cvxpy + Clarabel, or SCS for large orders, solved
+with margins on S, P and every X_b) proves nothing; S is
 enclosed in interval arithmetic (M_c enclosed, :mod:`.intervals`) and its largest eigenvalue, the
 smallest of P and of every X_b (G_b is skew by construction), bounded rigorously. Only a verified
 certificate is returned. Cost: an LMI of order |ξ| + #channels (+ inputs), |ξ| = n + k(#distinct z + #channels);
@@ -55,7 +56,8 @@ import numpy as np
 from . import lmi
 from .intervals import MR, U, einsum, sym_eig_bounds
 
-#: the number of taps k of the FIR multipliers (k = 1 halves the d = 48 gain's overestimate; k = 2 adds little)
+#: the number of taps k of the FIR multipliers (k = 1: d48's gain 56.9 → 34.8 with Clarabel, attained 26.0;
+#: at d8 k = 2 adds nothing to the gain and 0.7 % to λ)
 TAPS = 1
 #: LMIs up to this order go to Clarabel (interior point: its cost grows like order⁶, 395 s CPU at d48's order
 #: 124), larger ones to SCS (first order, eps 1e-5: 26 s CPU for d48's Gramian, 12 s for its gain), made
