@@ -188,6 +188,21 @@ def _channel_blocks(unc: Uncertainty) -> list[np.ndarray]:
     return out
 
 
+def coefficients(unc: Uncertainty, X1: np.ndarray, rho: float):
+    """S(Y, τ) as vec(S) = AY·y + At·τ + vec(F0), y the upper triangle of Y (vec(Y) = D y): (AY, At, F0, D, scale),
+    ``scale`` = max(1, max|X₁|) the unit of the margin. Shared by the cvxpy route and :mod:`.sdp`."""
+    n, k = unc.n, unc.size
+    T = _T(unc)
+    E1 = np.zeros((k, n))
+    E1[:n] = np.eye(n)
+    D = _duplication(n)
+    AY = (np.kron(T, T) - rho ** 2 * np.kron(E1, E1)) @ D
+    At = np.stack([Mb.ravel() for Mb in _channel_blocks(unc)], axis=1) if unc.L else np.zeros((k * k, 0))
+    F0 = np.zeros((k, k))
+    F0[:n, :n] = X1
+    return AY, At, F0, D, max(1.0, float(np.abs(X1).max()))
+
+
 def solve_robust_lyapunov(unc: Uncertainty, X1: np.ndarray, rho: float = 1.0, objective=("lambda_max", None, None),
                           margin: float = MARGIN, solver: str | None = None):
     """Solve S(Y, τ) ⪯ −margin·I numerically (cvxpy + Clarabel; SCS beyond :data:`CLARABEL_MAX_SIZE`).
@@ -199,15 +214,7 @@ def solve_robust_lyapunov(unc: Uncertainty, X1: np.ndarray, rho: float = 1.0, ob
     import cvxpy as cp
 
     n, k = unc.n, unc.size
-    T = _T(unc)
-    E1 = np.zeros((k, n))
-    E1[:n] = np.eye(n)
-    D = _duplication(n)
-    AY = (np.kron(T, T) - rho ** 2 * np.kron(E1, E1)) @ D
-    At = np.stack([Mb.ravel() for Mb in _channel_blocks(unc)], axis=1) if unc.L else np.zeros((k * k, 0))
-    F0 = np.zeros((k, k))
-    F0[:n, :n] = X1
-    scale = max(1.0, float(np.abs(X1).max()))
+    AY, At, F0, D, scale = coefficients(unc, X1, rho)
     y = cp.Variable(D.shape[1])
     tau = cp.Variable(At.shape[1], nonneg=True)
     S = cp.reshape(AY @ y + At @ tau + F0.ravel(), (k, k), order="C")  # symmetric by construction

@@ -40,17 +40,8 @@ def solve_robust_lyapunov_clarabel(unc, X1: np.ndarray, rho: float, margin: floa
     from . import lmi
 
     n, k = unc.n, unc.size
-    T = lmi._T(unc)
-    E1 = np.zeros((k, n))
-    E1[:n] = np.eye(n)
-    D = lmi._duplication(n)
-    AY = (np.kron(T, T) - rho ** 2 * np.kron(E1, E1)) @ D
-    blocks = lmi._channel_blocks(unc)
-    At = np.stack([Mb.ravel() for Mb in blocks], axis=1) if blocks else np.zeros((k * k, 0))
+    AY, At, F0, D, scale = lmi.coefficients(unc, X1, rho)
     ny, nb = D.shape[1], At.shape[1]
-    F0 = np.zeros((k, k))
-    F0[:n, :n] = X1
-    scale = max(1.0, float(np.abs(X1).max()))
     # x = (y, τ, t); cone 1: svec(−S − margin·scale·I) ⪰ 0, i.e. A = svec rows of S's linear part
     S_rows = _svec_of_maps(np.hstack([AY, At, np.zeros((k * k, 1))]), k)
     S_b = -_svec_of_maps((F0 + margin * scale * np.eye(k)).reshape(-1, 1), k)[:, 0]
