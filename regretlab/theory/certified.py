@@ -244,10 +244,9 @@ def _iqc_attempt(system, gramian: bool, solve):
     if not iqc.scalar_channels(unc):  # a ball: one full block, which these multipliers do not cover
         return 0, 0, 0.0, lambda: iqc.IQCCertificate(None, None, False, "needs a box Θ", 0.0, 0)
     inputs = 0 if gramian else system.m  # both loops are of M(θ')ᵀ; the gain's has an input v ∈ R^m
-    order = iqc.loop_order(unc, inputs, transposed=True)
-    state = order - len(unc.L) - inputs
-    unknowns = state * (state + 1) // 2 + 4 * len(unc.L) + 1
-    return order, 8 * order ** 2 * unknowns, iqc.solve_seconds(order), lambda: solve(unc)
+    loop = iqc.transposed_loop(unc, Bu=np.zeros((system.m, inputs)))
+    order = loop.sizes[-1]
+    return order, 8 * order ** 2 * iqc.unknowns(loop), iqc.solve_seconds(order), lambda: solve(unc)
 
 
 def _iqc_gramian(system, lmi_seconds: float, cache: dict):

@@ -42,7 +42,7 @@ with margins on S, P and every X_b) proves nothing; S is
 enclosed in interval arithmetic (M_c enclosed, :mod:`.intervals`) and its largest eigenvalue, the
 smallest of P and of every X_b (G_b is skew by construction), bounded rigorously. Only a verified
 certificate is returned. Cost: an LMI of order |ξ| + #channels (+ inputs), |ξ| = n + k(#distinct z + #channels);
-:func:`loop_order` gives it so that callers budget the route.
+:attr:`Loop.sizes` gives it (and :func:`unknowns` the LMI's unknowns) so that callers budget the route.
 """
 
 from __future__ import annotations
@@ -104,11 +104,11 @@ class Loop:
         return n, nb, nz, nu, nxi, nxi + nb + nu
 
 
-def loop_order(unc: lmi.Uncertainty, inputs: int = 0, transposed: bool = False, taps: int = TAPS) -> int:
-    """Order of the IQC LMI for an "entries" uncertainty (``transposed``: the loop of Mᵀ)."""
-    rows = np.vstack([(L.T if transposed else R) for L, R in zip(unc.L, unc.R)])
-    nz = np.unique(rows, axis=0).shape[0]
-    return unc.n + taps * (nz + len(unc.L)) + len(unc.L) + inputs
+def unknowns(loop: Loop) -> int:
+    """Scalar unknowns of the loop's LMI: P's triangle, X_b's and G_b's per channel, and the objective."""
+    _, nb, _, _, nxi, _ = loop.sizes
+    k = loop.taps
+    return nxi * (nxi + 1) // 2 + nb * ((k + 1) * (k + 2) // 2 + k * (k + 1) // 2) + 1
 
 
 def scalar_channels(unc: lmi.Uncertainty) -> bool:
