@@ -208,6 +208,16 @@ def top_singular(J: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     return sigma, u, v
 
 
+def top_singular_rows(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`top_singular` of each matrix J[i] of a stack: (σ_max, u, v) as arrays with one row per matrix."""
+    _, V = np.linalg.eigh(np.swapaxes(J, 1, 2) @ J)
+    v = V[:, :, -1]
+    Jv = np.einsum("nij,nj->ni", J, v)
+    sigma = np.linalg.norm(Jv, axis=1)
+    u = np.where(sigma[:, None] > 0, Jv / np.where(sigma > 0, sigma, 1.0)[:, None], 0.0)
+    return sigma, u, v
+
+
 def _centre(theta_set: ThetaSet) -> np.ndarray:
     if isinstance(theta_set, Box):
         return 0.5 * (theta_set.lower + theta_set.upper)
@@ -303,11 +313,7 @@ def _sup_ascent_batch(system, R, rows, which: str, theta_set, rng, starts: int =
 
         def vg(x, idx):
             J = (2.0 * (dG[idx] @ x.reshape(-1, 1, m, p) - dC[idx])).reshape(len(idx), d, -1).transpose(0, 2, 1)
-            _, V = np.linalg.eigh(np.swapaxes(J, 1, 2) @ J)
-            v = V[:, :, -1]
-            Jv = np.einsum("nij,nj->ni", J, v)
-            sigma = np.linalg.norm(Jv, axis=1)
-            u = np.where(sigma[:, None] > 0, Jv / np.where(sigma > 0, sigma, 1.0)[:, None], 0.0)
+            sigma, u, v = top_singular_rows(J)
             grad = np.einsum("nj,njab,nbq->naq", v, dG[idx], u.reshape(-1, m, p), optimize=True)
             return sigma, 2.0 * grad.reshape(len(idx), d)
 
@@ -385,12 +391,7 @@ def _beta_value_gradient(system, P, warm, theta_set, rng):
         v, th = _sup_rows(system, R, rows, "beta", theta_set, rng, first=None if warm is None else warm[sl][rows])
         full = np.zeros((len(R.P), d))
         full[rows] = th
-        J = R.jacobian(full)[rows]
-        _, W = np.linalg.eigh(np.swapaxes(J, 1, 2) @ J)  # the top singular pair, as top_singular
-        right = W[:, :, -1]
-        Jv = np.einsum("nij,nj->ni", J, right)
-        sigma = np.linalg.norm(Jv, axis=1)
-        left = np.where(sigma[:, None] > 0, Jv / np.where(sigma > 0, sigma, 1.0)[:, None], 0.0)
+        _, left, right = top_singular_rows(R.jacobian(full)[rows])
         i = sl.start + rows
         vals[i], args[i] = v, th
         grads[i] = jacobian_form_gradient(system, P[sl][rows], th, left, right)[1]
