@@ -244,8 +244,9 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes, jobs=1) 
     else:
         cert = certified()
         secs["certified"] = time.perf_counter() - t
+    limits, heavy_note = _search_limits(system)
     try:
-        spectral, modulus, search, failures = _searches(system, num, seed, secs)
+        spectral, modulus, search, failures = _searches(system, num, seed, limits, secs)
         if child is not None and here:
             t = time.perf_counter()
             mine = certified(here)
@@ -273,7 +274,6 @@ def _analyze(system, symbolic, budget, rel_tol, seed, n_samples, boxes, jobs=1) 
 
     conditions, reasons = _conditions(system, constants, lam)
     diagnosis = diagnose(system, num, spectral, failures)
-    _, heavy_note = _search_limits(system)
     if heavy_note:
         diagnosis.add(heavy_note)
     elif search.budget_exhausted:
@@ -296,15 +296,15 @@ def _collected(child: parallel.Forked, certified) -> dict:
     return certified() if data is None else {k: CertifiedBound(**v) for k, v in data.items()}
 
 
-def _searches(system, num, seed, secs) -> tuple:
-    """The spectral-radius range, the contraction modulus and the fixed-point search (failures caught and
-    listed as (what, exception) for the diagnosis); their wall seconds go into ``secs``."""
+def _searches(system, num, seed, limits, secs) -> tuple:
+    """The spectral-radius range, the contraction modulus and the fixed-point search with the sample counts
+    ``limits`` of :func:`_search_limits` (failures caught and listed as (what, exception) for the
+    diagnosis); their wall seconds go into ``secs``."""
     t = time.perf_counter()
     spectral = spectral_radius_range(system, num)
     secs["spectral radius"] = time.perf_counter() - t
     t = time.perf_counter()
     failures = []
-    limits, _ = _search_limits(system)
     try:
         modulus = contraction_modulus(system, seed=seed, **limits["modulus"]) \
             if not isinstance(system.theta_set, Free) else Modulus(float("nan"), system.theta1, 0)
